@@ -1,0 +1,3 @@
+from topofind.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,49 @@
+"""The `topofind` command line: ``topofind COMMAND ...`` (see ``topofind --help``)."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from topofind import __version__
+from topofind.commands import COMMAND_MODULES
+from topofind.errors import TopofindError
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="topofind",
+        description="Topology finding of structural patterns: coarse quad meshes, grammar rules, exploration.",
+    )
+    parser.add_argument("--version", action="version", version=f"topofind {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in COMMAND_MODULES:
+        try:
+            module = importlib.import_module(f"topofind.commands.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name == f"topofind.commands.{name}":
+                continue  # a command not written yet
+            raise
+        module.register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    try:
+        return int(args.func(args) or 0)
+    except TopofindError as exc:
+        print(f"topofind {args.command}: {exc}", file=sys.stderr)
+        return exc.exit_code
+    except KeyboardInterrupt:
+        print("topofind: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())
