@@ -1,0 +1,22 @@
+"""The rewrite core: coarse quad meshes, matching, propagation, strip collapse, sequences.
+
+Public names are re-exported here; each topic lives in its own module.
+"""
+
+from .apply import ApplyResult, apply_batch, apply_rule
+from .collapse import CollapseError, collapse_strip
+from .isomorphism import TopologySet, canonical_hash, is_isomorphic
+from .mesh import MeshError, QuadMesh
+from .propagation import PropagationError, propagate
+from .rewrite import CompiledRule, Match, NoMatch, compile_rule
+from .strips import Strip, collect_strips, polyedge, strip_of_edge
+from .topology import boundary_loops, index_sum, singularities, singularity_census, vertex_index
+from .validity import Problem, is_valid, problems
+
+__all__ = [
+    "ApplyResult", "apply_batch", "apply_rule", "CollapseError", "collapse_strip", "TopologySet",
+    "canonical_hash", "is_isomorphic", "MeshError", "QuadMesh", "PropagationError", "propagate",
+    "CompiledRule", "Match", "NoMatch", "compile_rule", "Strip", "collect_strips", "polyedge",
+    "strip_of_edge", "boundary_loops", "index_sum", "singularities", "singularity_census",
+    "vertex_index", "Problem", "is_valid", "problems",
+]

@@ -1,0 +1,169 @@
+"""Global propagation: restore quad validity after local rewrites (grammar.md §2).
+
+A local rule puts vertices on the sides of the faces it rewrites and inserts them into the
+neighbouring faces, which become n-gons whose extra vertices are *hanging* (`QuadMesh.hanging`).
+Propagation re-grids every such face from its four corners (three and the doubled pole for a
+pseudo-quad) as a discrete Coons patch:
+
+* opposite sides must carry equal numbers of points, or one of them must be unsplit;
+* an unsplit side opposite a split one is densified, and its new points are pushed into the face
+  across it, which is re-gridded in turn; the front so travels along its strip;
+* a front stops at a boundary, when it meets a face whose opposite side already carries the same
+  count (a closed strip coming round, or two fronts meeting), or at a pole: a pseudo-quad whose
+  side opposite the pole is split becomes a fan of pseudo-quads converging at the pole.
+
+Unequal counts (3 points against 4, say) are a failure: `PropagationError`, and the caller's
+transaction rolls the whole rewrite back. Matching of side points is topological (by key).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from typing import Iterable
+
+from .mesh import QuadMesh
+
+__all__ = ["PropagationError", "propagate", "split_edge"]
+
+
+class PropagationError(Exception):
+    """The propagation cannot restore a valid quad mesh; the message says which face and why."""
+
+
+def propagate(mesh: QuadMesh, faces: Iterable[int]) -> int:
+    """Re-grid every face with hanging vertices, starting from ``faces``, until none is left.
+
+    Returns the number of faces re-gridded. Raises `PropagationError` on failure, leaving the
+    mesh half-propagated: call it inside `QuadMesh.transaction` so the failure rolls back.
+    """
+    work = deque(sorted(set(faces)))
+    queued = set(work)
+    steps = 0
+    limit = 4 * (mesh.number_of_faces() + 16)
+    while work:
+        f = work.popleft()
+        queued.discard(f)
+        if f not in mesh.face or not mesh.hanging.get(f):
+            continue
+        steps += 1
+        if steps > limit:
+            raise PropagationError(f"propagation did not settle after {limit} face re-griddings")
+        limit += 4
+        for g in _regrid_face(mesh, f):
+            if g not in queued:
+                queued.add(g)
+                work.append(g)
+    return steps
+
+
+def split_edge(mesh: QuadMesh, u: int, v: int, t: float = 0.5) -> int:
+    """Insert a new vertex on edge u-v into both faces (hanging); return its key.
+
+    Propagating the two faces afterwards splits the whole strip that crosses u-v in two: the
+    built-in ``split strip`` action (strip subdivision, rule K without a face).
+    """
+    pu, pv = mesh.xyz(u), mesh.xyz(v)
+    x = mesh.add_vertex(tuple(a + t * (b - a) for a, b in zip(pu, pv)))
+    for a, b, seq in ((u, v, [x]), (v, u, [x])):
+        f = mesh.halfedge[a][b]
+        if f is not None:
+            mesh.insert_on_side(f, a, b, seq)
+    return x
+
+
+def _sides(mesh: QuadMesh, f: int) -> tuple[list[list[int]], int | None]:
+    """The four sides of face f between its corners, as inclusive point lists.
+
+    For a pseudo-quad the sides are pole->x, x->y, y->pole and the degenerate side [pole, pole].
+    """
+    cycle = mesh.face[f]
+    hanging = mesh.hanging.get(f, ())
+    pole = mesh.face_pole.get(f)
+    n = len(cycle)
+    corner_idx = [i for i, v in enumerate(cycle) if v not in hanging]
+    expected = 3 if pole is not None else 4
+    if len(corner_idx) != expected:
+        raise PropagationError(
+            f"face {f} has {len(corner_idx)} corners where {expected} are needed "
+            f"(a front re-entered faces of the rewrite, or rules were stacked on one face)"
+        )
+    if pole is not None:
+        if pole in hanging:
+            raise PropagationError(f"pseudo-quad {f}: its pole {pole} is a hanging vertex")
+        k = cycle.index(pole)
+        corner_idx = sorted(corner_idx, key=lambda i: (i - k) % n)
+    sides = []
+    m = len(corner_idx)
+    for j in range(m):
+        i0, i1 = corner_idx[j], corner_idx[(j + 1) % m]
+        length = (i1 - i0) % n or n
+        sides.append([cycle[(i0 + t) % n] for t in range(length + 1)])
+    if pole is not None:
+        sides.append([pole, pole])
+    return sides, pole
+
+
+def _lerp(p, q, t):
+    return (p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1]), p[2] + t * (q[2] - p[2]))
+
+
+def _regrid_face(mesh: QuadMesh, f: int) -> list[int]:
+    """Replace face f by its Coons grid; return the faces that received new hanging vertices."""
+    sides, pole = _sides(mesh, f)
+    touched = []
+    for a, b in ((0, 2), (1, 3)):
+        la, lb = len(sides[a]), len(sides[b])
+        if la == lb:
+            continue
+        if la != 2 and lb != 2:
+            raise PropagationError(
+                f"face {f}: opposite sides carry {la - 2} and {lb - 2} inserted points; "
+                f"the strip cannot absorb the difference (apply compensating rules together)"
+            )
+        short, long_len = (a, lb) if la == 2 else (b, la)
+        side = sides[short]
+        s, e = side[0], side[-1]
+        if s == e:  # the degenerate side at a pole: repeat the pole, no new vertex
+            sides[short] = [s] * long_len
+            continue
+        ps, pe = mesh.xyz(s), mesh.xyz(e)
+        new = [mesh.add_vertex(_lerp(ps, pe, k / (long_len - 1))) for k in range(1, long_len - 1)]
+        sides[short] = [s, *new, e]
+        g = mesh.halfedge[e][s]
+        if g is not None:
+            mesh.insert_on_side(g, e, s, new[::-1])
+            touched.append(g)
+    s1, s2, s3, s4 = sides
+    n, m = len(s1), len(s2)
+    # lattice P[i][j]: i along s1 (0..n-1), j from s1 towards s3 (0..m-1)
+    P = [[None] * m for _ in range(n)]
+    for i in range(n):
+        P[i][0] = s1[i]
+        P[i][m - 1] = s3[n - 1 - i]
+    for j in range(m):
+        P[n - 1][j] = s2[j]
+        P[0][j] = s4[m - 1 - j]
+    if n > 2 and m > 2:
+        xyz = mesh.xyz
+        c00, c10, c11, c01 = xyz(P[0][0]), xyz(P[n - 1][0]), xyz(P[n - 1][m - 1]), xyz(P[0][m - 1])
+        for i in range(1, n - 1):
+            s = i / (n - 1)
+            bottom, top = xyz(P[i][0]), xyz(P[i][m - 1])
+            for j in range(1, m - 1):
+                t = j / (m - 1)
+                left, right = xyz(P[0][j]), xyz(P[n - 1][j])
+                pt = tuple(
+                    (1 - t) * bottom[k] + t * top[k] + (1 - s) * left[k] + s * right[k]
+                    - ((1 - s) * (1 - t) * c00[k] + s * (1 - t) * c10[k] + s * t * c11[k] + (1 - s) * t * c01[k])
+                    for k in range(3)
+                )
+                P[i][j] = mesh.add_vertex(pt)
+    mesh.delete_face(f)
+    for i in range(n - 1):
+        for j in range(m - 1):
+            cell = [P[i][j], P[i + 1][j], P[i + 1][j + 1], P[i][j + 1]]
+            if pole is not None and i == 0:  # the row at the degenerate side: a pseudo-quad
+                mesh.add_face([pole, P[1][j], P[1][j + 1]], pole=pole)
+            else:
+                mesh.add_face(cell)
+    return touched

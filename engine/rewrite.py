@@ -1,0 +1,385 @@
+"""Matching and local application of DSL rules (rooted at a half-edge).
+
+A `CompiledRule` turns a parsed `topofind.grammar.ast.Rule` into a fixed walk over the half-edge
+map (GP 2-style rooted matching): the site ``(u, v)`` binds the anchor, the first face is the face
+traversing ``u -> v``, and each later face is reached through an edge shared with an earlier one.
+No search, no backtracking: a one-face rule matches in O(1).
+
+`CompiledRule.rewrite` performs the local part of an application: delete the matched faces, add
+the new vertices and faces, insert the ``on (u, v)`` vertices into the neighbours across their
+sides (which become n-gons with hanging vertices). The global propagation (`propagation.py`) and
+the transaction around both live in `apply.py`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Callable, Iterator
+
+from topofind.grammar import ast
+
+from .mesh import MeshError, QuadMesh
+from .strips import strip_of_edge
+
+__all__ = ["CompiledRule", "Match", "NoMatch", "compile_rule"]
+
+
+class NoMatch(Exception):
+    """The rule does not match at this site; the message says why."""
+
+
+@dataclass(frozen=True)
+class Match:
+    rule: "CompiledRule"
+    site: tuple[int, int]
+    bindings: dict[str, int]
+    faces: tuple[int, ...]  # matched face keys, in pattern order
+
+
+# ---------------------------------------------------------------------------- predicates
+
+
+def _pred_boundary(mesh, *vs):
+    return mesh.is_boundary_edge(*vs) if len(vs) == 2 else mesh.is_boundary_vertex(vs[0])
+
+
+def _pred_interior(mesh, *vs):
+    return not _pred_boundary(mesh, *vs)
+
+
+def _pred_singular(mesh, v):
+    if mesh.is_pole(v):
+        return False
+    return mesh.valence(v) != (3 if mesh.is_boundary_vertex(v) else 4)
+
+
+def _pred_same_strip(mesh, a, b, c, d):
+    return frozenset((c, d)) in strip_of_edge(mesh, a, b).edges
+
+
+PREDICATE_FUNCTIONS: dict[str, Callable] = {
+    "valence": lambda mesh, v: mesh.valence(v),
+    "boundary": _pred_boundary,
+    "interior": _pred_interior,
+    "corner": lambda mesh, v: mesh.is_corner(v),
+    "pole": lambda mesh, v: mesh.is_pole(v),
+    "feature": lambda mesh, v: bool(mesh.vertex[v].get("feature")),
+    "singular": _pred_singular,
+    "same_strip": _pred_same_strip,
+    "closed_strip": lambda mesh, a, b: strip_of_edge(mesh, a, b).closed,
+    "strip_length": lambda mesh, a, b: len(strip_of_edge(mesh, a, b)),
+}
+
+_CMP = {
+    "==": lambda a, b: a == b,
+    "!=": lambda a, b: a != b,
+    "<": lambda a, b: a < b,
+    "<=": lambda a, b: a <= b,
+    ">": lambda a, b: a > b,
+    ">=": lambda a, b: a >= b,
+}
+
+
+def _evaluate(expr, mesh: QuadMesh, env: dict[str, int]):
+    if isinstance(expr, ast.Call):
+        args = []
+        for name in expr.args:
+            args.append(env[name])
+        if expr.name in ("boundary", "interior") and len(args) == 2 and not mesh.has_edge(*args):
+            return False
+        if expr.name in ("same_strip",) and not (mesh.has_edge(args[0], args[1]) and mesh.has_edge(args[2], args[3])):
+            return False
+        if expr.name in ("closed_strip", "strip_length") and not mesh.has_edge(*args):
+            return False if expr.name == "closed_strip" else 0
+        return PREDICATE_FUNCTIONS[expr.name](mesh, *args)
+    if isinstance(expr, ast.Compare):
+        return _CMP[expr.op](_evaluate(expr.left, mesh, env), expr.right)
+    if isinstance(expr, ast.Not):
+        return not _evaluate(expr.operand, mesh, env)
+    if isinstance(expr, ast.And):
+        return _evaluate(expr.left, mesh, env) and _evaluate(expr.right, mesh, env)
+    if isinstance(expr, ast.Or):
+        return _evaluate(expr.left, mesh, env) or _evaluate(expr.right, mesh, env)
+    raise TypeError(f"unknown condition node {expr!r}")  # pragma: no cover
+
+
+def _vertex_type_holds(mesh: QuadMesh, v: int, kind: str) -> bool:
+    if kind == "interior":
+        return not mesh.is_boundary_vertex(v)
+    if kind == "boundary":
+        return mesh.is_boundary_vertex(v)
+    if kind == "corner":
+        return mesh.is_corner(v)
+    if kind == "pole":
+        return mesh.is_pole(v)
+    if kind == "feature":
+        return bool(mesh.vertex[v].get("feature"))
+    raise ValueError(kind)  # pragma: no cover
+
+
+# ---------------------------------------------------------------------------- matching
+
+
+def _bind_face(mesh: QuadMesh, pattern: ast.FacePattern, fkey: int | None, start: int, env: dict, used: dict, what: str):
+    """Bind a face pattern to face ``fkey`` rotated so that pattern.cycle[start] is at ``env``."""
+    if fkey is None:
+        raise NoMatch(f"{what}: no face there (boundary side)")
+    cycle = mesh.face[fkey]
+    pole = mesh.face_pole.get(fkey)
+    if pattern.pole is None:
+        if pole is not None or len(cycle) != 4:
+            kind = "a pseudo-quad" if pole is not None else f"a {len(cycle)}-gon"
+            raise NoMatch(f"{what}: face {fkey} is {kind}, the rule needs a quad")
+    elif pole is None or len(cycle) != 3:
+        raise NoMatch(f"{what}: face {fkey} is not a pseudo-quad")
+    anchor_vertex = env[pattern.cycle[start]]
+    i = cycle.index(anchor_vertex)
+    n = len(cycle)
+    for k, name in enumerate(pattern.cycle):
+        v = cycle[(i + k - start) % n]
+        bound = env.get(name)
+        if bound is None:
+            if v in used:
+                raise NoMatch(f"{what}: vertex {v} is already matched as '{used[v]}' (matching is injective)")
+            env[name] = v
+            used[v] = name
+        elif bound != v:
+            raise NoMatch(f"{what}: '{name}' would be both {bound} and {v}")
+    if pattern.pole is not None and env[pattern.pole] != pole:
+        raise NoMatch(f"{what}: the pole of face {fkey} is {pole}, not '{pattern.pole}' = {env[pattern.pole]}")
+
+
+def _anchor_index(pattern: ast.FacePattern, bound: set[str]) -> int:
+    """An index i such that cycle[i] and cycle[i+1] are bound (the face is reached through them)."""
+    n = len(pattern.cycle)
+    for i in range(n):
+        if pattern.cycle[i] in bound and pattern.cycle[(i + 1) % n] in bound:
+            return i
+    return -1
+
+
+@dataclass
+class _Plan:
+    """A pattern list compiled into a walk: each face pattern with the index it is reached by."""
+
+    items: list  # (pattern, anchor_index) for faces; (pattern, None) for constraints
+
+    @classmethod
+    def build(cls, patterns, bound: set[str], rule: ast.Rule, where: str) -> "_Plan":
+        from topofind.grammar import DslSemanticError
+
+        bound = set(bound)
+        items = []
+        for p in patterns:
+            if isinstance(p, ast.FacePattern):
+                i = _anchor_index(p, bound)
+                if i < 0:
+                    raise DslSemanticError(
+                        p.span.path, p.span.line, p.span.column,
+                        f"rule {rule.name}: this face of the {where} shares no edge with the faces "
+                        f"matched before it, so it cannot be reached from the anchor",
+                    )
+                items.append((p, i))
+                bound.update(p.cycle)
+            else:
+                items.append((p, None))
+        return cls(items)
+
+    def run(self, mesh: QuadMesh, env: dict, used: dict, faces: list, what: str) -> None:
+        for p, i in self.items:
+            if isinstance(p, ast.FacePattern):
+                n = len(p.cycle)
+                a, b = env[p.cycle[i]], env[p.cycle[(i + 1) % n]]
+                f = mesh.halfedge.get(a, {}).get(b) if mesh.has_edge(a, b) else None
+                if f is None and not mesh.has_edge(a, b):
+                    raise NoMatch(f"{what}: {a}-{b} is not an edge")
+                if f in faces:
+                    raise NoMatch(f"{what}: face {f} is matched twice")
+                _bind_face(mesh, p, f, i, env, used, what)
+                faces.append(f)
+            elif isinstance(p, ast.VertexType):
+                holds = _vertex_type_holds(mesh, env[p.name], p.kind)
+                if holds == p.negated:
+                    neg = "not " if p.negated else ""
+                    raise NoMatch(f"{what}: vertex '{p.name}' = {env[p.name]} is {'' if p.negated else 'not '}{p.kind} (needs {neg}{p.kind})")
+            elif isinstance(p, ast.EdgeType):
+                a, b = env[p.u], env[p.v]
+                if not mesh.has_edge(a, b):
+                    raise NoMatch(f"{what}: {a}-{b} is not an edge")
+                if mesh.is_boundary_edge(a, b) != (p.kind == "boundary"):
+                    raise NoMatch(f"{what}: edge {a}-{b} is not a {p.kind} edge")
+
+
+# ---------------------------------------------------------------------------- compiled rule
+
+
+@dataclass
+class CompiledRule:
+    """A rule ready to match and rewrite. Build it with `compile_rule`."""
+
+    rule: ast.Rule
+    plan: _Plan
+    forbid: list  # (plan, where)
+    require: list
+    on_sides: dict  # (u, v) names -> [new vertex names ordered from u to v]
+    edge_anchor: bool
+    _site_kind: str = field(default="half-edge")
+
+    @property
+    def name(self) -> str:
+        return self.rule.name
+
+    @property
+    def description(self) -> str:
+        return self.rule.description
+
+    @property
+    def is_strip_rule(self) -> bool:
+        return bool(self.rule.actions)
+
+    # -- matching ---------------------------------------------------------------
+
+    def match(self, mesh: QuadMesh, u: int, v: int) -> Match:
+        """Match the rule with its anchor at half-edge ``u -> v``; raise `NoMatch` with the reason."""
+        what = f"rule {self.name} at ({u}, {v})"
+        if u not in mesh.vertex or v not in mesh.vertex or not mesh.has_edge(u, v):
+            raise NoMatch(f"{what}: ({u}, {v}) is not a half-edge of the mesh")
+        a, b = self.rule.anchor
+        env = {a: u, b: v}
+        if u == v:
+            raise NoMatch(f"{what}: a site needs two distinct vertices")
+        used = {u: a, v: b}
+        faces: list[int] = []
+        if self.edge_anchor:
+            self.plan_run_rest(mesh, env, used, faces, what)
+        else:
+            self.plan.run(mesh, env, used, faces, what)
+        if self.rule.where is not None and not _evaluate(self.rule.where, mesh, env):
+            raise NoMatch(f"{what}: the condition 'where' does not hold")
+        for plan, where in self.forbid:
+            if _block_matches(plan, where, mesh, env, used, faces):
+                raise NoMatch(f"{what}: a 'forbid' block matches")
+        for plan, where in self.require:
+            if not _block_matches(plan, where, mesh, env, used, faces):
+                raise NoMatch(f"{what}: a 'require' block does not match")
+        return Match(self, (u, v), env, tuple(faces))
+
+    def plan_run_rest(self, mesh, env, used, faces, what):
+        # the edge pattern is the anchor itself; the rest of the match follows it
+        self.plan.run(mesh, env, used, faces, what)
+
+    def sites(self, mesh: QuadMesh) -> Iterator[tuple[int, int]]:
+        """Candidate anchor sites, in a deterministic order (every half-edge; edges once for J)."""
+        for u in sorted(mesh.halfedge):
+            for v in sorted(mesh.halfedge[u]):
+                if self.edge_anchor and self.rule.actions and u > v:
+                    continue  # strip rules only see the edge
+                yield (u, v)
+
+    def matches(self, mesh: QuadMesh) -> Iterator[Match]:
+        """Every match of the rule in the mesh (sites in key order)."""
+        for u, v in self.sites(mesh):
+            try:
+                yield self.match(mesh, u, v)
+            except NoMatch:
+                continue
+
+    # -- rewriting --------------------------------------------------------------
+
+    def rewrite(self, mesh: QuadMesh, m: Match) -> list[int]:
+        """Apply the local part of the rule; return the faces that now have hanging vertices.
+
+        Call inside a transaction; propagation is the caller's (see `apply.apply_batch`).
+        """
+        rule = self.rule
+        env = dict(m.bindings)
+        if rule.actions:
+            return self._run_actions(mesh, env)
+        cycles = {f: list(mesh.face[f]) for f in m.faces}
+        for f in m.faces:
+            mesh.delete_face(f)
+        for nv in rule.new_vertices:
+            total = sum(w for _, w in nv.weights)
+            pos = [0.0, 0.0, 0.0]
+            for name, w in nv.weights:
+                p = mesh.xyz(env[name])
+                for k in range(3):
+                    pos[k] += float(w / total) * p[k]
+            env[nv.name] = mesh.add_vertex(pos)
+        for nf in rule.new_faces:
+            mesh.add_face([env[n] for n in nf.cycle], pole=env[nf.pole] if nf.pole else None)
+        touched = []
+        for (un, vn), names in self.on_sides.items():
+            a, b = env[un], env[vn]
+            g = mesh.halfedge[b].get(a) if a in mesh.halfedge[b] else None
+            if g is None:
+                continue  # a boundary side: nothing to conform to
+            mesh.insert_on_side(g, b, a, [env[n] for n in reversed(names)])
+            touched.append(g)
+        del cycles
+        return touched
+
+    def _run_actions(self, mesh: QuadMesh, env: dict) -> list[int]:
+        from .collapse import collapse_strip
+        from .propagation import split_edge
+
+        touched = []
+        for action in self.rule.actions:
+            a, b = (env[n] for n in action.args)
+            if action.name == "collapse_strip":
+                collapse_strip(mesh, a, b)
+            elif action.name == "split_strip":
+                if not mesh.has_edge(a, b):
+                    raise NoMatch(f"rule {self.name}: {a}-{b} is not an edge")
+                x = split_edge(mesh, a, b)
+                touched.extend(f for f in mesh.vertex_faces(x))
+            else:  # pragma: no cover - the grammar only admits known actions
+                raise ValueError(action.name)
+        return touched
+
+
+def _block_matches(plan: _Plan, where, mesh, env, used, faces) -> bool:
+    env2, used2, faces2 = dict(env), dict(used), list(faces)
+    try:
+        plan.run(mesh, env2, used2, faces2, "block")
+    except (NoMatch, KeyError, MeshError):
+        return False
+    return where is None or bool(_evaluate(where, mesh, env2))
+
+
+def _region_walk(faces: list[ast.FacePattern]) -> list[tuple[str, str]]:
+    directed = set()
+    for p in faces:
+        n = len(p.cycle)
+        directed.update((p.cycle[i], p.cycle[(i + 1) % n]) for i in range(n))
+    return [(a, b) for (a, b) in sorted(directed) if (b, a) not in directed]
+
+
+def compile_rule(rule: ast.Rule) -> CompiledRule:
+    """Compile a checked rule into its matcher and rewriter."""
+    first = rule.match[0]
+    edge_anchor = isinstance(first, ast.EdgePattern)
+    bound = {*rule.anchor}
+    patterns = rule.match[1:] if edge_anchor else rule.match
+    plan = _Plan.build(patterns, bound if not edge_anchor else bound, rule, "match")
+    match_names = set(bound)
+    for p in rule.match:
+        if isinstance(p, ast.FacePattern):
+            match_names.update(p.cycle)
+    forbid = [(_Plan.build(b.patterns, match_names, rule, "forbid block"), b.where) for b in rule.forbid]
+    require = [(_Plan.build(b.patterns, match_names, rule, "require block"), b.where) for b in rule.require]
+    # on-side vertices, ordered from the side's first vertex, sides oriented as the region walks them
+    walk = set(_region_walk([p for p in rule.match if isinstance(p, ast.FacePattern)]))
+    on_sides: dict[tuple[str, str], list[tuple[Fraction, str]]] = {}
+    for nv in rule.new_vertices:
+        if nv.on is None:
+            continue
+        u, v = nv.on
+        if (u, v) not in walk:
+            u, v = v, u
+        w = dict(nv.weights)
+        t = Fraction(w.get(v, 0)) / sum(w.values())
+        on_sides.setdefault((u, v), []).append((t, nv.name))
+    ordered = {side: [name for _, name in sorted(items)] for side, items in on_sides.items()}
+    return CompiledRule(rule, plan, forbid, require, ordered, edge_anchor)

@@ -1,0 +1,108 @@
+"""Rule-sequence strings (the paper's Table 1), parsed with lark.
+
+Syntax::
+
+    sequence := step ("-" step)*
+    step     := RULE ["@" SITE] | "[" step ("+" step)* "]"
+    SITE     := "(" key "," key ")"
+
+A site is a half-edge ``u -> v`` (its face is the one that traverses u -> v; for strip rules such
+as J only the edge matters). A bracket applies its steps together and propagates once. A step
+without a site means "every site".
+
+Examples
+--------
+>>> parse_sequence("K@(4,5)-[E@(0,1)+E@(9,8)]-J")
+Sequence(steps=(Batch(items=(Step(rule='K', site=(4, 5), column=1),)), Batch(items=(Step(rule='E', site=(0, 1), column=10), Step(rule='E', site=(9, 8), column=19))), Batch(items=(Step(rule='J', site=None, column=28),))))
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+from lark import Lark, Transformer, UnexpectedInput, v_args
+
+from topofind.errors import InputError
+
+__all__ = ["Step", "Batch", "Sequence", "SequenceSyntaxError", "parse_sequence"]
+
+
+class SequenceSyntaxError(InputError):
+    """A malformed sequence string; says the column and what was expected."""
+
+
+@dataclass(frozen=True)
+class Step:
+    rule: str
+    site: tuple[int, int] | None
+    column: int
+
+
+@dataclass(frozen=True)
+class Batch:
+    """Steps applied together, then propagated once (a plain step is a batch of one)."""
+
+    items: tuple[Step, ...]
+
+    def __str__(self) -> str:
+        parts = [s.rule + (f"@({s.site[0]},{s.site[1]})" if s.site else "") for s in self.items]
+        return parts[0] if len(parts) == 1 else "[" + "+".join(parts) + "]"
+
+
+@dataclass(frozen=True)
+class Sequence:
+    steps: tuple[Batch, ...]
+
+    def __str__(self) -> str:
+        return "-".join(str(b) for b in self.steps)
+
+
+class _ToAst(Transformer):
+    @v_args(meta=True)
+    def single(self, meta, children):
+        rule = str(children[0])
+        site = children[1] if len(children) > 1 else None
+        return Step(rule, site, meta.column)
+
+    def site(self, children):
+        return (int(children[0]), int(children[1]))
+
+    def batch(self, children):
+        items = []
+        for c in children:
+            items.extend(c.items if isinstance(c, Batch) else [c])
+        return Batch(tuple(items))
+
+    def start(self, children):
+        return Sequence(tuple(c if isinstance(c, Batch) else Batch((c,)) for c in children))
+
+
+@lru_cache(maxsize=1)
+def _parser() -> Lark:
+    return Lark.open("sequence.lark", rel_to=__file__, parser="lalr", propagate_positions=True)
+
+
+_NAMES = {"RULE": "a rule name", "INT": "a vertex key", "LSQB": "'['", "RSQB": "']'", "PLUS": "'+'",
+          "MINUS": "'-'", "LPAR": "'('", "RPAR": "')'", "COMMA": "','", "AT": "'@'", "$END": "the end"}
+
+
+def parse_sequence(text: str) -> Sequence:
+    """Parse a sequence string; raise `SequenceSyntaxError` naming the column on error."""
+    if not text.strip():
+        raise SequenceSyntaxError("sequence:1:1: the sequence is empty")
+    try:
+        tree = _parser().parse(text)
+    except UnexpectedInput as exc:
+        expected = sorted({_NAMES.get(t, t) for t in (getattr(exc, "expected", None) or getattr(exc, "allowed", None) or ())})
+        token = getattr(exc, "token", None)
+        if token is not None:
+            found = "the end" if token.type == "$END" else f"'{token}'"
+        else:
+            pos = getattr(exc, "pos_in_stream", None)
+            found = f"'{text[pos]}'" if pos is not None and pos < len(text) else "the end"
+        msg = f"sequence:{exc.line}:{exc.column}: found {found}"
+        if expected:
+            msg += f", expected {' or '.join(expected)}"
+        raise SequenceSyntaxError(f"{msg}\n  {text}\n  {' ' * (exc.column - 1)}^") from None
+    return _ToAst().transform(tree)
