@@ -8,7 +8,7 @@ Examples
 >>> from topofind.grammar import load_library
 >>> library = load_library()
 >>> sorted(library)[:4]
-['A', 'B', 'BM1', 'C']
+['A', 'B', 'C', 'D']
 >>> library["K"].anchor
 ('a', 'b')
 """

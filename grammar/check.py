@@ -390,8 +390,12 @@ class _Checker:
         for item in block.patterns:
             if isinstance(item, FacePattern):
                 self.face_shape(item.cycle, item.pole, item.span, f"a face of the {kind} block")
-                if not any(n in names for n in item.cycle):
-                    self.fail(item.span, f"a face in a {kind} block must share a vertex with the names bound before it")
+                if not any(u in names and v in names for u, v in _edges(item.cycle)):
+                    self.fail(
+                        item.span,
+                        f"a face in a {kind} block must share an edge with what is bound before it "
+                        f"(two consecutive names already bound), so that it can be reached from the match",
+                    )
                 for u, v in _edges(item.cycle):
                     if (u, v) in dedges:
                         self.fail(

@@ -13,7 +13,7 @@ Example
             face (a b c d);          # a quad, counter-clockwise; the anchor is its first half-edge a->b
         }
         where not pole(a) and valence(b) <= 6;       # any number of `where` lines, AND-ed
-        forbid { face (b x y z); where corner(x); }  # NAC blocks; new names allowed inside
+        forbid { face (c b x y); where corner(x); }  # NAC blocks; new names allowed inside
         require { vertex a : boundary; }             # PAC blocks
         replace {
             vertex e on (a, b) = [a:1, b:1];   # on the matched side a->b: pushed into the neighbour
@@ -57,7 +57,8 @@ Patterns (inside ``match``, ``forbid`` and ``require``)
 
 Later faces of a match must share an edge with an earlier face, traversed the other way, so the
 matched faces form one connected, counter-clockwise region. Faces in a ``forbid``/``require`` block
-may introduce new names, bound only inside the block, and must touch names already bound.
+may introduce new names, bound only inside the block; each must share an edge (two consecutive
+names) with what is bound before it, like ``face (c b x y);`` for the face across ``b - c``.
 
 Conditions
 ----------
@@ -112,7 +113,7 @@ Examples
 >>> parse_rules('rule K "x" { match { face (a b c d) } }', path="K.rule")
 Traceback (most recent call last):
 ...
-topofind.grammar.errors.DslSyntaxError: K.rule:1:35: expected ';', found '}'
+topofind.grammar.errors.DslSyntaxError: K.rule:1:37: expected ';', found '}'
 """
 
 from __future__ import annotations
@@ -227,6 +228,10 @@ def _end_position(text: str) -> tuple[int, int]:
     return line, len(text) - (text.rfind("\n") + 1) + 1
 
 
+def _after_comparison(expected) -> bool:
+    return "SEMICOLON" in expected and "AND" in expected and "OR" in expected
+
+
 def _syntax_error(parser: Lark, exc: UnexpectedInput, text: str, path: str) -> DslSyntaxError:
     if isinstance(exc, UnexpectedToken):
         token = exc.token
@@ -235,7 +240,13 @@ def _syntax_error(parser: Lark, exc: UnexpectedInput, text: str, path: str) -> D
         else:
             line, column = token.line or 1, token.column or 1
         expected = set(getattr(exc, "accepts", None) or exc.expected)
-        message = f"expected {_expected_words(parser, expected)}, found {_found_word(parser, token)}"
+        if token.type == "NAME" and "RULE_NAME" in expected:
+            message = f"a rule name must start with a letter, not '{token}'"
+        elif token.type == "NUMBER" and _after_comparison(expected) and text[: token.start_pos or 0][-1:].isdigit():
+            # `valence(a) < 2.5` lexes as INT "2" then NUMBER ".5"
+            message = "a comparison takes an integer"
+        else:
+            message = f"expected {_expected_words(parser, expected)}, found {_found_word(parser, token)}"
         err = DslSyntaxError(path, line, column, message, context_line(text, line, column))
         err.expected = expected
         return err
