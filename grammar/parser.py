@@ -123,6 +123,7 @@ import unicodedata
 from pathlib import Path
 
 from lark import Lark, Token
+from lark.lark import PostLex
 from lark.exceptions import LarkError, UnexpectedCharacters, UnexpectedInput, UnexpectedToken, VisitError
 
 from .ast import Rule, SourceSpan
@@ -133,6 +134,27 @@ from .transform import AstBuilder, tree_too_deep
 __all__ = ["parse_rules", "load_rule_file", "get_parser", "clear_parser_cache", "KEYWORDS"]
 
 GRAMMAR_FILE = "rules.lark"
+
+
+class _BadRuleName(Exception):
+    def __init__(self, token: Token) -> None:
+        super().__init__(str(token))
+        self.token = token
+
+
+class _WholeWords(PostLex):
+    """Keep NAME in every contextual-lexer state, so that keywords only match whole words; and
+    refuse a rule name that does not start with a letter as soon as it is read."""
+
+    always_accept = ("NAME",)
+
+    def process(self, stream):
+        previous = None
+        for token in stream:
+            if previous == "RULE" and token.type == "NAME" and not token[:1].isalpha():
+                raise _BadRuleName(token)
+            previous = token.type
+            yield token
 
 
 _lock = threading.Lock()
@@ -158,6 +180,7 @@ def get_parser() -> Lark:
                     strict=True,
                     propagate_positions=True,
                     maybe_placeholders=False,
+                    postlex=_WholeWords(),
                 )
     return _parser
 
@@ -172,7 +195,6 @@ def clear_parser_cache() -> None:
 # ---- syntax error messages ------------------------------------------------------------------------
 
 _TERMINAL_WORDS = {
-    "RULE_NAME": "a rule name",
     "NAME": "a name",
     "DESCRIPTION": "a one-line description in double quotes",
     "CMP_OP": "a comparison ('==', '!=', '<', '<=', '>', '>=')",
@@ -214,7 +236,7 @@ def _char_word(ch: str) -> str:
 def _found_word(parser: Lark, token: Token) -> str:
     if token.type == "$END":
         return "end of file"
-    if token.type in ("NAME", "RULE_NAME"):
+    if token.type == "NAME":
         return f"name '{token}'"
     if token.type in ("INT", "NUMBER"):
         return f"number {token}"
@@ -232,6 +254,16 @@ def _after_comparison(expected) -> bool:
     return "SEMICOLON" in expected and "AND" in expected and "OR" in expected
 
 
+def _parser_accepts(exc: UnexpectedCharacters) -> set[str]:
+    """The terminals the parser accepts where the lexer failed (the lexer's own set also holds NAME,
+    kept in every state by the post-lexer, and the ignored terminals)."""
+    try:
+        state = exc.state
+        return set(state.parse_conf.states[state.position])
+    except Exception:  # pragma: no cover - depends on lark internals; fall back to exc.allowed
+        return set()
+
+
 def _syntax_error(parser: Lark, exc: UnexpectedInput, text: str, path: str) -> DslSyntaxError:
     if isinstance(exc, UnexpectedToken):
         token = exc.token
@@ -240,9 +272,7 @@ def _syntax_error(parser: Lark, exc: UnexpectedInput, text: str, path: str) -> D
         else:
             line, column = token.line or 1, token.column or 1
         expected = set(getattr(exc, "accepts", None) or exc.expected)
-        if token.type == "NAME" and "RULE_NAME" in expected:
-            message = f"a rule name must start with a letter, not '{token}'"
-        elif token.type == "NUMBER" and _after_comparison(expected) and text[: token.start_pos or 0][-1:].isdigit():
+        if token.type == "NUMBER" and _after_comparison(expected) and text[: token.start_pos or 0][-1:].isdigit():
             # `valence(a) < 2.5` lexes as INT "2" then NUMBER ".5"
             message = "a comparison takes an integer"
         else:
@@ -253,11 +283,9 @@ def _syntax_error(parser: Lark, exc: UnexpectedInput, text: str, path: str) -> D
     if isinstance(exc, UnexpectedCharacters):
         line, column = exc.line or 1, exc.column or 1
         ch = exc.char
-        allowed = set(exc.allowed or ())
+        allowed = _parser_accepts(exc) or set(exc.allowed or ())
         if ch == '"' and "DESCRIPTION" in allowed:
             message = "unterminated description: it must close with '\"' on the same line"
-        elif ch == "_" and "RULE_NAME" in allowed:
-            message = "a rule name must start with a letter"
         elif allowed:
             message = f"expected {_expected_words(parser, allowed)}, found {_char_word(ch)}"
         else:
@@ -336,6 +364,12 @@ def parse_rules(text: str | bytes, path: str = "<string>", *, check: bool = True
         tree = parser.parse(text)
     except UnexpectedInput as exc:
         raise _syntax_error(parser, exc, text, path) from None
+    except _BadRuleName as exc:
+        tok = exc.token
+        raise DslSyntaxError(
+            path, tok.line, tok.column, f"a rule name must start with a letter, not '{tok}'",
+            context_line(text, tok.line, tok.column),
+        ) from None
     except LarkError as exc:  # pragma: no cover - lark raises UnexpectedInput for bad input
         raise DslSyntaxError(path, 1, 1, f"syntax error: {exc}") from None
     deep = tree_too_deep(tree)

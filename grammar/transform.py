@@ -98,6 +98,10 @@ class AstBuilder(Transformer):
 
     def rule(self, meta, children):
         name_tok, desc_tok, match, *clauses, replace = children
+        if not str(name_tok)[:1].isalpha():
+            raise DslSyntaxError(
+                self.path, name_tok.line, name_tok.column, f"a rule name must start with a letter, not '{name_tok}'"
+            )
         match_items, match_wheres = match
         wheres = list(match_wheres)
         forbid: list[Block] = []
