@@ -1,0 +1,378 @@
+"""Extraction of the coarse quad mesh from the skeleton (grammar.md §4.5, §4.6).
+
+The decomposition polylines (kept branches, grafts, boundary pieces) form a planar graph whose
+rotation system (the counter-clockwise order of the edges around every vertex) is read from the
+triangulation, never from geometric keys: around a node cluster, edges are ordered by their
+place on the cluster's polygon (an exit edge for a branch, a polygon vertex for a graft); around
+a boundary sample, grafts are ordered by the wedge of the Delaunay triangle they leave from, the
+piece towards the next split first and the piece towards the previous split last. Faces are
+traced with the face on the left (so they come out counter-clockwise); the faces made only of
+reversed boundary pieces (the outside and the holes) are dropped.
+
+Guards applied on the graph, until none applies:
+
+* a triangle with one boundary vertex: the vertex is duplicated along the boundary (case 1);
+* a triangle with two boundary vertices joined by a boundary piece: merged (case 2);
+* a triangle with a point feature: a pseudo-quad with its pole there;
+* a quad with a point feature: split along the diagonal from it into two pseudo-quads.
+
+Every coarse edge keeps the polyline it came from (``mesh.attributes["edge_polylines"]``).
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+
+import numpy as np
+
+from topofind.engine.mesh import MeshError, QuadMesh
+
+from .medial_axis import DecompositionError, Skeleton
+
+__all__ = ["CoarseGraph", "graph_from_skeleton", "extract_mesh"]
+
+
+class CoarseGraph:
+    """A planar graph with a rotation system; half-edge ``2e`` runs u -> v of edge e, ``2e+1`` back."""
+
+    def __init__(self) -> None:
+        self.pos: list[np.ndarray] = []
+        self.role: list[str] = []
+        self.sample: list[int] = []
+        self.loop: list[int] = []
+        self.edges: list = []  # [u, v, polyline (k, 2) from u to v, kind] or None
+        self.rot: list[list[int]] = []
+        self.fixes: Counter = Counter()
+
+    def add_vertex(self, xy, role: str, sample: int = -1, loop: int = -1) -> int:
+        self.pos.append(np.asarray(xy, float))
+        self.role.append(role)
+        self.sample.append(int(sample))
+        self.loop.append(int(loop))
+        self.rot.append([])
+        return len(self.pos) - 1
+
+    def add_edge(self, u: int, v: int, poly: np.ndarray, kind: str) -> int:
+        self.edges.append([u, v, np.asarray(poly, float), kind])
+        return len(self.edges) - 1
+
+    def origin(self, h: int) -> int:
+        e = self.edges[h >> 1]
+        return e[0] if h % 2 == 0 else e[1]
+
+    def dest(self, h: int) -> int:
+        e = self.edges[h >> 1]
+        return e[1] if h % 2 == 0 else e[0]
+
+    def is_boundary_vertex(self, v: int) -> bool:
+        return self.loop[v] >= 0
+
+    def is_pole(self, v: int) -> bool:
+        return self.role[v] == "pole"
+
+    def trace(self) -> list[list[int]]:
+        """Faces as half-edge cycles (face on the left); outside and hole faces dropped."""
+        where = {}
+        for v, r in enumerate(self.rot):
+            for i, h in enumerate(r):
+                where[h] = (v, i)
+        seen = set()
+        faces = []
+        for e, ed in enumerate(self.edges):
+            if ed is None:
+                continue
+            for h0 in (2 * e, 2 * e + 1):
+                if h0 in seen:
+                    continue
+                cyc = []
+                h = h0
+                while h not in seen:
+                    seen.add(h)
+                    cyc.append(h)
+                    v, i = where[h ^ 1]
+                    r = self.rot[v]
+                    h = r[(i - 1) % len(r)]
+                    if len(cyc) > 4 * len(self.edges) + 4:
+                        raise DecompositionError("face tracing does not close (inconsistent rotation system)")
+                if h != h0:
+                    raise DecompositionError("face tracing met a half-edge twice (inconsistent rotation system)")
+                if all(self.edges[x >> 1][3] == "boundary" and x % 2 == 1 for x in cyc):
+                    continue
+                faces.append(cyc)
+        return faces
+
+    # ------------------------------------------------------------------ guards
+
+    def _move_end(self, h: int, new_v: int) -> None:
+        """Make half-edge h start at new_v (and move its polyline end there)."""
+        ed = self.edges[h >> 1]
+        if h % 2 == 0:
+            ed[0] = new_v
+            ed[2] = ed[2].copy()
+            ed[2][0] = self.pos[new_v]
+        else:
+            ed[1] = new_v
+            ed[2] = ed[2].copy()
+            ed[2][-1] = self.pos[new_v]
+
+    def duplicate_boundary_vertex(self, face: list[int], spacing: float) -> None:
+        """Case 1: triangle with one boundary vertex B; B' takes the faces on B's previous side."""
+        verts = [self.origin(h) for h in face]
+        bi = [i for i, v in enumerate(verts) if self.is_boundary_vertex(v)][0]
+        B = verts[bi]
+        h_out = face[bi]
+        h_in = face[bi - 1]
+        r = self.rot[B]
+        i = r.index(h_in ^ 1)
+        L, R = r[:i], r[i:]
+        h_p = R[-1]
+        ep = self.edges[h_p >> 1]
+        if ep[3] != "boundary" or h_p % 2 != 1 or not L or self.edges[L[0] >> 1][3] != "boundary":
+            raise DecompositionError("triangle with one boundary vertex: unexpected edges around it")
+        poly = ep[2]  # from the previous split to B
+        seg = np.hypot(*np.diff(poly, axis=0).T)
+        total = float(seg.sum())
+        others = [self.pos[v] for v in verts if v != B]
+        span = float(np.linalg.norm(others[0] - others[1]))
+        delta = min(0.35 * total, max(0.5 * span, 0.5 * spacing))
+        s = np.concatenate([[0.0], np.cumsum(seg)])
+        target = total - delta
+        j = int(np.searchsorted(s, target, side="right") - 1)
+        j = min(max(j, 0), len(seg) - 1)
+        f = (target - s[j]) / seg[j] if seg[j] > 0 else 0.0
+        Q = poly[j] + f * (poly[j + 1] - poly[j])
+        B2 = self.add_vertex(Q, "B", -1, self.loop[B])
+        first = np.vstack([poly[: j + 1], Q[None]])
+        second = np.vstack([Q[None], poly[j + 1 :]])
+        ep[2] = first
+        ep[1] = B2
+        e_new = self.add_edge(B2, B, second, "boundary")
+        for h in R[:-1]:
+            self._move_end(h, B2)
+        self.rot[B2] = [2 * e_new] + R
+        self.rot[B] = L + [2 * e_new + 1]
+        self.fixes["triangle: boundary vertex duplicated"] += 1
+
+    def merge_boundary_pair(self, face: list[int]) -> bool:
+        """Case 2: triangle (S, B1, B2) with B1 -> B2 a boundary piece: merge B1 and B2."""
+        hb = None
+        for k, h in enumerate(face):
+            ed = self.edges[h >> 1]
+            if ed[3] == "boundary" and h % 2 == 0:
+                hb, kb = h, k
+        if hb is None:
+            return False
+        h_a = face[kb - 1]  # S -> B1
+        h_c = face[(kb + 1) % 3]  # B2 -> S
+        B1, B2 = self.origin(hb), self.dest(hb)
+        r1, r2 = self.rot[B1], self.rot[B2]
+        if r1[0] != hb or r1[1] != (h_a ^ 1) or r2[-1] != (hb ^ 1) or r2[-2] != h_c:
+            return False
+        poly = self.edges[hb >> 1][2]
+        seg = np.hypot(*np.diff(poly, axis=0).T)
+        s = np.concatenate([[0.0], np.cumsum(seg)])
+        target = 0.5 * s[-1]
+        j = min(max(int(np.searchsorted(s, target, side="right") - 1), 0), len(seg) - 1)
+        f = (target - s[j]) / seg[j] if seg[j] > 0 else 0.0
+        Q = poly[j] + f * (poly[j + 1] - poly[j])
+        first = np.vstack([poly[: j + 1], Q[None]])  # B1 .. Q
+        second = np.vstack([Q[None], poly[j + 1 :]])  # Q .. B2
+        # the piece arriving at B1 from the previous split gets the first half
+        hp = r1[-1]
+        ep = self.edges[hp >> 1]
+        ep[2] = np.vstack([ep[2], first[1:]])
+        # the piece leaving B2 towards the next split gets the second half
+        hn = r2[0]
+        en = self.edges[hn >> 1]
+        en[2] = np.vstack([second[:-1], en[2]])
+        S = self.origin(h_a)
+        self.rot[S].remove(h_a)
+        self.edges[hb >> 1] = None
+        self.edges[h_a >> 1] = None
+        moved = r1[2:]
+        self.pos[B2] = Q
+        self.rot[B2] = r2[:-2] + [h_c] + moved
+        self.rot[B1] = []
+        for h in moved:
+            self._move_end(h, B2)
+        for h in self.rot[B2]:
+            self._move_end(h, B2)
+        self.fixes["triangle: two boundary vertices merged"] += 1
+        return True
+
+
+def graph_from_skeleton(sk: Skeleton) -> CoarseGraph:
+    """The planar graph of kept branches, grafts and boundary pieces, with its rotation system."""
+    smp = sk.tr.samples
+    xy = smp.xy
+    tri = sk.tr.tri
+    g = CoarseGraph()
+    keys: list[list[tuple[float, int]]] = []
+
+    def vertex(*args, **kw) -> int:
+        v = g.add_vertex(*args, **kw)
+        keys.append([])
+        return v
+
+    node_v: dict[int, int] = {}
+    for c in sorted(sk.grafts):
+        role = "S" if sk.degree[c] >= 3 else ("rung" if c in sk.rungs else "S")
+        node_v[c] = vertex(sk.centre[c], role)
+    sample_v: dict[int, int] = {}
+
+    def sample_vertex(v: int) -> int:
+        if v not in sample_v:
+            if smp.loop[v] >= 0:
+                why = sk.splits.get(v, set())
+                role = "C" if ("C" in why and "B" not in why) else "B"
+                if "forced" in why:
+                    role = "corner"
+                sample_v[v] = vertex(xy[v], role, v, int(smp.loop[v]))
+            else:
+                sample_v[v] = vertex(xy[v], "pole", v, -1)
+        return sample_v[v]
+
+    def fan_key(v: int, t: int) -> float:
+        cen = xy[tri[t]].mean(axis=0) - xy[v]
+        ang = np.arctan2(cen[1], cen[0])
+        if smp.loop[v] >= 0:
+            d0 = xy[smp.nxt[v]] - xy[v]
+            ang -= np.arctan2(d0[1], d0[0])
+        return float(np.mod(ang, 2 * np.pi))
+
+    def connect(u: int, ku: float, v: int, kv: float, poly, kind: str) -> None:
+        e = g.add_edge(u, v, poly, kind)
+        keys[u].append((ku, 2 * e))
+        keys[v].append((kv, 2 * e + 1))
+
+    # grafts
+    for c, gl in sorted(sk.grafts.items()):
+        verts, edges = sk.polygons[c]
+        for j, v in gl:
+            w = sample_vertex(v)
+            t = edges[j][0]
+            connect(node_v[c], 2.0 * j, w, fan_key(v, t), np.array([sk.centre[c], xy[v]]), "graft")
+    # kept branches
+    for b in sk.graph_branches:
+        if b.start not in node_v or b.end not in node_v:
+            raise DecompositionError("a kept medial branch ends at a node without grafts")
+        h0 = b.exits[0]
+        ha = sk.twin[b.exits[-1]]
+        ja = sk.polygons[b.start][1].index((int(sk.ex_t[h0]), int(sk.ex_k[h0])))
+        jb = sk.polygons[b.end][1].index((int(sk.ex_t[ha]), int(sk.ex_k[ha])))
+        connect(node_v[b.start], 2.0 * ja + 1, node_v[b.end], 2.0 * jb + 1, b.polyline, "branch")
+    # boundary pieces
+    for li, ids in enumerate(smp.loops):
+        pos = sorted(int(np.searchsorted(ids, v)) for v in sk.splits if smp.loop[v] == li)
+        if len(pos) < 3:
+            raise DecompositionError(f"loop {li}: only {len(pos)} split(s); the boundary would collapse")
+        nl = len(ids)
+        for i, p in enumerate(pos):
+            q = pos[(i + 1) % len(pos)]
+            idx = ids[np.arange(p, p + ((q - p) % nl or nl) + 1) % nl]
+            a, b = sample_vertex(int(ids[p])), sample_vertex(int(ids[q]))
+            connect(a, -1.0, b, 100.0, xy[idx], "boundary")
+    for v, kl in enumerate(keys):
+        kl.sort()
+        g.rot[v] = [h for _, h in kl]
+    return g
+
+
+def _cut_quads_at_poles(g: CoarseGraph, faces: list[list[int]]):
+    """Vertex cycles and poles; a quad holding a point feature is split from it into two."""
+    out, poles, extra = [], [], []
+    for cyc in faces:
+        vs = [g.origin(h) for h in cyc]
+        pv = [i for i, v in enumerate(vs) if g.is_pole(v)]
+        if len(vs) == 3:
+            out.append(vs)
+            poles.append(vs[pv[0]] if pv else None)
+        elif len(vs) == 4 and pv:
+            i = pv[0]
+            p, a, b, c = vs[i], vs[(i + 1) % 4], vs[(i + 2) % 4], vs[(i + 3) % 4]
+            out += [[p, a, b], [p, b, c]]
+            poles += [p, p]
+            extra.append((p, b))
+            g.fixes["quad at a point feature split into two pseudo-quads"] += 1
+        else:
+            out.append(vs)
+            poles.append(None)
+    return out, poles, extra
+
+
+def extract_mesh(g: CoarseGraph, spacing: float, max_fixes: int = 200) -> QuadMesh:
+    """Trace the faces, apply the triangle guards, and build the `QuadMesh` (plane coordinates)."""
+    for _ in range(max_fixes):
+        faces = g.trace()
+        todo = None
+        for cyc in faces:
+            if len(cyc) == 3:
+                vs = [g.origin(h) for h in cyc]
+                if any(g.is_pole(v) for v in vs):
+                    continue
+                nb = sum(g.is_boundary_vertex(v) for v in vs)
+                todo = (cyc, nb)
+                break
+        if todo is None:
+            break
+        cyc, nb = todo
+        if nb == 1:
+            g.duplicate_boundary_vertex(cyc, spacing)
+        elif nb == 2 and g.merge_boundary_pair(cyc):
+            pass
+        else:
+            vs = [g.origin(h) for h in cyc]
+            where = np.mean([g.pos[v] for v in vs], axis=0)
+            raise DecompositionError(
+                f"a triangular patch with {nb} boundary vertices near ({where[0]:.4g}, {where[1]:.4g}) "
+                "cannot be fixed; try another spacing"
+            )
+    else:
+        raise DecompositionError("too many triangle fixes")
+    cycles, poles, extra = _cut_quads_at_poles(g, faces)
+    for vs in cycles:
+        if len(vs) != 4 and not (len(vs) == 3):
+            where = np.mean([g.pos[v] for v in vs], axis=0)
+            raise DecompositionError(
+                f"a patch with {len(vs)} sides near ({where[0]:.4g}, {where[1]:.4g}); "
+                "try another spacing"
+            )
+        if len(set(vs)) != len(vs):
+            raise DecompositionError("a patch visits a vertex twice; try another spacing")
+    used = sorted({v for vs in cycles for v in vs})
+    key = {v: i for i, v in enumerate(used)}
+    verts = {key[v]: (float(g.pos[v][0]), float(g.pos[v][1]), 0.0) for v in used}
+    faces_k = [[key[v] for v in vs] for vs in cycles]
+    pole_map = {i: key[p] for i, p in enumerate(poles) if p is not None}
+    pairs = Counter()
+    for ed in g.edges:
+        if ed is not None:
+            pairs[frozenset((ed[0], ed[1]))] += 1
+    dup = [tuple(sorted(p)) for p, n in pairs.items() if n > 1 or len(p) == 1]
+    if dup:
+        u, v = dup[0][0], dup[0][-1]
+        raise DecompositionError(
+            f"two coarse edges join the same vertices near ({g.pos[u][0]:.4g}, {g.pos[u][1]:.4g}) and "
+            f"({g.pos[v][0]:.4g}, {g.pos[v][1]:.4g}); try another spacing"
+        )
+    features = [key[v] for v in used if g.role[v] in ("pole", "corner")]
+    try:
+        mesh = QuadMesh.from_vertices_and_faces(verts, faces_k, poles=pole_map, features=features)
+    except MeshError as exc:
+        raise DecompositionError(f"the extracted patches do not form a valid mesh: {exc}") from None
+    for v in used:
+        mesh.vertex[key[v]]["role"] = g.role[v]
+    polylines = {}
+    for ed in g.edges:
+        if ed is None:
+            continue
+        u, v, poly = key[ed[0]], key[ed[1]], ed[2]
+        if u > v:
+            u, v, poly = v, u, poly[::-1]
+        polylines[f"{u}-{v}"] = [[float(a), float(b)] for a, b in poly]
+    for p, b in extra:
+        u, v = sorted((key[p], key[b]))
+        polylines[f"{u}-{v}"] = [list(map(float, g.pos[w])) for w in ((p, b) if key[p] == u else (b, p))]
+    mesh.attributes["edge_polylines"] = polylines
+    mesh.attributes["decomposition_fixes"] = dict(g.fixes)
+    return mesh
