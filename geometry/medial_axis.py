@@ -338,7 +338,7 @@ def build_skeleton(
             a = int(src[exits[0]])
             b = int(dst[exits[-1]])
             poly = np.vstack([centre[a][None, :], centre[dst[exits]]])
-            turn, length = _turning(poly)
+            turn, length = _turning(np.vstack([poly, poly[1:2]]) if is_cyc else poly)
             if is_cyc:
                 kind = "loop"
             else:
@@ -426,7 +426,9 @@ def build_skeleton(
         if abs(br.turning) > flip_limit or (br.kind == "S-S" and br.start == br.end) or br.kind == "loop":
             n = int(math.floor(abs(br.turning) / (math.pi / 2) + 1e-9)) + 1
             if br.kind == "loop":
-                n = max(n, 3)
+                # a closed loop: one rung per quarter turn, the first point kept (no +1: the
+                # loop's first point already is one of the n evenly spaced points)
+                n = max(int(math.floor(abs(br.turning) / (math.pi / 2) + 1e-6)), 3)
                 fracs = [i / n for i in range(n)]
             else:
                 n = max(n, 1)
@@ -596,8 +598,9 @@ def build_skeleton(
         b = xy[smp.nxt[lp]] - xy[lp]
         theta = np.zeros(smp.n)
         theta[lp] = np.arctan2(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0], (a * b).sum(1))
-        rel = theta[lp] - 0.5 * (theta[smp.prv[lp]] + theta[smp.nxt[lp]])
-        for v in lp[np.abs(rel) > kink_limit].tolist():
+        at = np.abs(theta)
+        rel = at[lp] - 0.5 * (at[smp.prv[lp]] + at[smp.nxt[lp]])
+        for v in lp[rel > kink_limit].tolist():
             if v in splits:
                 continue
             if np.any(degree[comp[fan(v)]] >= 3):
