@@ -282,6 +282,7 @@ def build_skeleton(
     cocircular_tol: float | None = None,
     flip_limit: float = FLIP_LIMIT,
     kink_limit: float = KINK_LIMIT,
+    node_merge: float = 0.25,
 ) -> Skeleton:
     """Clusters, branches, pruning, grafting, closing and the §4.6 guards."""
     smp = tr.samples
@@ -303,6 +304,11 @@ def build_skeleton(
     dev1 = np.abs(np.hypot(*(xy[qn] - cc[ta]).T) - rad[ta])
     dev2 = np.abs(np.hypot(*(xy[qa] - cc[na]).T) - rad[na])
     merge = np.maximum(dev1, dev2) <= tol
+    # circumcentres closer than a fraction of the spacing: one Voronoi vertex at this resolution
+    # (only between singular faces: a short S-S branch collapses into one node)
+    singular = (nbr >= 0).all(axis=1)
+    close = np.hypot(*(cc[ta] - cc[na]).T) <= node_merge * smp.spacing
+    merge |= close & singular[ta] & singular[na]
     g = coo_matrix((np.ones(int(merge.sum())), (ta[merge], na[merge])), shape=(m, m))
     ncl, comp = connected_components(g, directed=False)
     comp = comp.astype(np.int64)
