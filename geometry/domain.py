@@ -313,11 +313,13 @@ def _loop(raw, what: str) -> np.ndarray:
     if len(arr) < 3:
         raise InputError(f"{what}: needs at least 3 distinct points, got {len(arr)}")
     ring = LinearRing(arr)
-    if abs(signed_area(arr)) <= 1e-12 * scale * scale:
+    if abs(signed_area(arr)) <= 1e-12 * scale * scale and _collinear(arr):
         raise InputError(f"{what}: zero area (all points collinear)")
     if not ring.is_simple:
         where = _self_intersection(arr)
         raise InputError(f"{what}: self-intersecting near ({where[0]:.6g}, {where[1]:.6g})")
+    if abs(signed_area(arr)) <= 1e-12 * scale * scale:
+        raise InputError(f"{what}: zero area")
     return arr
 
 
@@ -341,6 +343,11 @@ def _point(raw, what: str) -> np.ndarray:
     if not np.isfinite(arr).all():
         raise InputError(f"{what}: not finite (NaN or inf)")
     return arr
+
+
+def _collinear(arr: np.ndarray) -> bool:
+    d = arr - arr[0]
+    return bool(np.linalg.matrix_rank(d, tol=1e-12 * max(float(np.abs(d).max()), 1e-300)) < 2)
 
 
 def _self_intersection(arr: np.ndarray) -> tuple[float, float]:
