@@ -96,7 +96,8 @@ def format_expr(expr) -> str:
 
 
 def _cycle(cycle, pole) -> str:
-    return "(" + " ".join(f"{n}@" if n == pole else n for n in cycle) + ")"
+    marked = cycle.index(pole) if pole in cycle else -1  # one '@' only, even if a name repeats
+    return "(" + " ".join(f"{n}@" if i == marked else n for i, n in enumerate(cycle)) + ")"
 
 
 def _weight(w) -> str:
