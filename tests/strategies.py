@@ -1,0 +1,42 @@
+"""Hypothesis strategies for coarse quad meshes: grids, annuli, topology 0, and random edits."""
+
+from __future__ import annotations
+
+from hypothesis import strategies as st
+
+from topofind.engine.examples import annulus, grid, topology_0
+
+
+@st.composite
+def base_meshes(draw):
+    """A small valid coarse mesh: a grid, an annulus or the paper's topology 0."""
+    kind = draw(st.sampled_from(["grid", "annulus", "topology0"]))
+    if kind == "grid":
+        return grid(draw(st.integers(1, 4)), draw(st.integers(1, 4)))
+    if kind == "annulus":
+        return annulus(draw(st.integers(3, 6)), draw(st.integers(1, 3)))
+    return topology_0()
+
+
+def halfedges(mesh):
+    return sorted((u, v) for u in mesh.halfedge for v in mesh.halfedge[u])
+
+
+@st.composite
+def edited_meshes(draw, library, max_steps: int = 3):
+    """A base mesh after a few random rule applications (refused ones are skipped)."""
+    from topofind.engine import apply_rule
+    from topofind.errors import RuleRefused
+
+    mesh = draw(base_meshes())
+    names = sorted(library)
+    for _ in range(draw(st.integers(0, max_steps))):
+        rule = library[draw(st.sampled_from(names))]
+        site = draw(st.sampled_from(halfedges(mesh)))
+        try:
+            apply_rule(mesh, rule, site)
+        except RuleRefused:
+            pass
+        if mesh.number_of_faces() > 400:
+            break
+    return mesh
