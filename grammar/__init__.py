@@ -80,6 +80,8 @@ def load_library(extra_dirs: Iterable[str | Path] = (), override: bool = False) 
     >>> "J" in lib and lib["J"].actions[0].name
     'collapse_strip'
     """
+    if isinstance(extra_dirs, (str, Path)):
+        extra_dirs = [extra_dirs]
     folders = [builtin_rules_dir(), *(Path(d) for d in extra_dirs)]
     library: dict[str, Rule] = {}
     for folder in folders:

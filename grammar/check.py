@@ -234,7 +234,7 @@ class _Checker:
 
     # -- match ----------------------------------------------------------------------------------
     def face_shape(self, cycle, pole, span, what: str) -> None:
-        if not isinstance(cycle, tuple) or not cycle:
+        if not isinstance(cycle, (tuple, list)) or not cycle:
             self.fail(span, f"{what} has no vertices")
         for n in cycle:
             self.name(n, span, "a vertex")
@@ -257,7 +257,7 @@ class _Checker:
 
     def match(self) -> bool:
         rule = self.rule
-        if not isinstance(rule.match, tuple) or not rule.match:
+        if not isinstance(rule.match, (tuple, list)) or not rule.match:
             self.fail(rule.span, "the match block is empty: it needs a face or an edge pattern first")
         first = rule.match[0]
         if not isinstance(first, (FacePattern, EdgePattern)):

@@ -63,7 +63,13 @@ class DslError(Exception):
 
 
 class DslSyntaxError(DslError):
-    """The text is not in the rule language (or not UTF-8 text at all)."""
+    """The text is not in the rule language (or not UTF-8 text at all).
+
+    ``expected`` holds the names of the grammar terminals that would have been accepted (empty
+    when not known); the message already says them in user-facing words.
+    """
+
+    expected: frozenset = frozenset()
 
 
 class DslSemanticError(DslError):

@@ -37,7 +37,8 @@ Structure
   ``where EXPR;``, ``forbid { ... }`` (the rule applies only if the block does **not** match) and
   ``require { ... }`` (it applies only if the block matches).
 * Names of vertices are ``[A-Za-z_][A-Za-z0-9_]*``. The keywords ``rule match where forbid require
-  replace face edge vertex on not and or collapse split strip`` cannot be used as names.
+  replace face edge vertex on not and or collapse split strip`` cannot be used as names; they only
+  match whole words (``rules`` is a name, not ``rule`` followed by ``s``).
 
 Patterns (inside ``match``, ``forbid`` and ``require``)
 -------------------------------------------------------
@@ -278,7 +279,7 @@ def _syntax_error(parser: Lark, exc: UnexpectedInput, text: str, path: str) -> D
         else:
             message = f"expected {_expected_words(parser, expected)}, found {_found_word(parser, token)}"
         err = DslSyntaxError(path, line, column, message, context_line(text, line, column))
-        err.expected = expected
+        err.expected = frozenset(expected)
         return err
     if isinstance(exc, UnexpectedCharacters):
         line, column = exc.line or 1, exc.column or 1
@@ -291,7 +292,7 @@ def _syntax_error(parser: Lark, exc: UnexpectedInput, text: str, path: str) -> D
         else:
             message = f"unexpected {_char_word(ch)}"
         err = DslSyntaxError(path, line, column, message, context_line(text, line, column))
-        err.expected = allowed
+        err.expected = frozenset(allowed)
         return err
     line, column = getattr(exc, "line", 1) or 1, getattr(exc, "column", 1) or 1
     return DslSyntaxError(path, max(line, 1), max(column, 1), "syntax error")
