@@ -2,7 +2,8 @@
 
 Stages, each kept in arrays so that `topofind.geometry.draw` can show them:
 
-1. `triangulate`: scipy's Delaunay (Qhull, deterministic) of the samples and point features.
+1. `triangulate`: scipy's Delaunay (Qhull) of the samples and point features, with a seeded
+   1e-10 jitter (deterministic).
    A boundary edge missing from the triangulation or encroached from inside (its opposite angle
    obtuse) is split at its midpoint and the samples are triangulated again; on such a
    Gabriel-conforming triangulation every kept triangle has its circumcentre inside the domain
@@ -46,7 +47,7 @@ from topofind.errors import InputError
 from .domain import Domain
 from .sampling import Samples
 
-__all__ = ["Triangulation", "Skeleton", "Branch", "triangulate", "build_skeleton", "DecompositionError"]
+__all__ = ["delaunay_input", "Triangulation", "Skeleton", "Branch", "triangulate", "build_skeleton", "DecompositionError"]
 
 FLIP_LIMIT = math.pi / 2
 KINK_LIMIT = math.pi / 8
@@ -91,7 +92,21 @@ def _circumcentres(xy: np.ndarray, tri: np.ndarray) -> tuple[np.ndarray, np.ndar
     return a + np.column_stack([ux, uy]), np.hypot(ux, uy)
 
 
-def triangulate(domain: Domain, samples: Samples, max_rounds: int = 16, max_samples: int | None = None) -> Triangulation:
+def delaunay_input(xy: np.ndarray, seed: int = 0, jitter_rel: float = 1e-10) -> np.ndarray:
+    """The points given to Qhull: centred, with a seeded jitter of ``jitter_rel`` of the extent."""
+    c = xy - xy.mean(axis=0)
+    scale = float(np.abs(c).max()) or 1.0
+    return c + np.random.default_rng(seed).uniform(-1.0, 1.0, xy.shape) * (jitter_rel * scale)
+
+
+def triangulate(
+    domain: Domain,
+    samples: Samples,
+    max_rounds: int = 16,
+    max_samples: int | None = None,
+    seed: int = 0,
+    jitter_rel: float = 1e-10,
+) -> Triangulation:
     """Conforming Delaunay triangulation of the samples, trimmed to the domain.
 
     Raises
@@ -109,8 +124,12 @@ def triangulate(domain: Domain, samples: Samples, max_rounds: int = 16, max_samp
         xy = samples.xy
         n = len(xy)
         t0 = time.perf_counter()
+        # Qhull is slow on perfectly structured samples (collinear sides, co-circular arcs): a
+        # seeded, deterministic jitter of 1e-10 of the extent goes into the triangulation only
+        # (as the authors' +-1e-12 jitter); positions and circumcentres use the exact samples,
+        # and the co-circular clustering absorbs whichever diagonal results.
         try:
-            dt = Delaunay(xy)
+            dt = Delaunay(delaunay_input(xy, seed, jitter_rel))
         except Exception as exc:  # Qhull errors on degenerate input
             raise InputError(f"triangulation failed: {exc}".splitlines()[0]) from None
         t_del = time.perf_counter() - t0
