@@ -9,6 +9,7 @@ Nothing is written when any stage fails.
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import sys
@@ -36,7 +37,7 @@ def _number(text: str) -> float:
     try:
         return float(text)
     except ValueError:
-        raise InputError(f"--spacing: expected a number, got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
 
 
 def _ext(path: str) -> str:
