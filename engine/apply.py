@@ -65,13 +65,13 @@ def apply_batch(mesh: QuadMesh, steps: Sequence[tuple[CompiledRule, tuple[int, i
             if leftover:  # pragma: no cover - propagate() empties the worklist
                 raise PropagationError(f"faces {leftover} still have hanging vertices")
     except NoMatch as exc:
-        raise RuleRefused(f"{exc}") from None
+        raise RuleRefused(f"{exc}", "no_match") from None
     except PropagationError as exc:
-        raise RuleRefused(f"{label}: propagation failed: {exc}") from None
+        raise RuleRefused(f"{label}: propagation failed: {exc}", "propagation") from None
     except CollapseError as exc:
-        raise RuleRefused(f"{label}: {exc}") from None
+        raise RuleRefused(f"{label}: {exc}", "collapse") from None
     except MeshError as exc:
-        raise RuleRefused(f"{label}: the result would not be a valid mesh: {exc}") from None
+        raise RuleRefused(f"{label}: the result would not be a valid mesh: {exc}", "invalid_result") from None
     return ApplyResult(
         tuple((r.name, s) for r, s in steps),
         regridded,

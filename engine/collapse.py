@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from .mesh import MeshError, QuadMesh
 from .strips import Strip, strip_of_edge
+from .validity import vertex_problem
 
 __all__ = ["CollapseError", "collapse_strip", "rung_components"]
 
@@ -151,15 +152,17 @@ def collapse_strip(mesh: QuadMesh, u: int, v: int) -> Strip:
             f"collapsing the strip through {u}-{v} would change the Euler characteristic "
             f"from {euler_before} to {mesh.euler()}"
         )
+    touched = set(rep.values())
+    for f, _, _, _ in rewritten:
+        touched.update(mesh.face[f])
+    for x in sorted(touched):
+        problem = vertex_problem(mesh, x) if x in mesh.vertex else None
+        if problem:
+            raise CollapseError(f"collapsing the strip through {u}-{v} would pinch the mesh: {problem[1]}")
     after: set[int] = set()
     seen.clear()
-    for x in set(rep.values()):
+    for x in sorted(set(rep.values())):
         if x in mesh.vertex and x not in seen and mesh.is_boundary_vertex(x):
-            out = [w for w, fc in mesh.halfedge[x].items() if fc is None]
-            if len(out) > 1:
-                raise CollapseError(
-                    f"collapsing the strip through {u}-{v} would pinch the boundary at vertex {x}"
-                )
             loop = _loop_through(mesh, x)
             seen.update(loop)
             after.add(min(loop))

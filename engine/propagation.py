@@ -39,16 +39,22 @@ def propagate(mesh: QuadMesh, faces: Iterable[int]) -> int:
     work = deque(sorted(set(faces)))
     queued = set(work)
     steps = 0
-    limit = 4 * (mesh.number_of_faces() + 16)
+    # A valid propagation re-grids each face a bounded number of times (once per front crossing
+    # it). A strip that crosses itself can feed its own front forever: stop it with a bound on
+    # the re-griddings and on the growth, both fixed from the size at the start.
+    step_limit = 8 * (mesh.number_of_faces() + 16)
+    vertex_limit = 8 * (mesh.number_of_vertices() + 64)
     while work:
         f = work.popleft()
         queued.discard(f)
         if f not in mesh.face or not mesh.hanging.get(f):
             continue
         steps += 1
-        if steps > limit:
-            raise PropagationError(f"propagation did not settle after {limit} face re-griddings")
-        limit += 4
+        if steps > step_limit or mesh.number_of_vertices() > vertex_limit:
+            raise PropagationError(
+                f"the propagation does not settle (stopped after {steps - 1} re-griddings at face {f}): "
+                f"a strip crosses itself and feeds its own front"
+            )
         for g in _regrid_face(mesh, f):
             if g not in queued:
                 queued.add(g)

@@ -69,6 +69,7 @@ PREDICATE_FUNCTIONS: dict[str, Callable] = {
     "same_strip": _pred_same_strip,
     "closed_strip": lambda mesh, a, b: strip_of_edge(mesh, a, b).closed,
     "strip_length": lambda mesh, a, b: len(strip_of_edge(mesh, a, b)),
+    "adjacent": lambda mesh, a, b: mesh.has_edge(a, b),
 }
 
 _CMP = {
@@ -224,6 +225,8 @@ class CompiledRule:
     require: list
     on_sides: dict  # (u, v) names -> [new vertex names ordered from u to v]
     edge_anchor: bool
+    new_chords: tuple = ()  # edges the replacement draws between matched vertices (diagonals)
+    position_weights: tuple = ()  # (new vertex, ((source, normalised float weight), ...)), in order
     _site_kind: str = field(default="half-edge")
 
     @property
@@ -296,17 +299,23 @@ class CompiledRule:
         env = dict(m.bindings)
         if rule.actions:
             return self._run_actions(mesh, env)
-        cycles = {f: list(mesh.face[f]) for f in m.faces}
+        for x, y in self.new_chords:
+            if mesh.has_edge(env[x], env[y]):
+                # a safety net, not a matching condition: a sound rule forbids this itself
+                raise MeshError(
+                    f"rule {self.name} draws edge {x}-{y}, but {env[x]}-{env[y]} is already an edge "
+                    f"of the mesh (the edge would be doubled)"
+                )
         for f in m.faces:
             mesh.delete_face(f)
-        for nv in rule.new_vertices:
-            total = sum(w for _, w in nv.weights)
-            pos = [0.0, 0.0, 0.0]
-            for name, w in nv.weights:
-                p = mesh.xyz(env[name])
-                for k in range(3):
-                    pos[k] += float(w / total) * p[k]
-            env[nv.name] = mesh.add_vertex(pos)
+        for name, weights in self.position_weights:
+            x = y = z = 0.0
+            for src, w in weights:
+                p = mesh.xyz(env[src])
+                x += w * p[0]
+                y += w * p[1]
+                z += w * p[2]
+            env[name] = mesh.add_vertex((x, y, z))
         for nf in rule.new_faces:
             mesh.add_face([env[n] for n in nf.cycle], pole=env[nf.pole] if nf.pole else None)
         touched = []
@@ -317,7 +326,6 @@ class CompiledRule:
                 continue  # a boundary side: nothing to conform to
             mesh.insert_on_side(g, b, a, [env[n] for n in reversed(names)])
             touched.append(g)
-        del cycles
         return touched
 
     def _run_actions(self, mesh: QuadMesh, env: dict) -> list[int]:
@@ -382,4 +390,20 @@ def compile_rule(rule: ast.Rule) -> CompiledRule:
         t = Fraction(w.get(v, 0)) / sum(w.values())
         on_sides.setdefault((u, v), []).append((t, nv.name))
     ordered = {side: [name for _, name in sorted(items)] for side, items in on_sides.items()}
-    return CompiledRule(rule, plan, forbid, require, ordered, edge_anchor)
+    sides = set()  # every edge the matched faces already have (the region's sides and inner edges)
+    for p in rule.match:
+        if isinstance(p, ast.FacePattern):
+            k = len(p.cycle)
+            sides.update(frozenset((p.cycle[i], p.cycle[(i + 1) % k])) for i in range(k))
+    chords = set()
+    for nf in rule.new_faces:
+        n = len(nf.cycle)
+        for i in range(n):
+            x, y = nf.cycle[i], nf.cycle[(i + 1) % n]
+            if x in match_names and y in match_names and frozenset((x, y)) not in sides:
+                chords.add(tuple(sorted((x, y))))
+    weights = tuple(
+        (nv.name, tuple((src, float(w / sum(x for _, x in nv.weights))) for src, w in nv.weights))
+        for nv in rule.new_vertices
+    )
+    return CompiledRule(rule, plan, forbid, require, ordered, edge_anchor, tuple(sorted(chords)), weights)

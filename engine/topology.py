@@ -118,4 +118,9 @@ def vertex_index(mesh: QuadMesh, v: int) -> Fraction:
 
 def index_sum(mesh: QuadMesh) -> Fraction:
     """Sum of the vertex indices; equals the Euler characteristic on a valid mesh."""
-    return sum((vertex_index(mesh, v) for v in mesh.vertex), Fraction(0))
+    total = 0  # in quarters, with integers: this runs after every checked edit
+    pole_faces = mesh._pole_faces
+    for v, nbrs in mesh.halfedge.items():
+        regular = 3 if mesh.is_boundary_vertex(v) else 4
+        total += regular - len(nbrs) + pole_faces.get(v, 0)
+    return Fraction(total, 4)

@@ -57,32 +57,9 @@ def problems(mesh: QuadMesh, euler: int | None = None, boundaries: int | None = 
             if he.get(a, {}).get(b) != f:
                 out.append(Problem("halfedge", f"half-edge {a}->{b} does not point to face {f}", (a, b), (f,)))
     for v in sorted(mesh.vertex):
-        nbrs = he[v]
-        if not nbrs:
-            out.append(Problem("isolated_vertex", f"vertex {v} belongs to no face", (v,)))
-            continue
-        gaps = [w for w, fc in nbrs.items() if fc is None]
-        if len(gaps) > 1:
-            out.append(Problem("non_manifold_vertex", f"vertex {v} lies on {len(gaps)} boundary passes (pinched)", (v,)))
-            continue
-        # walk the fan of faces around v: it must reach every face once. On the boundary, start
-        # at the edge w -> v that has no face, so that v -> w has one.
-        faces_around = [fc for fc in nbrs.values() if fc is not None]
-        starts = [w for w in nbrs if he[w][v] is None]
-        start = starts[0] if starts else next(iter(nbrs))
-        count, w, seen = 0, start, set()
-        while True:
-            fc = nbrs.get(w)
-            if fc is None or fc in seen:
-                break
-            seen.add(fc)
-            count += 1
-            cyc = mesh.face[fc]
-            w = cyc[cyc.index(v) - 1]  # edge v-w is the next one around v
-            if w == start:
-                break
-        if count != len(faces_around):
-            out.append(Problem("non_manifold_vertex", f"the faces around vertex {v} form more than one fan", (v,)))
+        problem = vertex_problem(mesh, v)
+        if problem:
+            out.append(Problem(problem[0], problem[1], (v,)))
     chi = mesh.euler()
     if not any(p.kind in ("not_quad", "bad_pseudo_quad", "hanging") for p in out):
         s = index_sum(mesh)
@@ -95,6 +72,36 @@ def problems(mesh: QuadMesh, euler: int | None = None, boundaries: int | None = 
         if nb != boundaries:
             out.append(Problem("boundaries", f"{nb} boundary loops, expected {boundaries}"))
     return out
+
+
+def vertex_problem(mesh: QuadMesh, v: int) -> tuple[str, str] | None:
+    """Whether vertex v is isolated or not manifold: (kind, message), or None if it is fine.
+
+    Manifold means its faces form one fan, closed inside and with one gap on the boundary.
+    """
+    he = mesh.halfedge
+    nbrs = he[v]
+    if not nbrs:
+        return "isolated_vertex", f"vertex {v} belongs to no face"
+    starts = [w for w in nbrs if he[w][v] is None]  # edges w -> v with no face: fan starts
+    if len(starts) > 1:
+        return "non_manifold_vertex", f"vertex {v} lies on {len(starts)} boundary passes (pinched)"
+    n_faces = sum(1 for fc in nbrs.values() if fc is not None)
+    start = starts[0] if starts else next(iter(nbrs))
+    count, w, seen = 0, start, set()
+    while True:
+        fc = nbrs.get(w)
+        if fc is None or fc in seen:
+            break
+        seen.add(fc)
+        count += 1
+        cyc = mesh.face[fc]
+        w = cyc[cyc.index(v) - 1]  # edge v-w is the next one around v
+        if w == start:
+            break
+    if count != n_faces:
+        return "non_manifold_vertex", f"the faces around vertex {v} form more than one fan"
+    return None
 
 
 def is_valid(mesh: QuadMesh, **expected) -> bool:

@@ -207,5 +207,6 @@ PREDICATES: dict[str, tuple[tuple[int, ...], bool]] = {
     "same_strip": ((4,), False),  # edges (a, b) and (c, d) lie in one strip
     "closed_strip": ((2,), False),  # the strip through edge (a, b) is closed
     "strip_length": ((2,), True),  # number of faces of the strip through (a, b)
+    "adjacent": ((2,), False),  # a and b are joined by an edge (anywhere in the mesh)
 }
 ACTIONS = ("collapse_strip", "split_strip")

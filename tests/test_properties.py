@@ -11,7 +11,7 @@ from topofind.engine import apply_rule, boundary_loops, index_sum, problems
 from topofind.engine.library import builtin_library
 from topofind.errors import RuleRefused
 
-from .strategies import base_meshes, edited_meshes, halfedges
+from strategies import base_meshes, edited_meshes, halfedges
 
 LIBRARY = builtin_library()
 NAMES = sorted(LIBRARY)

@@ -21,6 +21,17 @@ class InputError(TopofindError, ValueError):
 
 
 class RuleRefused(TopofindError):
-    """A rule (or batch, or sequence) cannot apply here; the mesh is left as it was."""
+    """A rule (or batch, or sequence) cannot apply here; the mesh is left as it was.
+
+    ``kind`` says why: ``"no_match"`` (the pattern or a condition does not hold there),
+    ``"propagation"`` (the strips cannot absorb the change), ``"collapse"`` (a strip collapse would
+    pinch or delete a boundary), or ``"invalid_result"``: the rewrite itself would have broken the
+    mesh (a non-manifold edge, an edge drawn twice). The last one means the rule lacks a condition:
+    `topofind verify` reports it as a counterexample.
+    """
 
     exit_code = 1
+
+    def __init__(self, message: str, kind: str = "no_match"):
+        super().__init__(message)
+        self.kind = kind
