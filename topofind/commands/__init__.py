@@ -14,4 +14,8 @@ COMMAND_MODULES = [
     "verify",
     "table1",
     "decompose",
+    "densify",
+    "pattern",
+    "relax",
+    "formfind",
 ]
