@@ -29,12 +29,26 @@ class NoMatch(Exception):
     """The rule does not match at this site; the message says why."""
 
 
-@dataclass(frozen=True)
 class Match:
-    rule: "CompiledRule"
-    site: tuple[int, int]
-    bindings: dict[str, int]
-    faces: tuple[int, ...]  # matched face keys, in pattern order
+    """A match: the rule, its site, the matched faces, and the bindings of the rule's names.
+
+    Bindings are built on first use: enumerating every match of a big mesh stays cheap.
+    """
+
+    __slots__ = ("rule", "site", "faces", "_env", "_names", "_values")
+
+    def __init__(self, rule, site, env, faces, names=None, values=None):
+        self.rule, self.site, self.faces = rule, site, faces
+        self._env, self._names, self._values = env, names, values
+
+    @property
+    def bindings(self) -> dict[str, int]:
+        if self._env is None:
+            self._env = dict(zip(self._names, self._values))
+        return self._env
+
+    def __repr__(self) -> str:
+        return f"Match({self.rule.name}@{self.site}, faces={self.faces})"
 
 
 # ---------------------------------------------------------------------------- predicates
@@ -281,12 +295,50 @@ class CompiledRule:
                 yield (u, v)
 
     def matches(self, mesh: QuadMesh) -> Iterator[Match]:
-        """Every match of the rule in the mesh (sites in key order)."""
+        """Every match of the rule in the mesh, in a deterministic order.
+
+        One-face rules without blocks take a fast path: walk the faces (in key order) and their
+        rotations instead of trying every half-edge; the result is the same set of matches.
+        """
+        if self._one_face:
+            yield from self._one_face_matches(mesh)
+            return
         for u, v in self.sites(mesh):
             try:
                 yield self.match(mesh, u, v)
             except NoMatch:
                 continue
+
+    @property
+    def _one_face(self) -> bool:
+        r = self.rule
+        return len(r.match) == 1 and isinstance(r.match[0], ast.FacePattern) and not r.forbid and not r.require
+
+    def _one_face_matches(self, mesh: QuadMesh) -> Iterator[Match]:
+        pattern = self.rule.match[0]
+        names = pattern.cycle
+        n = len(names)
+        pole_at = names.index(pattern.pole) if pattern.pole is not None else None
+        where = self.rule.where
+        face_pole = mesh.face_pole
+        for f in sorted(mesh.face):
+            cycle = mesh.face[f]
+            if len(cycle) != n:
+                continue
+            pole = face_pole.get(f)
+            if (pole is None) != (pole_at is None):
+                continue
+            for i in range(n):
+                rotated = cycle[i:] + cycle[:i]
+                if pole_at is not None and rotated[pole_at] != pole:
+                    continue
+                if where is not None:
+                    env = dict(zip(names, rotated))
+                    if not _evaluate(where, mesh, env):
+                        continue
+                    yield Match(self, (rotated[0], rotated[1]), env, (f,))
+                else:
+                    yield Match(self, (rotated[0], rotated[1]), None, (f,), names, rotated)
 
     # -- rewriting --------------------------------------------------------------
 
