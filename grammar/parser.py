@@ -69,7 +69,7 @@ comparison; parentheses group. The atoms are calls of the predicates of
 
 * truth values: ``boundary(a)``, ``boundary(a, b)``, ``interior(a)``, ``interior(a, b)``,
   ``corner(a)``, ``pole(a)``, ``feature(a)``, ``singular(a)``, ``same_strip(a, b, c, d)``,
-  ``closed_strip(a, b)``;
+  ``closed_strip(a, b)``, ``adjacent(a, b)`` (an edge joins them anywhere in the mesh);
 * numbers, which must be compared with ``== != < <= > >=`` and an integer: ``valence(a) == 2``,
   ``strip_length(a, b) > 3``.
 
