@@ -27,6 +27,7 @@ True
 
 from __future__ import annotations
 
+import contextvars
 import json
 import math
 import os
@@ -52,8 +53,15 @@ __all__ = [
 ]
 
 
-def read_mesh(path: str | os.PathLike) -> QuadMesh:
+_ALLOW_POLYGONS = contextvars.ContextVar("allow_polygons", default=False)
+
+
+def read_mesh(path: str | os.PathLike, allow_polygons: bool = False) -> QuadMesh:
     """Read a coarse mesh from an OBJ, topofind JSON or COMPAS (0.x, 1.x, 2.x) JSON file.
+
+    With ``allow_polygons``, faces that are neither quads nor pseudo-quads (n-gons, triangles
+    without a pole) are read as they are, for ``topofind info`` to report them as problems;
+    a non-manifold edge is still an error.
 
     ``.obj`` files are read as OBJ (by extension); anything else must be JSON, and the content
     tells which JSON format it is (see `sniff_json`).
@@ -71,6 +79,18 @@ def read_mesh(path: str | os.PathLike) -> QuadMesh:
     InputError
         On any problem with the file, naming it.
     """
+    from .compas_json import mesh_from_compas_dict
+    from .obj import read_obj
+    from .topofind_json import mesh_from_dict
+
+    token = _ALLOW_POLYGONS.set(allow_polygons)
+    try:
+        return _read_mesh(path)
+    finally:
+        _ALLOW_POLYGONS.reset(token)
+
+
+def _read_mesh(path):
     from .compas_json import mesh_from_compas_dict
     from .obj import read_obj
     from .topofind_json import mesh_from_dict
@@ -311,7 +331,7 @@ def build_mesh(
             if v not in vertices:
                 raise fail(fkey, f"face {fkey + base} names unknown vertex {v + base}")
         problem = face_problem(fkey, cycle, poles.get(fkey), base)
-        if problem:
+        if problem and not (_ALLOW_POLYGONS.get() and len(set(cycle)) == len(cycle) >= 3 and fkey not in poles):
             raise fail(fkey, problem)
         n = len(cycle)
         for i in range(n):

@@ -167,3 +167,14 @@ def test_table1_main_job(capsys, tmp_path):
     assert code == 0
     assert "8 of 256 edge choices" in out
     assert len(list(tmp_path.glob("topology-*.json"))) == 16
+
+
+def test_info_reports_faces_that_are_not_quads(capsys, tmp_path):
+    obj = tmp_path / "pentagon.obj"
+    obj.write_text("v 0 0 0\nv 1 0 0\nv 2 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4 5\n")
+    code, out, _ = run(capsys, "info", obj, "--json")
+    info = json.loads(out)
+    assert code == 0 and info["other_faces"] == 1 and not info["valid"]
+    assert any("5-gon" in p for p in info["problems"])
+    code, _, err = run(capsys, "apply", obj, "--sequence", "K@(0,1)")
+    assert code == 2 and "5 vertices" in err

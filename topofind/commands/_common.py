@@ -20,10 +20,10 @@ def load_library(rules_dirs=(), override: bool = False):
         raise InputError(f"cannot read rules: {exc}") from None
 
 
-def read_mesh(path):
+def read_mesh(path, allow_polygons: bool = False):
     from topofind.formats import read_mesh as _read
 
-    return _read(path)
+    return _read(path, allow_polygons=allow_polygons)
 
 
 def write_mesh(mesh, path):

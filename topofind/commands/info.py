@@ -17,7 +17,7 @@ def register(sub) -> None:
 def run(args) -> int:
     from topofind.engine.summary import format_summary, summarize
 
-    summary = summarize(read_mesh(args.mesh))
+    summary = summarize(read_mesh(args.mesh, allow_polygons=True))
     if args.json:
         keys = ["vertices", "edges", "faces", "euler", "boundaries", "quads", "pseudo_quads",
                 "other_faces", "poles", "strips", "singularities", "valid", "problems"]
