@@ -18,4 +18,5 @@ COMMAND_MODULES = [
     "pattern",
     "relax",
     "formfind",
+    "frame",
 ]
