@@ -182,8 +182,20 @@ def get_parser() -> Lark:
                     propagate_positions=True,
                     maybe_placeholders=False,
                     postlex=_WholeWords(),
+                    cache=True,  # the LALR tables, kept in the temp folder: 3x faster start-up
                 )
     return _parser
+
+
+def grammar_parser() -> Lark:
+    """A fresh, uncached parser of ``rules.lark`` that keeps its grammar (for `from_lark` fuzzing).
+
+    `get_parser` loads cached LALR tables, which do not carry the grammar object.
+    """
+    return Lark.open(
+        GRAMMAR_FILE, rel_to=__file__, parser="lalr", strict=True, propagate_positions=True,
+        maybe_placeholders=False, postlex=_WholeWords(),
+    )
 
 
 def clear_parser_cache() -> None:

@@ -36,7 +36,7 @@ from topofind.grammar.ast import (
     VertexType,
 )
 from topofind.grammar.check import KEYWORDS, normalise_rule
-from topofind.grammar.parser import get_parser
+from topofind.grammar.parser import get_parser, grammar_parser
 from topofind.grammar.printer import NO_SPAN, format_rules, without_spans
 
 _HEALTH = [HealthCheck.too_slow, HealthCheck.filter_too_much, HealthCheck.data_too_large]
@@ -94,13 +94,13 @@ RAW_TERMINALS = {
 
 
 @FUZZ_LARK
-@given(from_lark(get_parser(), explicit=RAW_TERMINALS))
+@given(from_lark(grammar_parser(), explicit=RAW_TERMINALS))
 def test_grammar_strings_only_raise_dsl_errors(text):
     parse_or_dsl_error(text)
 
 
 @FUZZ_LARK
-@given(from_lark(get_parser(), explicit=_spaced_terminals()))
+@given(from_lark(grammar_parser(), explicit=_spaced_terminals()))
 def test_spaced_grammar_strings_parse_and_round_trip(text):
     rules = parse_or_dsl_error(text, check=False)
     if rules is None:
