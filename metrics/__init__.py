@@ -1,0 +1,1 @@
+"""This stage is being written; the package exists so that installs succeed."""
