@@ -1,1 +1,38 @@
-"""This stage is being written; the package exists so that installs succeed."""
+"""Relaxation: constrained, area-weighted smoothing of dense meshes on a surface (grammar.md §6).
+
+Functions work on plain arrays (``vertices (n, 3)``, ``faces`` as index lists or a padded array);
+`PolyMesh` is the small adapter that derives edges, boundary loops and incidence matrices.
+
+Examples
+--------
+>>> import numpy as np
+>>> from topofind.relaxation import PolyMesh, relax
+>>> from topofind.geometry.surfaces import WilliamsSurface
+>>> m = PolyMesh.grid(8, 8, size=(20.0, 20.0), origin=(25.0, 0.0))
+>>> r = relax(m, surface=WilliamsSurface(), iterations=5)
+>>> r.iterations, r.stop_reason
+(5, 'iterations')
+"""
+
+from .constraints import CurveConstraint, detect_corners, make_space, nurbs_closest_point, project_to_polylines
+from .mesh import PolyMesh, face_areas, pad_faces, read_mesh_json, vertex_areas, write_mesh_json
+from .smoothing import AreaSmoother, CentroidSmoother, RelaxationError, RelaxResult, relax
+
+__all__ = [
+    "PolyMesh",
+    "pad_faces",
+    "face_areas",
+    "vertex_areas",
+    "read_mesh_json",
+    "write_mesh_json",
+    "relax",
+    "RelaxResult",
+    "RelaxationError",
+    "AreaSmoother",
+    "CentroidSmoother",
+    "CurveConstraint",
+    "detect_corners",
+    "make_space",
+    "nurbs_closest_point",
+    "project_to_polylines",
+]
