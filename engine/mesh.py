@@ -214,6 +214,8 @@ class QuadMesh:
                     self._add_face_raw(key, cycle, pole)
                     if hanging:
                         self.hanging[key] = hanging
+                elif op == "insert":
+                    self._undo_insert(*entry[1:])
                 elif op == "attr":
                     _, key, name, old = entry
                     if old is _MISSING:
@@ -349,20 +351,62 @@ class QuadMesh:
         """Insert the vertices ``new`` (in order from u to v) on the side ``u -> v`` of a face.
 
         The inserted vertices are recorded as hanging in that face: they are not its corners, and
-        the propagation re-grids the face from its corners.
+        the propagation re-grids the face from its corners. Done in place: O(len(new)).
         """
         cycle = self.face[fkey]
-        pole = self.face_pole.get(fkey)
         n = len(cycle)
         i = cycle.index(u)
         if cycle[(i + 1) % n] != v:
             raise MeshError(f"face {fkey} does not traverse {u}->{v}")
-        hanging = set(self.hanging.get(fkey, ()))
-        self.delete_face(fkey)  # journals the old cycle and hanging set
-        cycle = cycle[: i + 1] + list(new) + cycle[i + 1 :]
-        self.add_face(cycle, key=fkey, pole=pole)
+        he = self.halfedge
+        path = [u, *new, v]
+        for p, q in zip(path, path[1:]):
+            if p not in he or q not in he:
+                raise MeshError(f"face {fkey}: unknown vertex in {path}")
+            if he[p].get(q) is not None:
+                raise MeshError(
+                    f"face {fkey}: edge {p}-{q} would have two faces on the same side "
+                    f"(face {he[p][q]} already traverses {p}->{q}); the mesh would not be manifold"
+                )
+        old_hanging = self.hanging.get(fkey)
+        self._log(("insert", fkey, i, len(new), u, v, set(old_hanging) if old_hanging else None))
+        self._detach_edge(u, v)
+        for p, q in zip(path, path[1:]):
+            self._attach_edge(p, q, fkey)
+        cycle[i + 1 : i + 1] = list(new)
+        hanging = set(old_hanging or ())
         hanging.update(new)
         self.hanging[fkey] = hanging
+
+    def _detach_edge(self, p: int, q: int) -> None:
+        """Remove the face side p -> q (the edge goes if no face is left on the other side)."""
+        he = self.halfedge
+        if he[q].get(p) is None:
+            del he[p][q]
+            he[q].pop(p, None)
+            self._n_edges -= 1
+        else:
+            he[p][q] = None
+
+    def _attach_edge(self, p: int, q: int, fkey: int) -> None:
+        he = self.halfedge
+        if q not in he[p] and p not in he[q]:
+            self._n_edges += 1
+        he[p][q] = fkey
+        if p not in he[q]:
+            he[q][p] = None
+
+    def _undo_insert(self, fkey, i, k, u, v, old_hanging) -> None:
+        cycle = self.face[fkey]
+        path = [u, *cycle[i + 1 : i + 1 + k], v]
+        for p, q in zip(path, path[1:]):
+            self._detach_edge(p, q)
+        del cycle[i + 1 : i + 1 + k]
+        self._attach_edge(u, v, fkey)
+        if old_hanging:
+            self.hanging[fkey] = old_hanging
+        else:
+            self.hanging.pop(fkey, None)
 
     # ------------------------------------------------------------------ local queries
 
