@@ -13,7 +13,7 @@ the transaction around both live in `apply.py`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from fractions import Fraction
 from typing import Callable, Iterator
 
@@ -206,9 +206,9 @@ class _Plan:
             if isinstance(p, ast.FacePattern):
                 n = len(p.cycle)
                 a, b = env[p.cycle[i]], env[p.cycle[(i + 1) % n]]
-                f = mesh.halfedge.get(a, {}).get(b) if mesh.has_edge(a, b) else None
-                if f is None and not mesh.has_edge(a, b):
+                if not mesh.has_edge(a, b):
                     raise NoMatch(f"{what}: {a}-{b} is not an edge")
+                f = mesh.halfedge[a][b]
                 if f in faces:
                     raise NoMatch(f"{what}: face {f} is matched twice")
                 _bind_face(mesh, p, f, i, env, used, what)
@@ -241,7 +241,6 @@ class CompiledRule:
     edge_anchor: bool
     new_chords: tuple = ()  # edges the replacement draws between matched vertices (diagonals)
     position_weights: tuple = ()  # (new vertex, ((source, normalised float weight), ...)), in order
-    _site_kind: str = field(default="half-edge")
 
     @property
     def name(self) -> str:
@@ -268,10 +267,7 @@ class CompiledRule:
             raise NoMatch(f"{what}: a site needs two distinct vertices")
         used = {u: a, v: b}
         faces: list[int] = []
-        if self.edge_anchor:
-            self.plan_run_rest(mesh, env, used, faces, what)
-        else:
-            self.plan.run(mesh, env, used, faces, what)
+        self.plan.run(mesh, env, used, faces, what)  # for an edge anchor: what follows the edge
         if self.rule.where is not None and not _evaluate(self.rule.where, mesh, env):
             raise NoMatch(f"{what}: the condition 'where' does not hold")
         for plan, where in self.forbid:
@@ -281,10 +277,6 @@ class CompiledRule:
             if not _block_matches(plan, where, mesh, env, used, faces):
                 raise NoMatch(f"{what}: a 'require' block does not match")
         return Match(self, (u, v), env, tuple(faces))
-
-    def plan_run_rest(self, mesh, env, used, faces, what):
-        # the edge pattern is the anchor itself; the rest of the match follows it
-        self.plan.run(mesh, env, used, faces, what)
 
     def sites(self, mesh: QuadMesh) -> Iterator[tuple[int, int]]:
         """Candidate anchor sites, in a deterministic order (every half-edge; edges once for J)."""
