@@ -42,11 +42,11 @@ def unique_edges(quads: np.ndarray, triangles: np.ndarray) -> tuple[np.ndarray, 
     triangles = np.asarray(triangles, np.int64).reshape(-1, 3)
     u = np.concatenate([quads.ravel(), triangles.ravel()])
     v = np.concatenate([np.roll(quads, -1, axis=1).ravel(), np.roll(triangles, -1, axis=1).ravel()])
-    pairs = np.column_stack([np.minimum(u, v), np.maximum(u, v)])
-    if len(pairs) == 0:
+    if len(u) == 0:
         return np.zeros((0, 2), np.int64), np.zeros(0, np.int64)
-    edges, counts = np.unique(pairs, axis=0, return_counts=True)
-    return edges, counts
+    n = int(max(u.max(), v.max())) + 1
+    keys, counts = np.unique(np.minimum(u, v) * n + np.maximum(u, v), return_counts=True)
+    return np.column_stack([keys // n, keys % n]), counts
 
 
 @dataclass
