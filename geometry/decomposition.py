@@ -68,10 +68,6 @@ def decompose(
         On a bad spacing or a surface that cannot be evaluated; `DecompositionError` (an
         InputError) when no valid coarse mesh comes out.
     """
-    if domain.curves:
-        raise DecompositionError(
-            f"curve features are not supported by the decomposition yet ({len(domain.curves)} given)"
-        )
     t = {}
     t0 = time.perf_counter()
     samples = sample_domain(domain, spacing, max_samples=max_samples)

@@ -50,7 +50,9 @@ class Domain:
     outer : (n, 2) array, counter-clockwise, first point not repeated
     holes : list of (m, 2) arrays, clockwise
     points : (p, 2) array of point features strictly inside (poles)
-    curves : list of (k, 2) open polylines strictly inside (internal slits)
+    curves : list of (k, 2) open polylines inside (internal slits); a curve with an end on a loop
+        starts there (that point is then also a vertex of the loop)
+    curve_touch : per curve, the loop (0 outer, 1.. holes) its first point lies on, or -1
     corners : (c, 2) array of point features snapped onto the boundary (forced corners)
     point_index : indices (in the input "points") of ``points``; ``corner_index`` likewise
     name : str
@@ -60,6 +62,7 @@ class Domain:
     holes: list = field(default_factory=list)
     points: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
     curves: list = field(default_factory=list)
+    curve_touch: list = field(default_factory=list)
     corners: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
     point_index: list = field(default_factory=list)
     corner_index: list = field(default_factory=list)
@@ -73,11 +76,12 @@ class Domain:
         return [self.outer, *self.holes]
 
     def n_boundaries(self) -> int:
-        return 1 + len(self.holes) + len(self.curves)
+        """Boundary loops of the coarse mesh: curves are welded back, so they do not count."""
+        return 1 + len(self.holes)
 
     def euler(self) -> int:
-        """Euler characteristic: 1 - holes - curve slits (each slit cuts a hole of zero area)."""
-        return 1 - len(self.holes) - len(self.curves)
+        """Euler characteristic of the coarse mesh: 1 - holes (curves lie inside the mesh)."""
+        return 1 - len(self.holes)
 
     def polygon(self) -> Polygon:
         return Polygon(self.outer, [h for h in self.holes])
@@ -165,21 +169,23 @@ class Domain:
         diag = float(np.linalg.norm(outer.max(axis=0) - outer.min(axis=0)))
         tol = 0.01 * diag if snap_tolerance is None else float(snap_tolerance)
 
-        curves = []
-        for i, c in enumerate(data.get("curves") or []):
-            cc = _polyline(c, f"curve {i}")
+        curves_raw = data.get("curves") or []
+        if not isinstance(curves_raw, list):
+            raise InputError(f"{source}: 'curves' must be a list of polylines")
+        curves, curve_touch = [], []
+        loops = [outer, *holes]
+        for i, c in enumerate(curves_raw):
+            cc, touch = _curve(c, i, poly, loops, tol)
             line = LineString(cc)
-            if not line.is_simple:
-                raise InputError(f"curve {i}: self-intersecting")
-            if not poly.contains(line) or poly.boundary.distance(line) <= tol:
-                raise InputError(
-                    f"curve {i}: must lie strictly inside the domain, farther than {tol:.4g} from the "
-                    "boundary (curves touching the boundary are not supported)"
-                )
             for j, other in enumerate(curves):
                 if line.distance(LineString(other)) <= tol:
                     raise InputError(f"curves {j} and {i}: cross or come within {tol:.4g} of each other")
+            if touch >= 0:
+                loops[touch] = _insert_vertex(loops[touch], cc[0])
             curves.append(cc)
+            curve_touch.append(touch)
+        outer, holes = loops[0], loops[1:]
+        poly = Polygon(outer, holes)
 
         points, corners, p_idx, c_idx = [], [], [], []
         raw_points = data.get("points") or []
@@ -217,6 +223,7 @@ class Domain:
             holes=holes,
             points=pts,
             curves=curves,
+            curve_touch=curve_touch,
             corners=np.array(corners, dtype=float).reshape(-1, 2),
             point_index=p_idx,
             corner_index=c_idx,
@@ -331,6 +338,75 @@ def _polyline(raw, what: str) -> np.ndarray:
     if len(dup):
         raise InputError(f"{what}: duplicate consecutive points {int(dup[0])} and {int(dup[0]) + 1}")
     return arr
+
+
+def _curve(raw, i: int, poly: Polygon, loops: list, tol: float) -> tuple[np.ndarray, int]:
+    """Validate curve i; an end within ``tol`` of a loop is snapped onto it and put first.
+
+    Returns the curve and the loop its first point lies on (-1: both ends inside).
+    """
+    what = f"curve {i}"
+    cc = _polyline(raw, what)
+    if len(cc) > 2 and np.array_equal(cc[0], cc[-1]):
+        raise InputError(f"{what}: closed curves are not supported")
+    line = LineString(cc)
+    if not line.is_simple:
+        raise InputError(f"{what}: self-intersecting")
+    rings = [LinearRing(lp) for lp in loops]
+    names = ["the outer loop"] + [f"hole {j}" for j in range(len(loops) - 1)]
+    near = []
+    for end in (0, len(cc) - 1):
+        d = [r.distance(Point(cc[end])) for r in rings]
+        j = int(np.argmin(d))
+        near.append(j if d[j] <= tol else -1)
+    if near[0] >= 0 and near[1] >= 0:
+        raise InputError(f"{what}: both ends on the boundary (a curve cutting the domain is not supported)")
+    touch = max(near)
+    if near[1] >= 0:
+        cc = cc[::-1].copy()
+    if touch >= 0:
+        ring = rings[touch]
+        q = np.array(ring.interpolate(ring.project(Point(cc[0]))).coords[0])
+        cc = cc.copy()
+        cc[0] = q
+        if len(cc) > 1 and np.linalg.norm(cc[1] - q) <= 1e-9 * max(1.0, float(np.abs(q).max())):
+            raise InputError(f"{what}: duplicate consecutive points 0 and 1 after snapping onto the boundary")
+        line = LineString(cc)
+        if not line.is_simple:
+            raise InputError(f"{what}: self-intersecting")
+        # the curve minus a sliver at the snapped end must lie strictly inside
+        first = cc[0] + 1e-6 * (cc[1] - cc[0])
+        inner = LineString(np.vstack([first[None], cc[1:]]))
+        far = LineString(cc[1:]) if len(cc) > 2 else Point(cc[1])
+    else:
+        inner = line
+        far = line
+    for j, r in enumerate(rings):
+        if inner.intersects(r):
+            raise InputError(f"{what}: crosses or touches {names[j]}")
+    if not poly.contains(inner):
+        raise InputError(f"{what}: lies outside the domain")
+    d = float(poly.boundary.distance(far))
+    if d <= tol:
+        raise InputError(
+            f"{what}: comes within {d:.4g} of the boundary (tolerance {tol:.4g}); only an end may touch it"
+        )
+    return cc, touch
+
+
+def _insert_vertex(loop: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """The loop with q (a point on it) as a vertex."""
+    d = np.linalg.norm(loop - q, axis=1)
+    k = int(d.argmin())
+    if d[k] <= 1e-9 * max(1.0, float(np.abs(q).max())):
+        loop = loop.copy()
+        loop[k] = q
+        return loop
+    seg = np.roll(loop, -1, axis=0) - loop
+    t = np.clip(np.einsum("ij,ij->i", q - loop, seg) / np.einsum("ij,ij->i", seg, seg), 0, 1)
+    dist = np.linalg.norm(loop + t[:, None] * seg - q, axis=1)
+    k = int(dist.argmin())
+    return np.insert(loop, k + 1, q, axis=0)
 
 
 def _point(raw, what: str) -> np.ndarray:

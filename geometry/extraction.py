@@ -16,6 +16,9 @@ Guards applied on the graph, until none applies:
 * a triangle with a point feature: a pseudo-quad with its pole there;
 * a quad with a point feature: split along the diagonal from it into two pseudo-quads.
 
+Curve features: the two copies of every slit vertex are welded into one coarse vertex by their
+identity (``weld_map``), and the two slit edges into one interior edge; a free curve end is a pole.
+
 Every coarse edge keeps the polyline it came from (``mesh.attributes["edge_polylines"]``).
 """
 
@@ -43,13 +46,20 @@ class CoarseGraph:
         self.edges: list = []  # [u, v, polyline (k, 2) from u to v, kind] or None
         self.rot: list[list[int]] = []
         self.fixes: Counter = Counter()
+        self.ident: list[int] = []  # curve point identity (copies share it), else -1
+        self.curve: list[int] = []  # curve feature index, else -1
+        self.curve_t: list[float] = []
 
-    def add_vertex(self, xy, role: str, sample: int = -1, loop: int = -1) -> int:
+    def add_vertex(self, xy, role: str, sample: int = -1, loop: int = -1, ident: int = -1,
+                   curve: int = -1, curve_t: float = -1.0) -> int:  # fmt: skip
         self.pos.append(np.asarray(xy, float))
         self.role.append(role)
         self.sample.append(int(sample))
         self.loop.append(int(loop))
         self.rot.append([])
+        self.ident.append(int(ident))
+        self.curve.append(int(curve))
+        self.curve_t.append(float(curve_t))
         return len(self.pos) - 1
 
     def add_edge(self, u: int, v: int, poly: np.ndarray, kind: str) -> int:
@@ -69,6 +79,18 @@ class CoarseGraph:
 
     def is_pole(self, v: int) -> bool:
         return self.role[v] == "pole"
+
+    def is_curve_end(self, v: int) -> bool:
+        return self.role[v] == "curve_end"
+
+    def weld_map(self) -> list[int]:
+        """Vertex -> its welded representative: the copies of a curve point become one."""
+        first: dict[int, int] = {}
+        out = list(range(len(self.pos)))
+        for v, i in enumerate(self.ident):
+            if i >= 0:
+                out[v] = first.setdefault(i, v)
+        return out
 
     def trace(self) -> list[list[int]]:
         """Faces as half-edge cycles (face on the left); outside and hole faces dropped."""
@@ -222,7 +244,12 @@ def graph_from_skeleton(sk: Skeleton) -> CoarseGraph:
 
     def sample_vertex(v: int) -> int:
         if v not in sample_v:
-            if smp.loop[v] >= 0:
+            if smp.curve[v] >= 0:
+                role = "curve_end" if smp.curve_end[v] else "curve"
+                sample_v[v] = vertex(
+                    xy[v], role, v, int(smp.loop[v]), int(smp.cid[v]), int(smp.curve[v]), float(smp.curve_t[v])
+                )
+            elif smp.loop[v] >= 0:
                 why = sk.splits.get(v, set())
                 role = "C" if ("C" in why and "B" not in why) else "B"
                 if "forced" in why:
@@ -264,7 +291,7 @@ def graph_from_skeleton(sk: Skeleton) -> CoarseGraph:
     # boundary pieces
     for li, ids in enumerate(smp.loops):
         pos = sorted(int(np.searchsorted(ids, v)) for v in sk.splits if smp.loop[v] == li)
-        if len(pos) < 3:
+        if len(pos) < (2 if li >= smp.n_loops else 3):
             raise DecompositionError(f"loop {li}: only {len(pos)} split(s); the boundary would collapse")
         nl = len(ids)
         for i, p in enumerate(pos):
@@ -285,6 +312,7 @@ def _cut_quads_at_poles(g: CoarseGraph, faces: list[list[int]]):
         vs = [g.origin(h) for h in cyc]
         pv = [i for i, v in enumerate(vs) if g.is_pole(v)]
         if len(vs) == 3:
+            pv = pv or [i for i, v in enumerate(vs) if g.is_curve_end(v)]
             out.append(vs)
             poles.append(vs[pv[0]] if pv else None)
         elif len(vs) == 4 and pv:
@@ -308,9 +336,15 @@ def extract_mesh(g: CoarseGraph, spacing: float, max_fixes: int = 200) -> QuadMe
         for cyc in faces:
             if len(cyc) == 3:
                 vs = [g.origin(h) for h in cyc]
-                if any(g.is_pole(v) for v in vs):
+                if any(g.is_pole(v) or g.is_curve_end(v) for v in vs):
                     continue
                 nb = sum(g.is_boundary_vertex(v) for v in vs)
+                if any(g.curve[v] >= 0 for v in vs):
+                    where = np.mean([g.pos[v] for v in vs], axis=0)
+                    raise DecompositionError(
+                        f"a triangular patch at curve {max(g.curve[v] for v in vs)} near "
+                        f"({where[0]:.4g}, {where[1]:.4g}); try another spacing"
+                    )
                 todo = (cyc, nb)
                 break
         if todo is None:
@@ -330,6 +364,12 @@ def extract_mesh(g: CoarseGraph, spacing: float, max_fixes: int = 200) -> QuadMe
     else:
         raise DecompositionError("too many triangle fixes")
     cycles, poles, extra = _cut_quads_at_poles(g, faces)
+    # curve features: weld the two copies of every slit vertex back into one (by identity)
+    wm = g.weld_map()
+    cycles = [[wm[v] for v in vs] for vs in cycles]
+    poles = [None if p is None else wm[p] for p in poles]
+    extra = [(wm[p], wm[b]) for p, b in extra]
+    _poles_at_curve_ends(g, cycles, poles, extra)
     for vs in cycles:
         if len(vs) != 4 and not (len(vs) == 3):
             where = np.mean([g.pos[v] for v in vs], axis=0)
@@ -345,34 +385,77 @@ def extract_mesh(g: CoarseGraph, spacing: float, max_fixes: int = 200) -> QuadMe
     faces_k = [[key[v] for v in vs] for vs in cycles]
     pole_map = {i: key[p] for i, p in enumerate(poles) if p is not None}
     pairs = Counter()
+    welded = Counter()
     for ed in g.edges:
         if ed is not None:
-            pairs[frozenset((ed[0], ed[1]))] += 1
-    dup = [tuple(sorted(p)) for p, n in pairs.items() if n > 1 or len(p) == 1]
+            pr = frozenset((wm[ed[0]], wm[ed[1]]))
+            pairs[pr] += 1
+            if wm[ed[0]] != ed[0] or wm[ed[1]] != ed[1] or _on_slit(g, ed):
+                welded[pr] += 1
+    # a slit edge comes twice (one per side) and is welded into one
+    dup = [tuple(sorted(p)) for p, n in pairs.items() if (n > 1 and not (n == 2 and welded[p] >= 1)) or len(p) == 1]
     if dup:
         u, v = dup[0][0], dup[0][-1]
         raise DecompositionError(
             f"two coarse edges join the same vertices near ({g.pos[u][0]:.4g}, {g.pos[u][1]:.4g}) and "
             f"({g.pos[v][0]:.4g}, {g.pos[v][1]:.4g}); try another spacing"
         )
-    features = [key[v] for v in used if g.role[v] in ("pole", "corner")]
+    features = [key[v] for v in used if g.role[v] in ("pole", "corner") or g.curve[v] >= 0]
     try:
         mesh = QuadMesh.from_vertices_and_faces(verts, faces_k, poles=pole_map, features=features)
     except MeshError as exc:
         raise DecompositionError(f"the extracted patches do not form a valid mesh: {exc}") from None
     for v in used:
         mesh.vertex[key[v]]["role"] = g.role[v]
+        if g.curve[v] >= 0:
+            mesh.vertex[key[v]]["feature_curve"] = g.curve[v]
     polylines = {}
     for ed in g.edges:
         if ed is None:
             continue
-        u, v, poly = key[ed[0]], key[ed[1]], ed[2]
+        u, v, poly = key[wm[ed[0]]], key[wm[ed[1]]], ed[2]
         if u > v:
             u, v, poly = v, u, poly[::-1]
-        polylines[f"{u}-{v}"] = [[float(a), float(b)] for a, b in poly]
+        polylines.setdefault(f"{u}-{v}", [[float(a), float(b)] for a, b in poly])
     for p, b in extra:
         u, v = sorted((key[p], key[b]))
         polylines[f"{u}-{v}"] = [list(map(float, g.pos[w])) for w in ((p, b) if key[p] == u else (b, p))]
     mesh.attributes["edge_polylines"] = polylines
     mesh.attributes["decomposition_fixes"] = dict(g.fixes)
+    curves: dict[int, list] = {}
+    for v in used:
+        if g.curve[v] >= 0:
+            curves.setdefault(g.curve[v], []).append((g.curve_t[v], key[v]))
+    if curves:
+        mesh.attributes["feature_curves"] = {str(c): [k for _, k in sorted(vs)] for c, vs in sorted(curves.items())}
     return mesh
+
+
+def _poles_at_curve_ends(g: CoarseGraph, cycles: list, poles: list, extra: list) -> None:
+    """A free curve end is a pole (grammar.md §4.6: "feature polyline extremities are poles too").
+
+    The triangles at it are already pseudo-quads with their pole there (the paper-era
+    convention). An end that no triangle reaches (a rung grafted it: two quads around a 2-valent
+    vertex once welded) has its quads split from it into pseudo-quads (the 2019+ rule for point
+    features), so it is a full pole of 4 pseudo-quads. In place, on welded vertex cycles.
+    """
+    ends = sorted({v for vs in cycles for v in vs if g.is_curve_end(v)})
+    for t in ends:
+        if any(p == t for p in poles):
+            continue
+        for i in range(len(cycles)):
+            vs = cycles[i]
+            if len(vs) != 4 or t not in vs or poles[i] is not None:
+                continue
+            j = vs.index(t)
+            a, b, c = vs[(j + 1) % 4], vs[(j + 2) % 4], vs[(j + 3) % 4]
+            cycles[i] = [t, a, b]
+            poles[i] = t
+            cycles.append([t, b, c])
+            poles.append(t)
+            extra.append((t, b))
+            g.fixes["quad at a curve end split into two pseudo-quads"] += 1
+
+
+def _on_slit(g: CoarseGraph, ed) -> bool:
+    return ed[3] == "boundary" and g.curve[ed[0]] >= 0 and g.curve[ed[1]] >= 0

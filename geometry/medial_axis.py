@@ -8,7 +8,9 @@ Stages, each kept in arrays so that `topofind.geometry.draw` can show them:
    obtuse) is split at its midpoint and the samples are triangulated again; on such a
    Gabriel-conforming triangulation every kept triangle has its circumcentre inside the domain
    (the trimming-by-circumcentre criterion), so trimming reads the centroid, which is never
-   ambiguous at right angles. Zero-area triangles are dropped.
+   ambiguous at right angles. Zero-area triangles are dropped. Curve features: the copies of a
+   curve point (one per side of its slit) are one Delaunay vertex; the kept triangles are then
+   unwelded (`_unweld`), each taking the copy of its side, so a curve is an internal slit.
 2. `build_skeleton`: adjacent triangles that are co-circular within a tolerance are merged into
    one *cluster* (one Voronoi vertex: co-circular sample sets give one node, deterministically,
    whatever diagonal Qhull picked). A cluster's *degree* is its number of interior exit edges:
@@ -123,24 +125,27 @@ def triangulate(
     for rnd in range(max_rounds):
         xy = samples.xy
         n = len(xy)
+        # the copies of a curve point (one per side of its slit) are one Delaunay vertex
+        rep = samples.rep()
+        uniq = np.flatnonzero(rep == np.arange(n))
         t0 = time.perf_counter()
         # Qhull is slow on perfectly structured samples (collinear sides, co-circular arcs): a
         # seeded, deterministic jitter of 1e-10 of the extent goes into the triangulation only
         # (as the authors' +-1e-12 jitter); positions and circumcentres use the exact samples,
         # and the co-circular clustering absorbs whichever diagonal results.
         try:
-            dt = Delaunay(delaunay_input(xy, seed, jitter_rel))
+            dt = Delaunay(delaunay_input(xy[uniq], seed, jitter_rel))
         except Exception as exc:  # Qhull errors on degenerate input
             raise InputError(f"triangulation failed: {exc}".splitlines()[0]) from None
         t_del = time.perf_counter() - t0
         if len(dt.coplanar):
-            i = int(dt.coplanar[0, 0])
+            i = int(uniq[dt.coplanar[0, 0]])
             where = f"loop {samples.loop[i]}" if samples.loop[i] >= 0 else f"point {samples.feature[i]}"
             raise InputError(
                 f"{where}: sample at ({xy[i, 0]:.6g}, {xy[i, 1]:.6g}) coincides with another sample "
                 "(a point feature on a loop, or loops too close for the spacing)"
             )
-        T = dt.simplices.astype(np.int64)
+        T = uniq[dt.simplices.astype(np.int64)]
         NB = dt.neighbors.astype(np.int64)
         p0, p1, p2 = xy[T[:, 0]], xy[T[:, 1]], xy[T[:, 2]]
         area2 = (p1[:, 0] - p0[:, 0]) * (p2[:, 1] - p0[:, 1]) - (p1[:, 1] - p0[:, 1]) * (p2[:, 0] - p0[:, 0])
@@ -152,13 +157,13 @@ def triangulate(
         order = np.argsort(keys)
         skeys = keys[order]
         b = np.flatnonzero(samples.loop >= 0)
-        bkey = b * n + samples.nxt[b]
+        bkey = rep[b] * n + rep[samples.nxt[b]]
         pos = np.minimum(np.searchsorted(skeys, bkey), len(skeys) - 1)
         found = skeys[pos] == bkey
         flat = order[pos]
         t, k = flat // 3, flat % 3
         c = T[t, k]
-        va = xy[b] - xy[c]
+        va = xy[b] - xy[c]  # (c is a canonical copy: same point)
         vb = xy[samples.nxt[b]] - xy[c]
         dot = (va * vb).sum(1)
         obtuse = found & (dot < -1e-9 * np.linalg.norm(va, axis=1) * np.linalg.norm(vb, axis=1))
@@ -183,8 +188,60 @@ def triangulate(
     tri = T[idx]
     nb = NB[idx]
     nbr = np.where(nb >= 0, remap[np.maximum(nb, 0)], -1)
+    if (samples.curve >= 0).any():
+        tri, nbr = _unweld(samples, tri)
     cc, r = _circumcentres(samples.xy, tri)
     return Triangulation(domain, samples, tri, nbr, cc, r, len(T), rnd, t_del)
+
+
+def _unweld(samples: Samples, tri: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Cut the triangulation along the curve slits (grammar.md §4.2, "Curve features").
+
+    Every triangle at a curve point takes the copy of the point whose side it lies on: the copy
+    whose wedge (from its next loop sample counter-clockwise to its previous one, the domain on
+    the left) holds the triangle. Neighbours are then re-read from shared directed edges, so no
+    triangle is a neighbour across a slit.
+    """
+    xy = samples.xy
+    n = samples.n
+    copies: dict[int, list[int]] = {}
+    for v in np.flatnonzero(samples.curve >= 0).tolist():
+        copies.setdefault(int(samples.cid[v]), []).append(v)
+    rep = samples.rep()
+    tri = tri.copy()
+    cen = xy[tri].mean(axis=1)
+    multi = {rep[g[0]]: g for g in copies.values() if len(g) > 1}
+    if multi:
+        ts, ks = np.nonzero(np.isin(tri, np.fromiter(multi, dtype=np.int64)))
+        for t, k in zip(ts.tolist(), ks.tolist()):
+            g = multi[int(tri[t, k])]
+            p = xy[g[0]]
+            d = cen[t] - p
+            th = math.atan2(d[1], d[0])
+            best = None
+            for c in g:
+                a = xy[samples.nxt[c]] - p
+                b = xy[samples.prv[c]] - p
+                a0 = math.atan2(a[1], a[0])
+                span = (math.atan2(b[1], b[0]) - a0) % (2 * math.pi) or 2 * math.pi
+                off = (th - a0) % (2 * math.pi)
+                if off < span:
+                    best = c
+                    break
+            if best is None:
+                best = g[0]
+            tri[t, k] = best
+    m = len(tri)
+    a = tri[:, [1, 2, 0]].ravel()
+    b = tri[:, [2, 0, 1]].ravel()
+    key = a * n + b
+    order = np.argsort(key)
+    sk = key[order]
+    want = b * n + a
+    pos = np.minimum(np.searchsorted(sk, want), len(sk) - 1)
+    hit = sk[pos] == want
+    nbr = np.where(hit, order[pos] // 3, -1).reshape(m, 3)
+    return tri, nbr
 
 
 # ====================================================================== skeleton
@@ -585,23 +642,56 @@ def build_skeleton(
             ang = ang - math.atan2(d0[1], d0[0])
         return np.mod(ang, 2 * np.pi)
 
-    def rung_at(v: int, why: str) -> bool:
-        """Promote a chain cluster of v's fan, on a kept branch, to a rung through v."""
+    exit_branch: dict[int, int] = {}
+
+    def regrow(h: int, c: int) -> bool:
+        """Keep the part of a pruned S-C branch from its S node to cluster c (through exit h)."""
+        if not exit_branch:
+            for bi, br in enumerate(branches):
+                for e in br.exits.tolist():
+                    exit_branch[e] = bi
+                    exit_branch[int(twin[e])] = bi
+        bi = exit_branch.get(h)
+        if bi is None or branches[bi].kind != "S-C":
+            return False
+        br = branches[bi]
+        ex_ = br.exits
+        along = [int(src[ex_[0]])] + dst[ex_].tolist()
+        if c not in along:
+            return False
+        j = along.index(c)
+        part = ex_[:j] if degree[br.start] >= 3 else ex_[j:]
+        if not len(part):
+            return False
+        keep(br, part)
+        return True
+
+    def rung_at(v: int, why: str, regrow_pruned: bool = False) -> bool:
+        """Promote a chain cluster of v's fan, on a kept branch, to a rung through v.
+
+        With ``regrow_pruned``, a chain cluster on a pruned S-C branch is taken when no kept one
+        is at hand, and the branch is kept from its S node to the rung.
+        """
         tris = fan(v)
         if not len(tris):
             return False
         order = np.argsort(fan_angle(v, tris))
-        cands = []
+        cands, pruned = [], []
         for t in tris[order].tolist():
             c = int(comp[t])
             if degree[c] != 2 or c in rungs:
                 continue
             for k in range(3):
                 h = exit_lookup.get((t, k))
-                if h is None or not kept_exit[h]:
+                if h is None:
                     continue
                 if v in (tri[t, (k + 1) % 3], tri[t, (k + 2) % 3]):
-                    cands.append((c, h))
+                    (cands if kept_exit[h] else pruned).append((c, h))
+        if not cands and regrow_pruned:
+            for c, h in pruned[len(pruned) // 2 :] + pruned[: len(pruned) // 2]:
+                if regrow(h, c):
+                    cands = [(c, h)]
+                    break
         if not cands:
             return False
         c, h = cands[len(cands) // 2]
@@ -633,13 +723,23 @@ def build_skeleton(
             if rung_at(v, "kink"):
                 notes.append(f"kink guard at loop {smp.loop[v]} ({xy[v, 0]:.4g}, {xy[v, 1]:.4g})")
 
+    # ---- curve features: the ends and the touching points are coarse vertices
+    twins = smp.twins() if (smp.curve >= 0).any() else {}
+    for v in sorted(twins):
+        if not (smp.curve_end[v] or smp.curve_t[v] == 0.0):
+            continue
+        if v not in splits and not rung_at(v, "curve", regrow_pruned=True):
+            raise DecompositionError(f"curve {smp.curve[v]}: no medial branch reaches its end")
+        split(v, "curve")
+
     # ---- collapsed boundaries: every loop needs at least 3 splits
     for _ in range(4 * len(smp.loops) + 4):
         changed = False
         for li, ids in enumerate(smp.loops):
             nl = len(ids)
             sp = sorted(int(np.searchsorted(ids, v)) for v in splits if smp.loop[v] == li)
-            if len(sp) >= 3:
+            if len(sp) >= 3 or (li >= smp.n_loops and len(sp) >= 2):
+                # a slit split at its two ends is one coarse edge once welded
                 continue
             if len(sp) == 0:
                 want = [0, nl // 3, (2 * nl) // 3]
@@ -669,6 +769,26 @@ def build_skeleton(
             notes.append(f"collapsed-boundary guard on loop {li}")
         if not changed:
             break
+
+    # ---- curve features: both copies of a split curve point are split (they are welded back
+    # into one coarse vertex); the missing copy gets a rung from the branch along its side
+    if twins:
+        for _ in range(64):
+            todo = [w for v in sorted(splits) for w in twins.get(v, ()) if w not in splits]
+            if not todo:
+                break
+            for w in todo:
+                if w in splits:
+                    continue
+                if not rung_at(w, "curve", regrow_pruned=True):
+                    where = xy[w]
+                    raise DecompositionError(
+                        f"curve {smp.curve[w]}: no medial branch along its side near "
+                        f"({where[0]:.4g}, {where[1]:.4g}) to mirror a split; try another spacing"
+                    )
+                split(w, "curve")
+        else:
+            raise DecompositionError("curve features: the splits of the two sides do not settle")
 
     # ---- pass 2: branches between nodes (rungs included), kept ones only
     is_node2 = is_node1.copy()

@@ -79,9 +79,13 @@ def test_bad_spacing(spacing, message):
         decompose(d, spacing=spacing)
 
 
-def test_curves_refused_when_touching_the_boundary():
-    with pytest.raises(InputError, match="curve 0: must lie strictly inside"):
-        Domain.from_dict({"outer": RECT, "curves": [[[0, 2], [5, 2]]]})
+def test_curve_touching_the_boundary_snaps_and_crossing_is_refused():
+    # an end on (or within the tolerance of) a loop is snapped onto it and put first
+    d = Domain.from_dict({"outer": RECT, "curves": [[[5, 2], [0.02, 2]]]})
+    assert d.curve_touch == [0] and d.curves[0][0].tolist() == [0.0, 2.0] and [0.0, 2.0] in d.outer.tolist()
+    assert d.euler() == 1 and d.n_boundaries() == 1  # curves lie inside the coarse mesh
+    with pytest.raises(InputError, match="curve 0: crosses or touches the outer loop"):
+        Domain.from_dict({"outer": RECT, "curves": [[[-1, 2], [5, 2]]]})
 
 
 def test_load_domain_errors(tmp_path):
