@@ -1,0 +1,620 @@
+"""Linear-elastic 3D frames of Euler–Bernoulli beams: model, assembly, static solve, member forces.
+
+Six DOF per node in the order ``ux, uy, uz, rx, ry, rz``; SI units (N, m, Pa). The formulation is the
+one of McGuire, Gallagher & Ziemian (identical to PyNite's ``Member3D``): local axes ``e1`` along the
+beam, ``e2 = ref × e1`` with ``ref`` = global Z (global X for near-vertical beams), ``e3 = e1 × e2``.
+
+Everything is vectorised over the elements: the element matrices are ``(m, 12, 12)`` arrays, the
+global matrices are assembled through a sparsity pattern computed once per geometry
+(`FrameSystem`). Because a tube has ``Iy = Iz = I`` and ``J = 2I``, the stiffness is the linear
+combination ``K = EA·K_a + EI·K_b + GJ·K_t`` of three unit matrices on one pattern: changing the
+section (sizing) costs one vector operation plus one factorisation.
+
+Examples
+--------
+A 2 m cantilever along x, clamped at node 0, with 1 kN down at the tip:
+
+>>> from topofind.analysis.sections import CHS, Material
+>>> m = FrameModel(nodes=[[0, 0, 0], [1, 0, 0], [2, 0, 0]], elements=[[0, 1], [1, 2]],
+...                section=CHS(0.1, 0.005), material=Material(2.1e11, 8.1e10, 7850, 3.55e8),
+...                supports=[[0, 1, 1, 1, 1, 1, 1]], loads=[[2, 0, 0, -1000, 0, 0, 0]])
+>>> r = analyse(m, buckling=False)
+>>> exact = -1000 * 2**3 / (3 * 2.1e11 * m.section.I)
+>>> bool(abs(r.displacements[2, 2] / exact - 1) < 1e-12)
+True
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from topofind.errors import InputError
+
+from .sections import CHS, G_ACC, Material
+
+__all__ = [
+    "DOF_NAMES",
+    "FrameModel",
+    "MechanismError",
+    "FrameSystem",
+    "Factorization",
+    "FrameResult",
+    "element_axes",
+    "local_unit_stiffness",
+    "local_stiffness",
+    "to_global",
+    "member_utilisation",
+    "analyse",
+    "shallow_dome_grid",
+]
+
+DOF_NAMES = ("ux", "uy", "uz", "rx", "ry", "rz")
+
+#: A pivot below this fraction of its diagonal entry means a (near-)singular stiffness.
+MECHANISM_PIVOT_RATIO = 1e-10
+
+
+class MechanismError(InputError):
+    """The stiffness matrix is singular: the structure (or a part of it) can move freely."""
+
+
+# --------------------------------------------------------------------------------------------
+# The model
+
+
+@dataclass
+class FrameModel:
+    """A frame: nodes, beams between them, one CHS section, one material, supports and nodal loads.
+
+    Parameters
+    ----------
+    nodes : (n, 3) array_like of float
+        Node coordinates [m].
+    elements : (m, 2) array_like of int
+        Node indices ``i, j`` of each beam.
+    section : CHS
+        The tube section used by every beam.
+    material : Material
+        Elastic moduli, density and yield strength.
+    supports : (s, 7) array_like or (n, 6) bool array, optional
+        Rows ``[node, ux, uy, uz, rx, ry, rz]`` with 1 = fixed, 0 = free (rows for the same node are
+        merged), or directly the ``(n, 6)`` boolean mask of fixed DOFs.
+    loads : (p, 7) array_like or (n, 6) float array, optional
+        Rows ``[node, Fx, Fy, Fz, Mx, My, Mz]`` [N, N·m] (rows for the same node add up), or directly
+        the ``(n, 6)`` array.
+
+    Attributes ``supports`` and ``loads`` always hold the ``(n, 6)`` arrays after construction.
+
+    Examples
+    --------
+    >>> from topofind.analysis.sections import CHS, S355
+    >>> m = FrameModel([[0, 0, 0], [3, 0, 0]], [[0, 1]], CHS(0.2, 0.01), S355,
+    ...                supports=[[0, 1, 1, 1, 1, 1, 1]], loads=[[1, 0, 0, -1e3, 0, 0, 0]])
+    >>> m.supports.sum(), m.loads[1, 2], round(m.mass, 3)
+    (np.int64(6), np.float64(-1000.0), 140.571)
+    """
+
+    nodes: np.ndarray
+    elements: np.ndarray
+    section: CHS
+    material: Material
+    supports: np.ndarray = None
+    loads: np.ndarray = None
+
+    def __post_init__(self):
+        nodes = np.asarray(self.nodes, dtype=float)
+        if nodes.ndim != 2 or nodes.shape[1] != 3 or len(nodes) == 0:
+            raise InputError("nodes: expected a non-empty list of [x, y, z]")
+        if not np.all(np.isfinite(nodes)):
+            raise InputError("nodes: coordinates must be finite numbers")
+        n = len(nodes)
+        el = np.asarray(self.elements)
+        if el.size == 0:
+            raise InputError("elements: expected a non-empty list of [i, j]")
+        if el.ndim != 2 or el.shape[1] != 2 or not np.issubdtype(el.dtype, np.integer):
+            raise InputError("elements: expected a list of [i, j] node indices (integers)")
+        el = el.astype(np.int64)
+        bad = np.flatnonzero((el < 0).any(1) | (el >= n).any(1))
+        if bad.size:
+            raise InputError(f"elements[{bad[0]}]: unknown node in {el[bad[0]].tolist()} (there are {n} nodes)")
+        L = np.linalg.norm(nodes[el[:, 1]] - nodes[el[:, 0]], axis=1)
+        bad = np.flatnonzero(L <= 1e-9 * max(1.0, float(np.ptp(nodes, axis=0).max())))
+        if bad.size:
+            raise InputError(f"elements[{bad[0]}]: zero length (nodes {el[bad[0]].tolist()} coincide)")
+        if not isinstance(self.section, CHS):
+            raise InputError("section: expected a CHS")
+        if not isinstance(self.material, Material):
+            raise InputError("material: expected a Material")
+        self.nodes, self.elements = nodes, el
+        self.supports = _node_table(self.supports, n, "supports", bool)
+        self.loads = _node_table(self.loads, n, "loads", float)
+
+    @property
+    def n_nodes(self) -> int:
+        return len(self.nodes)
+
+    @property
+    def n_elements(self) -> int:
+        return len(self.elements)
+
+    @property
+    def lengths(self) -> np.ndarray:
+        """Beam lengths [m], shape ``(m,)``."""
+        return np.linalg.norm(self.nodes[self.elements[:, 1]] - self.nodes[self.elements[:, 0]], axis=1)
+
+    @property
+    def mass(self) -> float:
+        """Steel mass ``ρ A ΣL`` [kg]."""
+        return float(self.material.rho * self.section.A * self.lengths.sum())
+
+
+def _node_table(rows, n: int, key: str, dtype) -> np.ndarray:
+    """``[node, 6 values]`` rows → ``(n, 6)`` table (OR-merged for bool, summed for float)."""
+    if rows is None:
+        return np.zeros((n, 6), dtype=dtype)
+    a = np.asarray(rows)
+    if a.size == 0:
+        return np.zeros((n, 6), dtype=dtype)
+    if a.shape == (n, 6):  # already the node table
+        return a.astype(dtype)
+    if a.ndim != 2 or a.shape[1] != 7:
+        raise InputError(f"{key}: expected rows of [node, 6 values]")
+    a = a.astype(float)
+    idx = a[:, 0]
+    bad = np.flatnonzero((idx != np.round(idx)) | (idx < 0) | (idx >= n))
+    if bad.size:
+        raise InputError(f"{key}[{bad[0]}]: unknown node {rows[bad[0]][0]!r} (there are {n} nodes)")
+    idx = idx.astype(np.int64)
+    out = np.zeros((n, 6), dtype=float)
+    if dtype is bool:
+        bad = np.flatnonzero(~np.isin(a[:, 1:], (0, 1)).all(1))
+        if bad.size:
+            raise InputError(f"{key}[{bad[0]}]: flags must be 0 (free) or 1 (fixed)")
+        np.maximum.at(out, idx, a[:, 1:])
+        return out.astype(bool)
+    if not np.all(np.isfinite(a[:, 1:])):
+        raise InputError(f"{key}: values must be finite numbers")
+    np.add.at(out, idx, a[:, 1:])
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# Element matrices
+
+
+def element_axes(nodes: np.ndarray, elements: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Lengths ``(m,)`` and rotation matrices ``R`` ``(m, 3, 3)`` whose rows are ``e1, e2, e3``.
+
+    Examples
+    --------
+    >>> L, R = element_axes(np.array([[0., 0, 0], [0, 2, 0]]), np.array([[0, 1]]))
+    >>> L.tolist(), (R[0].round(12) + 0.0).tolist()
+    ([2.0], [[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    """
+    d = nodes[elements[:, 1]] - nodes[elements[:, 0]]
+    L = np.linalg.norm(d, axis=1)
+    e1 = d / L[:, None]
+    ref = np.zeros_like(e1)
+    vertical = np.abs(e1[:, 2]) > 0.999
+    ref[~vertical, 2] = 1.0
+    ref[vertical, 0] = 1.0
+    e2 = np.cross(ref, e1)
+    e2 /= np.linalg.norm(e2, axis=1)[:, None]
+    e3 = np.cross(e1, e2)
+    return L, np.stack([e1, e2, e3], axis=1)
+
+
+def _sym(k: np.ndarray, entries: list[tuple[int, int, np.ndarray]]) -> np.ndarray:
+    for a, b, v in entries:
+        k[:, a, b] = v
+        k[:, b, a] = v
+    return k
+
+
+def local_unit_stiffness(L: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Local stiffness matrices for ``EA = 1``, ``EIy = EIz = 1`` and ``GJ = 1``, each ``(m, 12, 12)``.
+
+    Examples
+    --------
+    >>> ka, kb, kt = local_unit_stiffness(np.array([2.0]))
+    >>> ka[0, 0, 0], ka[0, 0, 6], kb[0, 1, 1], kb[0, 2, 4], kt[0, 3, 9]
+    (np.float64(0.5), np.float64(-0.5), np.float64(1.5), np.float64(-1.5), np.float64(-0.5))
+    """
+    L = np.asarray(L, dtype=float)
+    m = len(L)
+    z = lambda: np.zeros((m, 12, 12))  # noqa: E731
+    ka = _sym(z(), [(0, 0, 1 / L), (6, 6, 1 / L), (0, 6, -1 / L)])
+    kt = _sym(z(), [(3, 3, 1 / L), (9, 9, 1 / L), (3, 9, -1 / L)])
+    a, b, c, d = 12 / L**3, 6 / L**2, 4 / L, 2 / L
+    kb = _sym(z(), [
+        # v, θz (local x-y plane)
+        (1, 1, a), (7, 7, a), (1, 7, -a), (1, 5, b), (1, 11, b), (5, 7, -b), (7, 11, -b),
+        (5, 5, c), (11, 11, c), (5, 11, d),
+        # w, θy (local x-z plane)
+        (2, 2, a), (8, 8, a), (2, 8, -a), (2, 4, -b), (2, 10, -b), (4, 8, b), (8, 10, b),
+        (4, 4, c), (10, 10, c), (4, 10, d),
+    ])
+    return ka, kb, kt
+
+
+def local_stiffness(L, E: float, G: float, section: CHS) -> np.ndarray:
+    """Local 12×12 stiffness matrices ``(m, 12, 12)`` of tube beams of lengths ``L``.
+
+    >>> from topofind.analysis.sections import CHS
+    >>> k = local_stiffness([1.0], 2e11, 8e10, CHS(0.1, 0.01))
+    >>> bool(np.allclose(k, k.transpose(0, 2, 1)))
+    True
+    """
+    ka, kb, kt = local_unit_stiffness(np.atleast_1d(np.asarray(L, dtype=float)))
+    return E * section.A * ka + E * section.I * kb + G * section.J * kt
+
+
+def to_global(R: np.ndarray, k: np.ndarray) -> np.ndarray:
+    """``Tᵀ k T`` with ``T = blockdiag(R, R, R, R)``, for ``(m, 12, 12)`` local matrices."""
+    m = len(R)
+    k5 = k.reshape(m, 4, 3, 4, 3)
+    tmp = np.einsum("eji,eajbk->eaibk", R, k5, optimize=True)
+    return np.einsum("eaibk,ekl->eaibl", tmp, R, optimize=True).reshape(m, 12, 12)
+
+
+def _rotate_vectors(R: np.ndarray, v: np.ndarray, inverse: bool = False) -> np.ndarray:
+    """Apply ``T`` (or ``Tᵀ``) to element vectors ``v`` of shape ``(m, 12, ...)``."""
+    m = len(R)
+    v4 = v.reshape((m, 4, 3) + v.shape[2:])
+    sub = "eji,ebj...->ebi..." if inverse else "eij,ebj...->ebi..."
+    return np.einsum(sub, R, v4, optimize=True).reshape(v.shape)
+
+
+# --------------------------------------------------------------------------------------------
+# Assembly and solution
+
+
+class Factorization:
+    """A sparse LU (SuperLU, symmetric mode, diagonal pivots) of the free-DOF stiffness.
+
+    Raises `MechanismError` when the matrix is singular, naming a free DOF of the mechanism.
+    """
+
+    def __init__(self, K: sp.csc_matrix, system: "FrameSystem | None" = None):
+        self.shape = K.shape
+        diag = K.diagonal()
+        try:
+            self.lu = spla.splu(K, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                                options=dict(SymmetricMode=True))
+        except RuntimeError as exc:  # "Factor is exactly singular"
+            raise _mechanism(system, np.flatnonzero(diag <= 0) if np.any(diag <= 0) else None) from exc
+        piv = self.lu.U.diagonal()[self.lu.perm_c]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = piv / diag
+        bad = ~(ratio > MECHANISM_PIVOT_RATIO)
+        if np.any(bad):
+            raise _mechanism(system, np.flatnonzero(bad))
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        """``K⁻¹ b`` for a vector or an ``(nf, k)`` block of right-hand sides."""
+        return self.lu.solve(np.asarray(b, dtype=float))
+
+
+def _mechanism(system, free_dofs) -> MechanismError:
+    msg = "the structure is a mechanism (singular stiffness matrix)"
+    if system is not None and free_dofs is not None and len(free_dofs):
+        dofs = system.free_dofs[np.asarray(free_dofs)[:4]]
+        where = ", ".join(f"node {d // 6} {DOF_NAMES[d % 6]}" for d in dofs)
+        msg += f": free to move at {where}" + (" ..." if len(free_dofs) > 4 else "")
+    return MechanismError(msg + "; add supports or elements")
+
+
+class FrameSystem:
+    """The section-independent part of a frame: axes, DOF numbering, sparsity pattern, unit matrices.
+
+    Parameters
+    ----------
+    nodes, elements : arrays
+        As in `FrameModel`.
+    supports : (n, 6) bool array
+        Fixed DOFs (prescribed zero displacement).
+
+    Notes
+    -----
+    The free-DOF stiffness is ``K = EA·K_a + EI·K_b + GJ·K_t`` (``stiffness``), the geometric stiffness
+    ``K_G(P)`` is a sparse linear map of the axial forces ``P`` (``geometric_stiffness``); both share
+    one CSC pattern computed here.
+
+    Examples
+    --------
+    >>> from topofind.analysis.sections import CHS, S355
+    >>> m = FrameModel([[0, 0, 0], [1, 0, 0]], [[0, 1]], CHS(0.1, 0.01), S355,
+    ...                supports=[[0, 1, 1, 1, 1, 1, 1]])
+    >>> s = FrameSystem.from_model(m)
+    >>> s.n_free, s.stiffness(1.0, 1.0, 1.0).shape
+    (6, (6, 6))
+    """
+
+    def __init__(self, nodes: np.ndarray, elements: np.ndarray, supports: np.ndarray):
+        self.nodes = np.asarray(nodes, dtype=float)
+        self.elements = np.asarray(elements, dtype=np.int64)
+        n, m = len(self.nodes), len(self.elements)
+        self.n_nodes, self.n_elements, self.n_dof = n, m, 6 * n
+        self.L, self.R = element_axes(self.nodes, self.elements)
+        fixed = np.asarray(supports, dtype=bool).reshape(-1)
+        self.free_mask = ~fixed
+        self.free_dofs = np.flatnonzero(self.free_mask)
+        self.n_free = nf = len(self.free_dofs)
+        fidx = np.full(self.n_dof, -1, dtype=np.int64)
+        fidx[self.free_dofs] = np.arange(nf)
+        self.free_index = fidx
+        self.dofs = (6 * self.elements[:, [0] * 6 + [1] * 6] + np.tile(np.arange(6), 2)).astype(np.int64)
+
+        # Sparsity pattern on the free DOFs, with the map element entry -> CSC slot.
+        rf = fidx[self.dofs]  # (m, 12)
+        r = np.repeat(rf, 12, axis=1).ravel()
+        c = np.tile(rf, (1, 12)).ravel()
+        keep = (r >= 0) & (c >= 0)
+        self._keep = keep
+        key = c[keep] * max(nf, 1) + r[keep]
+        uniq, inv = np.unique(key, return_inverse=True)
+        self._slot = inv
+        self._indices = (uniq % max(nf, 1)).astype(np.int32)
+        cols = uniq // max(nf, 1)
+        self._indptr = np.concatenate([[0], np.cumsum(np.bincount(cols, minlength=nf))]).astype(np.int32)
+        self.nnz = len(uniq)
+        self._entry_elem = np.repeat(np.arange(m), 144)[keep]
+
+        ka, kb, kt = local_unit_stiffness(self.L)
+        self.ka, self.kb, self.kt = ka, kb, kt
+        self._Ka = self._gather(to_global(self.R, ka))
+        self._Kb = self._gather(to_global(self.R, kb))
+        self._Kt = self._gather(to_global(self.R, kt))
+        self._W = None
+
+    @classmethod
+    def from_model(cls, model: FrameModel) -> "FrameSystem":
+        return cls(model.nodes, model.elements, model.supports)
+
+    def _gather(self, kg: np.ndarray) -> np.ndarray:
+        return np.bincount(self._slot, weights=kg.reshape(-1)[self._keep], minlength=self.nnz)
+
+    def _csc(self, data: np.ndarray) -> sp.csc_matrix:
+        return sp.csc_matrix((data, self._indices, self._indptr), shape=(self.n_free, self.n_free))
+
+    def stiffness(self, EA: float, EI: float, GJ: float) -> sp.csc_matrix:
+        """Free-DOF stiffness ``EA·K_a + EI·K_b + GJ·K_t`` (CSC)."""
+        return self._csc(EA * self._Ka + EI * self._Kb + GJ * self._Kt)
+
+    def section_stiffness(self, section: CHS, material: Material) -> sp.csc_matrix:
+        """Free-DOF stiffness for a tube ``section`` of ``material``."""
+        return self.stiffness(*self.rigidities(section, material))
+
+    @staticmethod
+    def rigidities(section: CHS, material: Material) -> tuple[float, float, float]:
+        return (float(material.E * section.A), float(material.E * section.I), float(material.G * section.J))
+
+    def factorize(self, K: sp.csc_matrix) -> Factorization:
+        """Factorise ``K``; raises `MechanismError` if singular."""
+        if self.n_free == 0:
+            raise InputError("supports: every DOF is fixed, nothing to analyse")
+        return Factorization(K, self)
+
+    # -- load vectors and solution -----------------------------------------------------------
+    def solve(self, factor: Factorization, F: np.ndarray) -> np.ndarray:
+        """Displacements ``(n_dof, k)`` (zero on supports) for loads ``F`` of shape ``(n_dof, k)``."""
+        F = np.asarray(F, dtype=float)
+        one = F.ndim == 1
+        F2 = F.reshape(self.n_dof, -1)
+        U = np.zeros_like(F2)
+        U[self.free_dofs] = factor.solve(F2[self.free_dofs])
+        if not np.all(np.isfinite(U)):
+            raise _mechanism(self, None)
+        return U[:, 0] if one else U
+
+    def element_displacements(self, U: np.ndarray, local: bool = True) -> np.ndarray:
+        """``(m, 12, k)`` element end displacements, in local axes (``u_loc = T u_e``) by default."""
+        U2 = U.reshape(self.n_dof, -1)
+        ue = U2[self.dofs]
+        return _rotate_vectors(self.R, ue) if local else ue
+
+    def member_forces(self, U: np.ndarray, EA: float, EI: float, GJ: float,
+                      fixed_end: np.ndarray | None = None) -> np.ndarray:
+        """Local end forces ``f = k u_loc − f_eq`` of every beam, shape ``(m, 12, k)``.
+
+        ``f[:, 0:6]`` acts at node i, ``f[:, 6:12]`` at node j, both as forces of the nodes on the beam
+        in local axes; the axial force (tension positive) is ``f[:, 6]``. ``fixed_end`` holds the
+        local equivalent nodal loads ``f_eq`` of member loads, shape ``(m, 12, k)``.
+        """
+        ul = self.element_displacements(U)
+        k = EA * self.ka + EI * self.kb + GJ * self.kt
+        f = np.matmul(k, ul)
+        if fixed_end is not None:
+            f = f - fixed_end.reshape(f.shape)
+        return f
+
+    def reactions(self, forces: np.ndarray, F_nodal: np.ndarray) -> np.ndarray:
+        """Support reactions ``(n, 6, k)`` from local member end ``forces`` and the nodal loads."""
+        fg = _rotate_vectors(self.R, forces, inverse=True)  # global end forces on the beams
+        kk = fg.shape[2]
+        out = np.zeros((self.n_dof, kk))
+        for j in range(kk):  # over load cases, not elements
+            out[:, j] = np.bincount(self.dofs.ravel(), fg[:, :, j].ravel(), self.n_dof)
+        out -= F_nodal.reshape(self.n_dof, -1)
+        out[self.free_dofs] = 0.0
+        return out.reshape(self.n_nodes, 6, kk)
+
+    # -- geometric stiffness ------------------------------------------------------------------
+    def geometric_stiffness(self, P: np.ndarray, ip_over_a: float) -> sp.csc_matrix:
+        """Free-DOF geometric stiffness ``K_G`` for axial forces ``P`` ``(m,)`` (tension positive).
+
+        ``ip_over_a`` is the polar ``(Iy + Iz)/A`` of the section (torsion term of McGuire eq. 9.18).
+        """
+        from .buckling import local_unit_geometric
+
+        if self._W is None:
+            gb, gt = local_unit_geometric(self.L)
+            gb, gt = to_global(self.R, gb), to_global(self.R, gt)
+            shape = (self.nnz, self.n_elements)
+            self._W = tuple(
+                sp.csr_matrix((g.reshape(-1)[self._keep], (self._slot, self._entry_elem)), shape=shape)
+                for g in (gb, gt)
+            )
+        P = np.asarray(P, dtype=float)
+        return self._csc(self._W[0] @ P + ip_over_a * (self._W[1] @ P))
+
+
+# --------------------------------------------------------------------------------------------
+# Utilisation and the one-call analysis
+
+
+def member_utilisation(forces: np.ndarray, section: CHS, fy: float,
+                       w_local: np.ndarray | None = None, L: np.ndarray | None = None) -> np.ndarray:
+    """Utilisation ``|N|/(A fy) + √(My² + Mz²)/(W_pl fy)`` per beam, max over ends and midspan.
+
+    Parameters
+    ----------
+    forces : (m, 12, k) array
+        Local member end forces (`FrameSystem.member_forces`).
+    w_local : (m, 3, k) array, optional
+        Uniform member load in local axes [N/m] (self-weight), for the midspan moment; needs ``L``.
+
+    Returns
+    -------
+    (m, k) array
+        The simple linear N–M interaction (conservative for class 1/2 CHS), per load case.
+    """
+    f = forces.reshape(forces.shape[0], 12, -1)
+    N = np.maximum(np.abs(f[:, 0]), np.abs(f[:, 6]))
+    Mi = np.hypot(f[:, 4], f[:, 5])
+    Mj = np.hypot(f[:, 10], f[:, 11])
+    # internal moments at midspan from the i end: My = -My_i - x Vz_i - wz x²/2, Mz = -Mz_i + x Vy_i + wy x²/2
+    if L is None:
+        L = np.zeros(f.shape[0])
+    x = (np.asarray(L) / 2)[:, None]
+    my = -f[:, 4] - x * f[:, 2]
+    mz = -f[:, 5] + x * f[:, 1]
+    if w_local is not None:
+        w = w_local.reshape(f.shape[0], 3, -1)
+        my = my - w[:, 2] * x**2 / 2
+        mz = mz + w[:, 1] * x**2 / 2
+    Mm = np.hypot(my, mz) if np.any(x) else Mi
+    M = np.maximum(np.maximum(Mi, Mj), Mm)
+    return N / (section.A * fy) + M / (section.W_pl * fy)
+
+
+@dataclass
+class FrameResult:
+    """The result of `analyse`: displacements ``(n, 6)``, member end forces ``(m, 12)`` (local),
+    reactions ``(n, 6)``, utilisation ``(m,)``, the first buckling load factor (``inf`` when the
+    loads cause no compression) and the steel mass [kg]."""
+
+    displacements: np.ndarray
+    member_forces: np.ndarray
+    reactions: np.ndarray
+    utilisation: np.ndarray
+    buckling_factor: float | None
+    mass: float
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def max_displacement(self) -> float:
+        """Largest nodal translation ``|u|`` [m]."""
+        return float(np.linalg.norm(self.displacements[:, :3], axis=1).max())
+
+    def to_dict(self) -> dict:
+        bf = self.buckling_factor
+        return {
+            "displacements": self.displacements.tolist(),
+            "max_displacement": self.max_displacement,
+            "max_displacement_node": int(np.linalg.norm(self.displacements[:, :3], axis=1).argmax()),
+            "buckling_factor": None if bf is None or not math.isfinite(bf) else float(bf),
+            "mass": self.mass,
+            "max_utilisation": float(self.utilisation.max()) if self.utilisation.size else 0.0,
+            "reactions": self.reactions.tolist(),
+        }
+
+
+def analyse(model: FrameModel, self_weight: bool = False, buckling: bool = True,
+            system: FrameSystem | None = None) -> FrameResult:
+    """Static analysis of ``model`` under its nodal loads (plus self-weight), and linear buckling.
+
+    Parameters
+    ----------
+    model : FrameModel
+    self_weight : bool
+        Add the self-weight ``ρ g A`` as a uniform member load (consistent nodal loads).
+    buckling : bool
+        Compute the first buckling load factor of the load (``inf`` if nothing is compressed).
+    system : FrameSystem, optional
+        A prebuilt system of the same geometry and supports.
+
+    Examples
+    --------
+    >>> from topofind.analysis.sections import CHS, S355
+    >>> m = FrameModel([[0, 0, 0], [0, 0, 1], [0, 0, 2]], [[0, 1], [1, 2]], CHS(0.1, 0.01), S355,
+    ...                supports=[[0, 1, 1, 1, 1, 1, 1]], loads=[[2, 0, 0, -1e5, 0, 0, 0]])
+    >>> r = analyse(m)
+    >>> euler = np.pi**2 * S355.E * m.section.I / (4 * 2**2) / 1e5   # cantilever, K = 2
+    >>> bool(abs(r.buckling_factor / euler - 1) < 1e-3)
+    True
+    """
+    from .buckling import critical_load_factor
+
+    sysm = system or FrameSystem.from_model(model)
+    sec, mat = model.section, model.material
+    EA, EI, GJ = sysm.rigidities(sec, mat)
+    F = model.loads.reshape(-1).copy()
+    fef = None
+    w_loc = None
+    if self_weight:
+        from .loads import self_weight_loads
+
+        Fg, fef, w_loc = self_weight_loads(sysm, float(mat.rho * G_ACC * sec.A))
+        F = F + Fg
+    factor = sysm.factorize(sysm.stiffness(EA, EI, GJ))
+    U = sysm.solve(factor, F[:, None])
+    forces = sysm.member_forces(U, EA, EI, GJ, None if fef is None else fef[:, :, None])
+    reactions = sysm.reactions(forces, model.loads.reshape(-1, 1))[:, :, 0]
+    util = member_utilisation(forces, sec, mat.fy, None if w_loc is None else w_loc[:, :, None], sysm.L)[:, 0]
+    lam = None
+    if buckling:
+        P = 0.5 * (forces[:, 6, 0] - forces[:, 0, 0])
+        lam = critical_load_factor(sysm, factor, P, float(2 * sec.I / sec.A))[0]
+    return FrameResult(U.reshape(-1, 6), forces[:, :, 0], reactions, util, lam, model.mass)
+
+
+def shallow_dome_grid(n: int = 30, span: float = 30.0, rise: float = 3.0, load: float = -10e3,
+                      section: CHS | None = None, material: Material | None = None) -> FrameModel:
+    """The shallow-dome grid benchmark (structural reference §4.1).
+
+    A ``span × span`` plan centred on the origin with ``(n+1)²`` nodes on the paraboloid
+    ``z = rise·(1 − (x/h)²)(1 − (y/h)²)``, ``h = span/2``; beams along both grid directions; all
+    boundary nodes clamped; ``load`` [N] in Z on every free node; CHS 300×10, E = 210 GPa,
+    G = 80.77 GPa (ρ = 7850, fy = 355 MPa) unless given.
+
+    Examples
+    --------
+    >>> m = shallow_dome_grid(30)
+    >>> m.n_nodes, m.n_elements, int((~m.supports).sum())
+    (961, 1860, 5046)
+    >>> r = analyse(m, buckling=False)
+    >>> round(float(r.displacements[480, 2]) * 1e3, 9)             # centre deflection [mm]
+    -3.750985366
+    """
+    h = span / 2
+    s = np.linspace(-h, h, n + 1)
+    X, Y = np.meshgrid(s, s)  # node k = row * (n+1) + col, x along the row
+    Z = rise * (1 - (X / h) ** 2) * (1 - (Y / h) ** 2)
+    nodes = np.c_[X.ravel(), Y.ravel(), Z.ravel()]
+    idx = np.arange((n + 1) ** 2).reshape(n + 1, n + 1)
+    elements = np.r_[np.c_[idx[:, :-1].ravel(), idx[:, 1:].ravel()], np.c_[idx[:-1, :].ravel(), idx[1:, :].ravel()]]
+    boundary = np.zeros((n + 1, n + 1), dtype=bool)
+    boundary[[0, -1], :] = True
+    boundary[:, [0, -1]] = True
+    boundary = boundary.ravel()
+    supports = np.repeat(boundary[:, None], 6, axis=1)
+    loads = np.zeros((len(nodes), 6))
+    loads[~boundary, 2] = load
+    return FrameModel(nodes, elements, section or CHS(0.3, 0.01),
+                      material or Material(E=210e9, G=80.77e9, rho=7850.0, fy=355e6), supports, loads)
