@@ -118,7 +118,7 @@ def _check_mesh(mesh: QuadMesh) -> None:
         kind = mesh.face_kind(f)
         if kind == "other" or mesh.hanging.get(f):
             n = len(mesh.face[f])
-            what = f"a triangle without a pole" if n == 3 and f not in mesh.face_pole else f"a {n}-gon"
+            what = "a triangle without a pole" if n == 3 and f not in mesh.face_pole else f"a {n}-gon"
             raise InputError(
                 f"face {f} is {what} {mesh.face[f]}: densification needs quads and pseudo-quads "
                 "(triangles with a pole)"

@@ -115,10 +115,15 @@ def draw_mesh_views(
         c = np.add.reduceat(V[indices], offsets[:-1], axis=0) / np.diff(offsets)[:, None]
         ax3.scatter(c[fs, 0], c[fs, 1], c[fs, 2], s=8, color=MAGENTA, marker="s", depthshade=False)
     lo3, hi3 = V.min(axis=0), V.max(axis=0)
+    size = max(float(np.max(hi3 - lo3)), 1e-9)
+    flat = 0.02 * size  # a flat mesh gets a thin box rather than a magnified z axis
+    if hi3[2] - lo3[2] < flat:
+        mid = 0.5 * (hi3[2] + lo3[2])
+        lo3[2], hi3[2] = mid - flat / 2, mid + flat / 2
     ax3.set_xlim(lo3[0], hi3[0])
     ax3.set_ylim(lo3[1], hi3[1])
-    ax3.set_zlim(lo3[2], max(hi3[2], lo3[2] + 1e-9))
-    span = np.maximum(hi3 - lo3, 1e-9 * max(float(np.max(hi3 - lo3)), 1.0))
+    ax3.set_zlim(lo3[2], hi3[2])
+    span = np.maximum(hi3 - lo3, 1e-9 * size)
     ax3.set_box_aspect(tuple(span / span.max()))
     ax3.set_title("3-D" + (f" (every {step}th edge)" if step > 1 else ""), fontsize=11)
     fig.suptitle(title, fontsize=12)
