@@ -12,12 +12,13 @@ on; everything else sits beside them)::
      "coarse_vertex_map": {"<coarse vertex>": dense vertex},
      "coarse_edge_map": {"<u>-<v>" (u < v): [dense vertices from u to v]},
      "densities": {"<strip index>": n},
-     "boundary_vertices": [...], "fixed_vertices": [...], "poles": [...],
+     "boundary": [...], "fixed": [...], "poles": [...],   # vertex index lists
      "attributes": {...}}
 
 Floats are written with ``repr`` (exact round trip). The reader accepts a file holding only
 ``format``, ``version``, ``vertices`` and ``faces`` (faces in any order of quads and triangles);
-the boundary is then recomputed from the faces.
+the boundary is then recomputed from the faces. ``fixed`` and ``poles`` use the key names the
+relaxation reads (`topofind relax` fixes the vertices listed under ``fixed`` and ``poles``).
 
 Examples
 --------
@@ -69,8 +70,8 @@ def dense_to_dict(dense: DenseMesh) -> dict:
         "coarse_vertex_map": {str(k): int(v) for k, v in sorted(dense.coarse_vertex_map.items())},
         "coarse_edge_map": dict(sorted(edge_map.items(), key=lambda kv: tuple(map(int, kv[0].split("-"))))),
         "densities": {str(k): int(v) for k, v in sorted(dense.densities.items())},
-        "boundary_vertices": np.flatnonzero(dense.boundary).tolist(),
-        "fixed_vertices": np.flatnonzero(dense.fixed).tolist(),
+        "boundary": np.flatnonzero(dense.boundary).tolist(),
+        "fixed": np.flatnonzero(dense.fixed).tolist(),
         "poles": dense.poles.tolist(),
         "attributes": dense.attributes,
     }
@@ -257,8 +258,8 @@ def dense_from_dict(data, source: str = "<dict>") -> DenseMesh:
         coarse_vertex_map=int_map("coarse_vertex_map"),
         coarse_edge_map=edge_map,
         densities=int_map("densities"),
-        boundary=vertex_set("boundary_vertices"),
-        fixed=vertex_set("fixed_vertices"),
+        boundary=vertex_set("boundary"),
+        fixed=vertex_set("fixed"),
         triangle_pole=tri_pole,
         poles=poles,
         attributes=attributes,
