@@ -307,3 +307,14 @@ def test_max_faces_default():
     m = grid(1, 1)
     with pytest.raises(InputError, match="2,000,000"):
         densify(m, density=1415)
+
+
+def test_partial_pole_adds_the_edges_of_its_quads():
+    # pole 1 on the boundary with two pseudo-quads (1, 4, 5), (1, 5, 0) and one quad (1, 2, 3, 4)
+    verts = {0: (0, 0), 1: (1, 0), 2: (2, 0), 3: (2, 1), 4: (1, 1), 5: (0, 1)}
+    m = QuadMesh.from_vertices_and_faces(verts, {0: [1, 2, 3, 4], 1: [1, 4, 5], 2: [1, 5, 0]}, poles={1: 1, 2: 1})
+    assert not m.is_full_pole(1)
+    d = densify(m, overrides={(4, 5): 3, (5, 0): 4, (0, 1): 2, (1, 2): 5})
+    # fan spokes 3 + 4 + 1 (open fan on the boundary), plus the quad's edge along 1-2
+    assert d.valence()[d.coarse_vertex_map[1]] == 3 + 4 + 1 + 1
+    assert len(d.triangles) == 3 + 4 and d.euler() == 1
