@@ -31,7 +31,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 __all__ = ["local_unit_geometric", "local_geometric_stiffness", "geometric_stiffness",
-           "critical_load_factor", "buckling_factors"]
+           "critical_load_factor", "buckling_factors", "combination_buckling"]
 
 
 def local_unit_geometric(L: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -138,3 +138,131 @@ def critical_load_factor(system, factor, P: np.ndarray, ip_over_a: float, k: int
     KG = system.geometric_stiffness(P, ip_over_a)
     lam, vec = buckling_factors(factor, KG, k=k, tol=tol, v0=v0)
     return float(lam[0]), vec[:, 0]
+
+
+def combination_buckling(factor, K: sp.spmatrix, KGs, tol: float = 1e-6, starts=None,
+                         max_dim: int = 400, seed: int = 0):
+    """First buckling load factor of several loadings sharing one stiffness, on one search space.
+
+    A subspace method in the ``K`` inner product (a Davidson iteration whose preconditioner is the
+    exact ``K⁻¹``, i.e. the static LU, so no new factorisation): for loading ``c`` the Ritz pair
+    ``(μ, y)`` of largest μ on ``span V`` is corrected by ``t = K⁻¹(−K_G,c y − μ K y)``, which is
+    appended to ``V``. For a single loading this is the Lanczos method on ``K⁻¹(−K_G)``; for the
+    next loadings the space already holds the earlier modes, which are close to theirs, so each
+    needs only a few corrections.
+
+    Parameters
+    ----------
+    factor : Factorization
+        LU of ``K``.
+    K : sparse matrix
+        The free-DOF stiffness.
+    KGs : sequence of sparse matrices
+        Geometric stiffness of each loading (``None`` for a loading that compresses nothing).
+    tol : float
+        Stop when ``‖K⁻¹(−K_G y) − μ y‖_K ≤ tol·μ`` (the eigenvalue is then far more accurate,
+        typically ``tol²``).
+    starts : (n, j) array, optional
+        Starting vectors, e.g. the modes of a nearby design.
+
+    Returns
+    -------
+    lam : (c,) array
+        First load factor of each loading, ``inf`` where it cannot buckle.
+    modes : (n, c) array
+        Its mode (zeros where ``inf``).
+    """
+    n = K.shape[0]
+    nc = len(KGs)
+    lam = np.full(nc, math.inf)
+    modes = np.zeros((n, nc))
+    live = [c for c in range(nc) if KGs[c] is not None and KGs[c].nnz and np.any(KGs[c].data)]
+    if not live:
+        return lam, modes
+    if n <= 30:
+        for c in live:
+            l, v = buckling_factors(factor, KGs[c], k=1)
+            lam[c], modes[:, c] = l[0], v[:, 0]
+        return lam, modes
+    max_dim = min(max_dim, n)
+    V = np.empty((max_dim, n))  # rows: a K-orthonormal basis
+    KV = np.empty((max_dim, n))
+    p = 0
+
+    def add(t, Kt):
+        nonlocal p
+        if p >= max_dim:
+            return False
+        nrm0 = math.sqrt(max(t @ Kt, 0.0))
+        if nrm0 == 0:
+            return False
+        for _ in range(2):  # classical Gram-Schmidt, twice
+            if p:
+                cf = V[:p] @ Kt
+                t = t - cf @ V[:p]
+                Kt = Kt - cf @ KV[:p]
+        nrm = math.sqrt(max(t @ Kt, 0.0))
+        if nrm <= 1e-10 * nrm0:
+            return False
+        V[p] = t / nrm
+        KV[p] = Kt / nrm
+        p += 1
+        return True
+
+    if starts is not None:
+        S = np.asarray(starts, dtype=float).reshape(n, -1)
+        for j in range(S.shape[1]):
+            if np.any(S[:, j]):
+                add(S[:, j], K @ S[:, j])
+    if p == 0:
+        v0 = np.random.default_rng(seed).standard_normal(n)
+        add(v0, K @ v0)
+
+    Ms = {c: (-KGs[c]).tocsr() for c in live}
+    MV = {}
+    H = {}
+
+    def track(c):  # start projecting loading c on the current space
+        MV[c] = np.empty((max_dim, n))
+        MV[c][:p] = (Ms[c] @ V[:p].T).T
+        H[c] = np.zeros((max_dim, max_dim))
+        H[c][:p, :p] = V[:p] @ MV[c][:p].T
+
+    def grow(q):  # project the tracked loadings on the new basis vectors q..p-1
+        for c in MV:
+            for k in range(q, p):
+                MV[c][k] = Ms[c] @ V[k]
+                H[c][k, :k + 1] = MV[c][k] @ V[:k + 1].T
+                H[c][:k + 1, k] = H[c][k, :k + 1]
+
+    # first the first loading alone (Lanczos), then all the others together
+    for group in ([live[0]], live[1:]):
+        pending = list(group)
+        for c in pending:
+            track(c)
+        while pending:
+            q = p
+            for c in list(pending):
+                Hp = H[c][:q, :q]
+                th, Sv = np.linalg.eigh(0.5 * (Hp + Hp.T))
+                mu, sv = th[-1], Sv[:, -1]
+                r = sv @ MV[c][:q] - mu * (sv @ KV[:q])
+                t = factor.solve(r)
+                res = math.sqrt(abs(r @ t))
+                done = (mu > 0 and res <= tol * mu) or (mu <= 0 and q > 20 and res <= tol * abs(th).max())
+                if not done and not add(t, r):
+                    if p >= max_dim:  # subspace full: ARPACK for this loading
+                        l, v = buckling_factors(factor, KGs[c], k=2, tol=tol, v0=sv @ V[:q])
+                        lam[c], modes[:, c] = l[0], v[:, 0]
+                        pending.remove(c)
+                        del MV[c], H[c]
+                        continue
+                    done = True  # no new direction: the Ritz pair is as good as it gets
+                if done:
+                    if mu > 0:
+                        lam[c] = 1.0 / mu
+                        modes[:, c] = sv @ V[:q]
+                    pending.remove(c)
+                    del MV[c], H[c]
+            grow(q)
+    return lam, modes

@@ -48,8 +48,11 @@ __all__ = [
     "local_unit_stiffness",
     "local_stiffness",
     "to_global",
+    "global_unit_stiffness",
+    "global_unit_geometric",
     "member_utilisation",
     "analyse",
+    "dome_grid",
     "shallow_dome_grid",
 ]
 
@@ -270,6 +273,68 @@ def _rotate_vectors(R: np.ndarray, v: np.ndarray, inverse: bool = False) -> np.n
     return np.einsum(sub, R, v4, optimize=True).reshape(v.shape)
 
 
+def _skew(a: np.ndarray) -> np.ndarray:
+    """``(m, 3, 3)`` cross-product matrices: ``skew(a) b = a × b``."""
+    S = np.zeros(a.shape[:-1] + (3, 3))
+    S[..., 0, 1], S[..., 0, 2], S[..., 1, 2] = -a[..., 2], a[..., 1], -a[..., 0]
+    S[..., 1, 0], S[..., 2, 0], S[..., 2, 1] = a[..., 2], -a[..., 1], a[..., 0]
+    return S
+
+
+def _tube_blocks(tt, tc, rr_ii, rr_ij, e1):
+    """Global ``(m, 12, 12)`` matrix of a rotation-symmetric beam from its 3×3 blocks.
+
+    ``tt`` is the translation block (``+tt`` on i–i and j–j, ``−tt`` on i–j), ``tc`` the
+    translation–rotation coupling of ``u_i`` with ``θ_i`` and ``θ_j`` (``−tc`` for ``u_j``),
+    ``rr_ii`` / ``rr_ij`` the rotation blocks (``rr_ii`` also on j–j).
+    """
+    m = len(e1)
+    k = np.zeros((m, 4, 3, 4, 3))
+    neg = lambda x: None if x is None else -x  # noqa: E731
+    for (a, b, blk) in ((0, 0, tt), (2, 2, tt), (0, 2, neg(tt)), (1, 1, rr_ii), (3, 3, rr_ii), (1, 3, rr_ij),
+                        (0, 1, tc), (0, 3, tc), (2, 1, neg(tc)), (2, 3, neg(tc))):
+        if blk is None:
+            continue
+        k[:, a, :, b, :] = blk
+        if a != b:
+            k[:, b, :, a, :] = np.swapaxes(blk, -1, -2)
+    return k.reshape(m, 12, 12)
+
+
+def global_unit_stiffness(L: np.ndarray, R: np.ndarray):
+    """``Tᵀ k T`` of the three unit matrices of `local_unit_stiffness`, in closed form.
+
+    For a tube (``Iy = Iz``) the bending stiffness is invariant under the roll of the section, so
+    with ``P = e1 e1ᵀ``, ``Q = I − P`` and ``S = skew(e1)``: axial ``P/L`` on the translations,
+    torsion ``P/L`` on the rotations, bending ``12Q/L³`` (translations), ``−6S/L²`` (coupling),
+    ``4Q/L`` and ``2Q/L`` (rotations). Equal to `to_global` of the local matrices.
+    """
+    e1 = R[:, 0]
+    P = e1[:, :, None] * e1[:, None, :]
+    Q = np.eye(3) - P
+    S = _skew(e1)
+    iL = (1 / L)[:, None, None]
+    Ka = _tube_blocks(P * iL, None, None, None, e1)
+    Kt = _tube_blocks(None, None, P * iL, -P * iL, e1)
+    Kb = _tube_blocks(12 * Q * iL**3, -6 * S * iL**2, 4 * Q * iL, 2 * Q * iL, e1)
+    return Ka, Kb, Kt
+
+
+def global_unit_geometric(L: np.ndarray, R: np.ndarray):
+    """Global unit geometric matrices (``P = 1``): the bending/axial part and the torsion part.
+
+    Closed form of `to_global` applied to `topofind.analysis.buckling.local_unit_geometric`.
+    """
+    e1 = R[:, 0]
+    P = e1[:, :, None] * e1[:, None, :]
+    Q = np.eye(3) - P
+    S = _skew(e1)
+    Lc = L[:, None, None]
+    Gb = _tube_blocks((P + 1.2 * Q) / Lc, -0.1 * S + 0 * Lc, 2 * Lc / 15 * Q, -Lc / 30 * Q, e1)
+    Gt = _tube_blocks(None, None, P / Lc, -P / Lc, e1)
+    return Gb, Gt
+
+
 # --------------------------------------------------------------------------------------------
 # Assembly and solution
 
@@ -350,27 +415,69 @@ class FrameSystem:
         self.free_index = fidx
         self.dofs = (6 * self.elements[:, [0] * 6 + [1] * 6] + np.tile(np.arange(6), 2)).astype(np.int64)
 
-        # Sparsity pattern on the free DOFs, with the map element entry -> CSC slot.
-        rf = fidx[self.dofs]  # (m, 12)
-        r = np.repeat(rf, 12, axis=1).ravel()
-        c = np.tile(rf, (1, 12)).ravel()
-        keep = (r >= 0) & (c >= 0)
-        self._keep = keep
-        key = c[keep] * max(nf, 1) + r[keep]
-        uniq, inv = np.unique(key, return_inverse=True)
-        self._slot = inv
-        self._indices = (uniq % max(nf, 1)).astype(np.int32)
-        cols = uniq // max(nf, 1)
-        self._indptr = np.concatenate([[0], np.cumsum(np.bincount(cols, minlength=nf))]).astype(np.int32)
-        self.nnz = len(uniq)
-        self._entry_elem = np.repeat(np.arange(m), 144)[keep]
+        self._build_pattern()
+        self._Ka, self._Kb, self._Kt = (self._gather(k) for k in global_unit_stiffness(self.L, self.R))
+        self._Wb = self._Wt = None
 
-        ka, kb, kt = local_unit_stiffness(self.L)
-        self.ka, self.kb, self.kt = ka, kb, kt
-        self._Ka = self._gather(to_global(self.R, ka))
-        self._Kb = self._gather(to_global(self.R, kb))
-        self._Kt = self._gather(to_global(self.R, kt))
-        self._W = None
+    def _build_pattern(self) -> None:
+        """CSC pattern of the free-DOF matrices and the slot of every kept element-matrix entry.
+
+        The pattern is the node adjacency (with the diagonal) expanded to 6×6 blocks, so the slot of
+        an entry follows from the node-level pattern by arithmetic: no sort over the ``144 m``
+        entries.
+        """
+        n, m, nf = self.n_nodes, self.n_elements, self.n_free
+        i, j = self.elements[:, 0], self.elements[:, 1]
+        # node-level pattern: unique (col, row) pairs of the block graph, CSC order
+        rows = np.concatenate([np.arange(n), i, j])
+        cols = np.concatenate([np.arange(n), j, i])
+        key_u, inv = np.unique(cols * n + rows, return_inverse=True)
+        deg = np.bincount(key_u // n, minlength=n)
+        ptr = np.concatenate([[0], np.cumsum(deg)])
+        # position of node `row` within the adjacency list of node `col`
+        pos_u = np.arange(len(key_u)) - ptr[key_u // n]
+        pos = pos_u[inv]
+        pii = pos[:n][i]  # (i,i) block
+        pjj = pos[:n][j]
+        pij = pos[n:n + m]  # row i in column j
+        pji = pos[n + m:]   # row j in column i
+        # full-DOF slot: 36 ptr[J] + cj · 6 deg[J] + 6 pos(I in adj J) + ci
+        # element entry (a, b): row node/comp from a, column node/comp from b
+        node_pos = np.empty((m, 2, 2), dtype=np.int64)  # [row end, col end]
+        node_pos[:, 0, 0], node_pos[:, 1, 1], node_pos[:, 0, 1], node_pos[:, 1, 0] = pii, pjj, pij, pji
+        ends = self.elements
+        comp = np.arange(6)
+        # entry (a, b) with a = 6·ra + ca, b = 6·rb + cb
+        ra = np.repeat([0, 1], 6)
+        J = ends[:, ra]  # (m, 12) column node of b
+        posab = node_pos[:, ra[:, None], ra[None, :]]  # (m, 12, 12): pos of row node in column node
+        ca = np.tile(comp, 2)
+        full_slot = (36 * ptr[J][:, None, :] + ca[None, None, :] * 6 * deg[J][:, None, :]
+                     + 6 * posab + ca[None, :, None])
+        # the full pattern, then the free rows/cols kept
+        nnz_full = 36 * int(ptr[-1])
+        col_node = np.repeat(np.arange(n), 36 * deg)
+        # rows of the full pattern, column by column
+        adj = key_u % n  # row nodes in CSC order
+        start = np.repeat(36 * ptr[:-1], 36 * deg)
+        off = np.arange(nnz_full) - start
+        d6 = 6 * np.repeat(deg, 36 * deg)
+        cj = off // d6
+        rem = off % d6
+        row_node = adj[np.repeat(ptr[:-1], 36 * deg) + rem // 6]
+        row_dof = 6 * row_node + rem % 6
+        col_dof = 6 * col_node + cj
+        fidx = self.free_index
+        keep_full = (fidx[row_dof] >= 0) & (fidx[col_dof] >= 0)
+        new_slot = np.cumsum(keep_full) - 1
+        self.nnz = int(keep_full.sum())
+        self._indices = fidx[row_dof[keep_full]].astype(np.int32)
+        self._indptr = np.concatenate([[0], np.cumsum(np.bincount(fidx[col_dof[keep_full]], minlength=nf))]).astype(np.int32)
+        fs = full_slot.reshape(-1)
+        keep = keep_full[fs]
+        self._keep = keep
+        self._slot = new_slot[fs[keep]]
+        self._keep_count = keep.reshape(m, 144).sum(axis=1)
 
     @classmethod
     def from_model(cls, model: FrameModel) -> "FrameSystem":
@@ -426,9 +533,23 @@ class FrameSystem:
         in local axes; the axial force (tension positive) is ``f[:, 6]``. ``fixed_end`` holds the
         local equivalent nodal loads ``f_eq`` of member loads, shape ``(m, 12, k)``.
         """
-        ul = self.element_displacements(U)
-        k = EA * self.ka + EI * self.kb + GJ * self.kt
-        f = np.matmul(k, ul)
+        u = self.element_displacements(U)
+        L = self.L[:, None]
+        f = np.empty_like(u)
+        f[:, 0] = EA / L * (u[:, 0] - u[:, 6])
+        f[:, 6] = -f[:, 0]
+        f[:, 3] = GJ / L * (u[:, 3] - u[:, 9])
+        f[:, 9] = -f[:, 3]
+        a, b, c, d = EI * 12 / L**3, EI * 6 / L**2, EI * 4 / L, EI * 2 / L
+        dv, dw = u[:, 1] - u[:, 7], u[:, 2] - u[:, 8]
+        f[:, 1] = a * dv + b * (u[:, 5] + u[:, 11])
+        f[:, 7] = -f[:, 1]
+        f[:, 5] = b * dv + c * u[:, 5] + d * u[:, 11]
+        f[:, 11] = b * dv + d * u[:, 5] + c * u[:, 11]
+        f[:, 2] = a * dw - b * (u[:, 4] + u[:, 10])
+        f[:, 8] = -f[:, 2]
+        f[:, 4] = -b * dw + c * u[:, 4] + d * u[:, 10]
+        f[:, 10] = -b * dw + d * u[:, 4] + c * u[:, 10]
         if fixed_end is not None:
             f = f - fixed_end.reshape(f.shape)
         return f
@@ -450,18 +571,21 @@ class FrameSystem:
 
         ``ip_over_a`` is the polar ``(Iy + Iz)/A`` of the section (torsion term of McGuire eq. 9.18).
         """
-        from .buckling import local_unit_geometric
-
-        if self._W is None:
-            gb, gt = local_unit_geometric(self.L)
-            gb, gt = to_global(self.R, gb), to_global(self.R, gt)
+        if self._Wb is None:
             shape = (self.nnz, self.n_elements)
-            self._W = tuple(
-                sp.csr_matrix((g.reshape(-1)[self._keep], (self._slot, self._entry_elem)), shape=shape)
-                for g in (gb, gt)
+            ptr = np.concatenate([[0], np.cumsum(self._keep_count)])
+            self._Wb, self._Wt = (
+                sp.csc_matrix((g.reshape(-1)[self._keep], self._slot, ptr), shape=shape)
+                for g in global_unit_geometric(self.L, self.R)
             )
         P = np.asarray(P, dtype=float)
-        return self._csc(self._W[0] @ P + ip_over_a * (self._W[1] @ P))
+        return self._csc(self._Wb @ P + ip_over_a * (self._Wt @ P))
+
+    def geometric_stiffnesses(self, P: np.ndarray, ip_over_a: float) -> list:
+        """`geometric_stiffness` for each column of ``P`` ``(m, c)`` (one sparse product)."""
+        self.geometric_stiffness(np.zeros(self.n_elements), ip_over_a)  # build the maps
+        D = self._Wb @ P + ip_over_a * (self._Wt @ P)
+        return [self._csc(D[:, c]) for c in range(D.shape[1])]
 
 
 # --------------------------------------------------------------------------------------------
@@ -584,14 +708,49 @@ def analyse(model: FrameModel, self_weight: bool = False, buckling: bool = True,
     return FrameResult(U.reshape(-1, 6), forces[:, :, 0], reactions, util, lam, model.mass)
 
 
+def dome_grid(n: int, span: float = 30.0, rise: float = 3.0, span_y: float | None = None):
+    """A grid of ``n × n`` bays on the paraboloid ``z = rise·(1 − (x/a)²)(1 − (y/b)²)``.
+
+    The plan is ``span × span_y`` (default square) centred on the origin; node ``k = row·(n+1) + col``.
+
+    Returns
+    -------
+    nodes : ((n+1)², 3) array
+    elements : (2n(n+1), 2) int array
+        Beams along x (first) then along y.
+    faces : (n², 4) int array
+        The quads, counter-clockwise in plan.
+    boundary : ((n+1)²,) bool array
+        Nodes on the plan's edge.
+
+    Examples
+    --------
+    >>> nodes, elements, faces, boundary = dome_grid(4)
+    >>> len(nodes), len(elements), len(faces), int(boundary.sum())
+    (25, 40, 16, 16)
+    """
+    a = span / 2
+    b = (span_y if span_y is not None else span) / 2
+    X, Y = np.meshgrid(np.linspace(-a, a, n + 1), np.linspace(-b, b, n + 1))
+    Z = rise * (1 - (X / a) ** 2) * (1 - (Y / b) ** 2)
+    nodes = np.c_[X.ravel(), Y.ravel(), Z.ravel()]
+    idx = np.arange((n + 1) ** 2).reshape(n + 1, n + 1)
+    elements = np.r_[np.c_[idx[:, :-1].ravel(), idx[:, 1:].ravel()], np.c_[idx[:-1, :].ravel(), idx[1:, :].ravel()]]
+    faces = np.c_[idx[:-1, :-1].ravel(), idx[:-1, 1:].ravel(), idx[1:, 1:].ravel(), idx[1:, :-1].ravel()]
+    boundary = np.zeros((n + 1, n + 1), dtype=bool)
+    boundary[[0, -1], :] = True
+    boundary[:, [0, -1]] = True
+    return nodes, elements, faces, boundary.ravel()
+
+
 def shallow_dome_grid(n: int = 30, span: float = 30.0, rise: float = 3.0, load: float = -10e3,
                       section: CHS | None = None, material: Material | None = None) -> FrameModel:
     """The shallow-dome grid benchmark (structural reference §4.1).
 
     A ``span × span`` plan centred on the origin with ``(n+1)²`` nodes on the paraboloid
-    ``z = rise·(1 − (x/h)²)(1 − (y/h)²)``, ``h = span/2``; beams along both grid directions; all
-    boundary nodes clamped; ``load`` [N] in Z on every free node; CHS 300×10, E = 210 GPa,
-    G = 80.77 GPa (ρ = 7850, fy = 355 MPa) unless given.
+    ``z = rise·(1 − (x/h)²)(1 − (y/h)²)``, ``h = span/2`` (`dome_grid`); beams along both grid
+    directions; all boundary nodes clamped; ``load`` [N] in Z on every free node; CHS 300×10,
+    E = 210 GPa, G = 80.77 GPa (ρ = 7850, fy = 355 MPa) unless given.
 
     Examples
     --------
@@ -602,17 +761,7 @@ def shallow_dome_grid(n: int = 30, span: float = 30.0, rise: float = 3.0, load: 
     >>> round(float(r.displacements[480, 2]) * 1e3, 9)             # centre deflection [mm]
     -3.750985366
     """
-    h = span / 2
-    s = np.linspace(-h, h, n + 1)
-    X, Y = np.meshgrid(s, s)  # node k = row * (n+1) + col, x along the row
-    Z = rise * (1 - (X / h) ** 2) * (1 - (Y / h) ** 2)
-    nodes = np.c_[X.ravel(), Y.ravel(), Z.ravel()]
-    idx = np.arange((n + 1) ** 2).reshape(n + 1, n + 1)
-    elements = np.r_[np.c_[idx[:, :-1].ravel(), idx[:, 1:].ravel()], np.c_[idx[:-1, :].ravel(), idx[1:, :].ravel()]]
-    boundary = np.zeros((n + 1, n + 1), dtype=bool)
-    boundary[[0, -1], :] = True
-    boundary[:, [0, -1]] = True
-    boundary = boundary.ravel()
+    nodes, elements, _, boundary = dome_grid(n, span, rise)
     supports = np.repeat(boundary[:, None], 6, axis=1)
     loads = np.zeros((len(nodes), 6))
     loads[~boundary, 2] = load
