@@ -3,9 +3,11 @@
 1. **Horizontal equilibrium** of the plan (the form diagram, kept fixed): at every free vertex
    Σ_j t_ij (x_j - x_i) = 0 (and y), linear in the compression force densities t = -q > 0:
    E_H t = 0 with E_H = [C_nᵀ diag(C x); C_nᵀ diag(C y)]. Uniform t is used when it already
-   balances the plan; otherwise t is the bounded least-squares fit
-   ``scipy.optimize.lsq_linear(E_H, 0, bounds=(t_min, t_max))`` (with a tiny pull towards
-   uniform t, so that the solution is unique). A plan that admits no compression-only solution
+   balances the plan; otherwise t is a bounded least-squares fit of E_H t = 0 with a tiny pull
+   towards uniform t (so that the solution is unique): one sparse solve of the regularised normal
+   equations, an active set clamping the force densities that leave the bounds, and, on small
+   networks (<= 2,000 edges), ``scipy.optimize.lsq_linear(..., bounds=(t_min, t_max))``, keeping
+   the better of the two. A plan that admits no compression-only solution
    keeps a non-zero residual |E_H t|, which is *reported*, not hidden.
 2. **Vertical equilibrium** for z with the loads: D_n(q) z_n = p_z - D_f z_f. Scaling q by s gives
    z = a/s + b (a = D_n(q₀)⁻¹ p_z, b = -D_n(q₀)⁻¹ D_f z_f): the thrust scale is found in closed
@@ -162,15 +164,59 @@ def horizontal_equilibrium(plan, edges, supports, t0=1.0, bounds=(0.1, 10.0), to
     L = float(lplan.mean()) or 1.0
     mu = 1e-4  # weak pull towards t0: a unique solution, negligible against an exact equilibrium
     D = sp.diags(t0)
-    M = sp.vstack([A @ D / L, mu * sp.identity(m)]).tocsr()  # unknowns w = t / t0
-    b = np.r_[np.zeros(A.shape[0]), mu * np.ones(m)]
-    sol = lsq_linear(M, b, bounds=(lo, hi), method="trf", lsmr_tol="auto", tol=1e-12, max_iter=500)
-    t = t0 * sol.x
+    AD = (A @ D / L).tocsr()  # unknowns w = t / t0
+    # 1. without the bounds: (ADᵀAD + mu² I) w = mu² 1, one sparse factorisation
+    from scipy.sparse.linalg import splu
+
+    N = (AD.T @ AD + mu * mu * sp.identity(m)).tocsc()
+    try:
+        w = splu(N).solve(np.full(m, mu * mu))
+    except RuntimeError:
+        w = np.full(m, np.nan)
+    if np.isfinite(w).all() and (w >= lo).all() and (w <= hi).all():
+        t = t0 * w
+        res1, rel1 = measure(t)
+        return t, res1, rel1
+    # 2. with the bounds: an active-set method (Lawson-Hanson style feasible steps, one sparse
+    #    factorisation per pass) on  min |AD w|² + mu² |w - 1|²,  lo <= w <= hi
+    w = np.ones(m)
+    at = np.zeros(m, np.int8)  # -1 at the lower bound, +1 at the upper bound, 0 free
+    for _ in range(200):
+        F = np.flatnonzero(at == 0)
+        B = np.flatnonzero(at != 0)
+        z = w.copy()
+        if len(F):
+            ADF = AD[:, F]
+            rhs = np.full(len(F), mu * mu) - (ADF.T @ (AD[:, B] @ w[B]) if len(B) else 0.0)
+            try:
+                z[F] = splu((ADF.T @ ADF + mu * mu * sp.identity(len(F))).tocsc()).solve(rhs)
+            except RuntimeError:
+                break
+        bad = (z[F] < lo) | (z[F] > hi)
+        if bad.any():  # step towards z up to the first bounds, which become active
+            d = z[F] - w[F]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                alpha = np.where(d < 0, (lo - w[F]) / d, np.where(d > 0, (hi - w[F]) / d, np.inf))
+            step = float(np.clip(alpha[bad].min(), 0.0, 1.0))
+            w[F] = np.clip(w[F] + step * d, lo, hi)
+            hit_lo = F[w[F] <= lo + 1e-12]
+            hit_hi = F[w[F] >= hi - 1e-12]
+            at[hit_lo] = -1
+            at[hit_hi] = 1
+            continue
+        w = z
+        g = AD.T @ (AD @ w) + mu * mu * (w - 1.0)  # gradient: release the bounds it pulls away from
+        release = ((at == -1) & (g < -1e-14)) | ((at == 1) & (g > 1e-14))
+        if not release.any():
+            break
+        at[release] = 0
+    t = t0 * w
     res1, rel1 = measure(t)
-    if rel1 > 1e-9:  # polish without the regulariser (keeps the bounds)
-        sol2 = lsq_linear((A @ D / L).tocsr(), np.zeros(A.shape[0]), bounds=(lo, hi), method="trf",
-                          lsmr_tol="auto", tol=1e-13, max_iter=200)  # fmt: skip
-        t2 = t0 * sol2.x
+    if rel1 > 1e-9 and m <= 2000:  # small problems: the exact bounded least squares as well
+        M = sp.vstack([AD, mu * sp.identity(m)]).tocsr()
+        b = np.r_[np.zeros(A.shape[0]), mu * np.ones(m)]
+        sol = lsq_linear(M, b, bounds=(lo, hi), method="trf", lsmr_tol="auto", tol=1e-10, max_iter=200)
+        t2 = t0 * sol.x
         res2, rel2 = measure(t2)
         if res2 < res1:
             return t2, res2, rel2
