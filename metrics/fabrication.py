@@ -38,7 +38,8 @@ Other polygons
 Interior angles
     The angle at each corner between its two edges, in [0, 180], taken as reflex
     (``360 - angle``) when the corner turns against the face's vector-area normal, so that
-    a planar non-convex face gets its true interior angles.
+    a planar non-convex face gets its true interior angles. Hence S <= 1 exactly for convex
+    faces; S > 1 flags a non-convex or folded (bow-tie) face, whose angles sum to 720 degrees.
 Face areas
     A triangle: its area. A quad: the smaller of the two sums of two triangles' areas (split along
     v0-v2 or v1-v3). That is exact for every planar quad, convex or not (the other split of a
@@ -116,7 +117,11 @@ def group_faces(faces: Any, triangles: Any = None, number_of_vertices: int | Non
     Parameters
     ----------
     faces : (m, k) int array, or sequence of int sequences
-        The faces. A 2-D array is one group of ``k``-gons; a list may mix sizes.
+        The faces. A 2-D array is one group of ``k``-gons, or, if it holds negative entries, faces
+        padded with -1 after their vertices (the layout of `topofind.relaxation.pad_faces`); a
+        list may mix sizes. Consecutive repeated vertices (a 2018-style pseudo-quad
+        ``[p, p, a, b]``, or a closing repeat of the first vertex) are dropped, so such a face
+        counts as the polygon it really is.
     triangles : (t, 3) int array, optional
         Extra triangles, numbered after ``faces`` (the layout of
         `topofind.dense.DenseMesh`: quads first, then the pole triangles).
@@ -134,8 +139,12 @@ def group_faces(faces: Any, triangles: Any = None, number_of_vertices: int | Non
     ([4, 3, 5], [3, 4, 5])
     >>> g.groups[4][0].tolist(), g.groups[4][1].tolist()
     ([0], [[0, 1, 2, 3]])
-    >>> group_faces(np.zeros((2, 4), int), np.zeros((1, 3), int)).sizes.tolist()
+    >>> group_faces(np.arange(8).reshape(2, 4), np.zeros((1, 3), int) + [8, 9, 10]).sizes.tolist()
     [4, 4, 3]
+    >>> group_faces(np.array([[0, 1, 2, 3], [3, 2, 4, -1]])).sizes.tolist()
+    [4, 3]
+    >>> group_faces([[5, 5, 6, 7]]).groups[3][1].tolist()
+    [[5, 6, 7]]
     """
     parts: list[tuple[np.ndarray, np.ndarray]] = []  # (flat vertex indices, sizes)
     for block in (faces, triangles):
@@ -147,7 +156,13 @@ def group_faces(faces: Any, triangles: Any = None, number_of_vertices: int | Non
                 continue
             if arr.ndim != 2:
                 raise ValueError(f"a face array must be 2-D (m, k), not of shape {arr.shape}")
-            parts.append((arr.ravel(), np.full(arr.shape[0], arr.shape[1], np.int64)))
+            if arr.min() < 0:  # -1 padded
+                valid = arr >= 0
+                if np.any(valid[:, 1:] & ~valid[:, :-1]):
+                    raise ValueError("a padded face array must hold its vertices first, then -1")
+                parts.append((arr[valid], valid.sum(axis=1)))
+            else:
+                parts.append((arr.ravel(), np.full(arr.shape[0], arr.shape[1], np.int64)))
         else:
             block = list(block)
             if not block:
@@ -159,6 +174,16 @@ def group_faces(faces: Any, triangles: Any = None, number_of_vertices: int | Non
         return FaceGroups(0, np.zeros(0, np.int64), {})
     flat = np.concatenate([p[0] for p in parts])
     sizes = np.concatenate([p[1] for p in parts])
+    if sizes.min() < 1:
+        raise ValueError("every face needs at least 3 vertices")
+    # drop consecutive (cyclic) repeats: pseudo-quads [p, p, a, b] become triangles
+    offsets = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+    face = np.repeat(np.arange(sizes.size), sizes)
+    at = np.arange(flat.size)
+    prev = np.where(at == offsets[face], offsets[face] + sizes[face] - 1, at - 1)
+    keep = flat != flat[prev]
+    if not keep.all():
+        flat, sizes = flat[keep], np.bincount(face[keep], minlength=sizes.size)
     if sizes.min() < 3:
         raise ValueError("every face needs at least 3 vertices")
     if number_of_vertices is not None and flat.size and (flat.min() < 0 or flat.max() >= number_of_vertices):

@@ -410,3 +410,28 @@ def test_dense_mesh_object():
         faces = [list(f) for f in d.quads]
 
     assert mesh_metrics(Faces()).S == pytest.approx(m.S)
+
+
+def test_padded_faces_and_pseudo_quads():
+    v, quads, tri = fan_with_ring()
+    ref = fabrication_metrics(v, quads, triangles=tri)
+    padded = np.vstack([quads, np.column_stack([tri, -np.ones(len(tri), int)])])
+    m = fabrication_metrics(v, padded)
+    assert m.face_sizes.tolist() == [4] * 4 + [3] * 4
+    assert np.array_equal(m.per_face_S, ref.per_face_S) and m.C == ref.C and m.L == ref.L
+    # 2018-style pseudo-quads [p, p, a, b] (and a closing repeat) are the triangles they are
+    pseudo = [*quads, *[[t[0], t[0], t[1], t[2]] for t in tri[:2]], *[[t[0], t[1], t[2], t[0]] for t in tri[2:]]]
+    p = fabrication_metrics(v, pseudo)
+    assert p.face_sizes.tolist() == [4] * 4 + [3] * 4
+    assert np.allclose(p.per_face_S, ref.per_face_S) and p.C == pytest.approx(ref.C)
+    with pytest.raises(ValueError):
+        fabrication_metrics(v, np.array([[0, -1, 1, 2]]))  # padding must come last
+    with pytest.raises(ValueError):
+        fabrication_metrics(v, [[1, 1, 2, 2]])  # two distinct vertices
+
+
+def test_relaxation_polymesh():
+    relaxation = pytest.importorskip("topofind.relaxation")
+    pm = relaxation.PolyMesh.grid(4, 3, size=(4.0, 3.0))
+    m = mesh_metrics(pm)
+    assert m.number_of_faces == 12 and m.C == 0 and m.S == pytest.approx(0, abs=1e-9)
