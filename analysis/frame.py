@@ -349,20 +349,34 @@ class Factorization:
         self.shape = K.shape
         diag = K.diagonal()
         try:
-            self.lu = spla.splu(K, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-                                options=dict(SymmetricMode=True))
-        except RuntimeError as exc:  # "Factor is exactly singular"
-            raise _mechanism(system, np.flatnonzero(diag <= 0) if np.any(diag <= 0) else None) from exc
-        piv = self.lu.U.diagonal()[self.lu.perm_c]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = piv / diag
-        bad = ~(ratio > MECHANISM_PIVOT_RATIO)
+            self.lu = _splu(K)
+        except RuntimeError:  # "Factor is exactly singular": locate it on a regularised copy
+            scale = float(np.abs(diag).max()) if diag.size else 1.0
+            d = np.where(diag > 0, diag, scale) * 1e-13
+            try:
+                lu = _splu((K + sp.diags(d)).tocsc())
+                bad = ~(_pivot_ratio(lu, diag) > MECHANISM_PIVOT_RATIO)
+            except RuntimeError:
+                bad = np.zeros(0, bool)
+            raise _mechanism(system, np.flatnonzero(bad) if bad.any() else None) from None
+        bad = ~(_pivot_ratio(self.lu, diag) > MECHANISM_PIVOT_RATIO)
         if np.any(bad):
             raise _mechanism(system, np.flatnonzero(bad))
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         """``K⁻¹ b`` for a vector or an ``(nf, k)`` block of right-hand sides."""
         return self.lu.solve(np.asarray(b, dtype=float))
+
+
+def _splu(K):
+    return spla.splu(K, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
+
+
+def _pivot_ratio(lu, diag):
+    """Pivot of each DOF over its diagonal entry (1 for a decoupled DOF, ~0 for a mechanism)."""
+    piv = lu.U.diagonal()[lu.perm_c]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return piv / diag
 
 
 def _mechanism(system, free_dofs) -> MechanismError:
@@ -505,6 +519,12 @@ class FrameSystem:
         """Factorise ``K``; raises `MechanismError` if singular."""
         if self.n_free == 0:
             raise InputError("supports: every DOF is fixed, nothing to analyse")
+        lonely = np.setdiff1d(np.arange(self.n_nodes), self.elements.ravel())
+        lonely = lonely[self.free_mask.reshape(-1, 6)[lonely].any(axis=1)]
+        if lonely.size:
+            more = f" (and {lonely.size - 1} more)" if lonely.size > 1 else ""
+            raise MechanismError(f"the structure is a mechanism: node {lonely[0]}{more} belongs to no element "
+                                 "and is not fully supported")
         return Factorization(K, self)
 
     # -- load vectors and solution -----------------------------------------------------------

@@ -98,7 +98,8 @@ def test_euler_column(axis):
 
 
 MODULES = ["topofind.analysis", "topofind.analysis.sections", "topofind.analysis.frame",
-           "topofind.analysis.loads", "topofind.analysis.buckling"]
+           "topofind.analysis.loads", "topofind.analysis.buckling", "topofind.analysis.sizing",
+           "topofind.analysis.model_io"]
 
 
 @pytest.mark.parametrize("name", MODULES)
