@@ -19,4 +19,5 @@ COMMAND_MODULES = [
     "relax",
     "formfind",
     "frame",
+    "design",
 ]
