@@ -38,3 +38,24 @@ def test_wrong_type_and_failed_stage_leave_nothing(tmp_path, capsys):
     assert main(["design", str(cfg), "-o", str(tmp_path / "o2")]) == 2
     assert not (tmp_path / "o2").exists()
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".o2")]
+
+
+def test_relaxed_design_lies_on_the_williams_surface_with_corners_kept(tmp_path, capsys):
+    import numpy as np
+
+    from topofind.geometry.examples import british_museum_surface
+
+    cfg = tmp_path / "bm.toml"
+    cfg.write_text('[design]\nexample = "british-museum"\ntarget_length = 4.0\npatterns = []\n'
+                   'relax_iterations = 5\nformfind = false\n')
+    out = tmp_path / "out"
+    assert main(["design", str(cfg), "-o", str(out)]) == 0
+    before = json.loads((out / "dense.json").read_text())
+    after = json.loads((out / "dense-relaxed.json").read_text())
+    xyz = np.asarray(after["vertices"])
+    z = british_museum_surface().height(xyz[:, :2])
+    assert np.max(np.abs(z - xyz[:, 2])) < 1e-9
+    plan = np.asarray(before["vertices"])[:, :2]
+    for cx, cy in [(-36.625, -51.125), (36.625, -51.125), (-36.625, 46.025), (36.625, 46.025)]:
+        i = int(np.argmin(np.hypot(plan[:, 0] - cx, plan[:, 1] - cy)))
+        assert np.allclose(xyz[i, :2], plan[i], atol=1e-12) and np.hypot(*(plan[i] - (cx, cy))) < 1e-6
