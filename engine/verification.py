@@ -36,7 +36,7 @@ from .examples import annulus, grid, topology_0
 from .isomorphism import TopologySet
 from .mesh import QuadMesh
 from .rewrite import CompiledRule
-from .topology import boundary_loops, index_sum
+from .topology import boundary_loops
 from .validity import problems
 
 __all__ = ["Counterexample", "VerificationResult", "verify_rule", "random_meshes"]

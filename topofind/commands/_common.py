@@ -2,7 +2,25 @@
 
 from __future__ import annotations
 
+import argparse
+
 from topofind.errors import InputError
+
+
+def number(text: str) -> float:
+    """An argparse type: a float, with a plain message when it is not one."""
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+
+
+def integer(text: str) -> int:
+    """An argparse type: an int, with a plain message when it is not one."""
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
 
 
 def load_library(rules_dirs=(), override: bool = False):

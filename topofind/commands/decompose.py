@@ -9,12 +9,13 @@ Nothing is written when any stage fails.
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import sys
 
 from topofind.errors import InputError
+
+from ._common import number
 
 
 def register(sub) -> None:
@@ -26,18 +27,12 @@ def register(sub) -> None:
     p.add_argument("domain", metavar="DOMAIN", nargs="?", help="domain JSON or .3dm file")
     p.add_argument("--example", choices=["british-museum"], help="use a built-in example domain and surface")
     p.add_argument("--surface", metavar="FILE", help="surface JSON (williams, height-grid, nurbs)")
-    p.add_argument("--spacing", metavar="S", type=_number, help="boundary sample spacing (default: diagonal / 80)")
+    p.add_argument("--spacing", metavar="S", type=number, help="boundary sample spacing (default: diagonal / 80)")
     p.add_argument("-o", "--output", metavar="OUT", help="write the coarse mesh (.json topofind JSON, .3dm Rhino)")
     p.add_argument("--draw", metavar="OUT", help="draw the Figure 3 sequence (.png or .svg)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=run)
 
-
-def _number(text: str) -> float:
-    try:
-        return float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
 
 
 def _ext(path: str) -> str:

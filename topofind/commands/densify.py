@@ -9,14 +9,13 @@ plan and a 3-D view (.png or .svg). Nothing is written when any step fails.
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import time
 
 from topofind.errors import InputError
 
-from ._common import read_mesh
+from ._common import integer, number, read_mesh
 
 
 def register(sub) -> None:
@@ -27,31 +26,19 @@ def register(sub) -> None:
     )
     p.add_argument("coarse", metavar="COARSE", help="coarse mesh (topofind JSON, COMPAS JSON, OBJ)")
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--target-length", "-t", type=_number, metavar="L", help="density = ceil(mean strip edge length / L)")
-    g.add_argument("--density", "-n", type=_integer, metavar="N", help="the same density N for every strip")
-    g.add_argument("--faces", type=_integer, metavar="N", help="about N dense faces: density round(sqrt(N / coarse faces))")
+    g.add_argument("--target-length", "-t", type=number, metavar="L", help="density = ceil(mean strip edge length / L)")
+    g.add_argument("--density", "-n", type=integer, metavar="N", help="the same density N for every strip")
+    g.add_argument("--faces", type=integer, metavar="N", help="about N dense faces: density round(sqrt(N / coarse faces))")
     p.add_argument("--strip-density", "-s", action="append", default=[], metavar="K=N", help="density N for strip K (index or edge u-v); repeatable")
     p.add_argument("--curved", action="store_true", help="follow the curved coarse edges (edge_polylines) where present")
     p.add_argument("--plane", action="store_true", help="densify in the plane even if the vertices have surface_xyz")
-    p.add_argument("--max-faces", type=_integer, default=None, metavar="N", help="refuse more dense faces than N (default 2,000,000)")
+    p.add_argument("--max-faces", type=integer, default=None, metavar="N", help="refuse more dense faces than N (default 2,000,000)")
     p.add_argument("-o", "--output", required=True, metavar="DENSE", help="output (.json dense mesh, .obj)")
     p.add_argument("--draw", metavar="FILE", help="draw the dense mesh (.png or .svg)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=run)
 
 
-def _number(text: str) -> float:
-    try:
-        return float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-
-
-def _integer(text: str) -> int:
-    try:
-        return int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
 
 
 def parse_strip_densities(items) -> dict:

@@ -28,12 +28,8 @@ import numpy as np
 
 from topofind.errors import InputError
 
+from ._common import number
 
-def _number(text: str) -> float:
-    try:
-        return float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
 
 
 def register(sub) -> None:
@@ -45,9 +41,9 @@ def register(sub) -> None:
     )
     p.add_argument("mesh", metavar="MESH", help="mesh JSON (vertices + faces)")
     p.add_argument("--method", choices=["fdm", "tna"], default="tna", help="default: tna")
-    p.add_argument("--q", type=_number, default=-1.0, metavar="Q", help="force density for fdm (default -1)")
-    p.add_argument("--load", type=_number, default=1.0, metavar="KN_PER_M2", help="area load (default 1 kN/m²)")
-    p.add_argument("--target-height", type=_number, metavar="H", help="tna: height of the highest vertex")
+    p.add_argument("--q", type=number, default=-1.0, metavar="Q", help="force density for fdm (default -1)")
+    p.add_argument("--load", type=number, default=1.0, metavar="KN_PER_M2", help="area load (default 1 kN/m²)")
+    p.add_argument("--target-height", type=number, metavar="H", help="tna: height of the highest vertex")
     p.add_argument("--iterations", type=int, default=10, metavar="N", help="tna: self-weight iterations (default 10)")
     p.add_argument("-o", "--output", metavar="OUT", required=True, help="write the network (.json)")
     p.add_argument("--draw", metavar="FILE", help="draw plan and 3-D views (.png or .svg)")

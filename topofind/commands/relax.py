@@ -13,7 +13,6 @@ anything fails.
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import sys
@@ -22,20 +21,9 @@ import numpy as np
 
 from topofind.errors import InputError
 
-
-def _positive_int(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    return v
+from ._common import integer, number
 
 
-def _number(text: str) -> float:
-    try:
-        return float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
 
 
 def register(sub) -> None:
@@ -48,11 +36,11 @@ def register(sub) -> None:
     g = p.add_mutually_exclusive_group()
     g.add_argument("--surface", metavar="FILE", help="surface JSON (williams, height-grid, nurbs)")
     g.add_argument("--example", choices=["british-museum"], help="the Great Court roof and outlines")
-    p.add_argument("--iterations", type=_positive_int, default=20, metavar="N", help="maximum iterations (default 20)")
-    p.add_argument("--tolerance", type=_number, default=0.0, metavar="T", help="stop when no vertex moves more than T")
-    p.add_argument("--damping", type=_number, default=0.5, metavar="D", help="damping in (0, 2) (default 0.5)")
+    p.add_argument("--iterations", type=integer, default=20, metavar="N", help="maximum iterations (default 20)")
+    p.add_argument("--tolerance", type=number, default=0.0, metavar="T", help="stop when no vertex moves more than T")
+    p.add_argument("--damping", type=number, default=0.5, metavar="D", help="damping in (0, 2) (default 0.5)")
     p.add_argument("--centroid", action="store_true", help="plain centroid smoothing instead of area-weighted")
-    p.add_argument("--corner-angle", type=_number, default=30.0, metavar="DEG", help="boundary corner angle (default 30)")
+    p.add_argument("--corner-angle", type=number, default=30.0, metavar="DEG", help="boundary corner angle (default 30)")
     p.add_argument("--fix-boundary", action="store_true", help="keep every boundary vertex fixed")
     p.add_argument("--uv", action="store_true", help="the mesh's x, y are the NURBS parameters (u, v)")
     p.add_argument("-o", "--output", metavar="OUT", required=True, help="write the relaxed mesh (.json)")
