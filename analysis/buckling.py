@@ -163,7 +163,8 @@ def combination_buckling(factor, K: sp.spmatrix, KGs, tol: float = 1e-6, starts=
         Stop when ``‖K⁻¹(−K_G y) − μ y‖_K ≤ tol·μ`` (the eigenvalue is then far more accurate,
         typically ``tol²``).
     starts : (n, j) array, optional
-        Starting vectors, e.g. the modes of a nearby design.
+        Vectors added to the space after the first loading has converged from a random start,
+        e.g. the modes of a nearby design.
 
     Returns
     -------
@@ -196,12 +197,15 @@ def combination_buckling(factor, K: sp.spmatrix, KGs, tol: float = 1e-6, starts=
         nrm0 = math.sqrt(max(t @ Kt, 0.0))
         if nrm0 == 0:
             return False
-        for _ in range(2):  # classical Gram-Schmidt, twice
+        nrm = nrm0
+        for _ in range(2):  # classical Gram-Schmidt, repeated only if it cancelled much (DGKS)
             if p:
                 cf = V[:p] @ Kt
                 t = t - cf @ V[:p]
                 Kt = Kt - cf @ KV[:p]
-        nrm = math.sqrt(max(t @ Kt, 0.0))
+            prev, nrm = nrm, math.sqrt(max(t @ Kt, 0.0))
+            if nrm > 0.7 * prev:
+                break
         if nrm <= 1e-10 * nrm0:
             return False
         V[p] = t / nrm
@@ -209,45 +213,54 @@ def combination_buckling(factor, K: sp.spmatrix, KGs, tol: float = 1e-6, starts=
         p += 1
         return True
 
-    if starts is not None:
-        S = np.asarray(starts, dtype=float).reshape(n, -1)
-        for j in range(S.shape[1]):
-            if np.any(S[:, j]):
-                add(S[:, j], K @ S[:, j])
-    if p == 0:
-        v0 = np.random.default_rng(seed).standard_normal(n)
-        add(v0, K @ v0)
+    # Lanczos from a random vector first: a structured start (a symmetric design's static shape or
+    # earlier modes) can stop the iteration on a converged second mode before the first appears
+    v0 = np.random.default_rng(seed).standard_normal(n)
+    add(v0, K @ v0)
 
-    Ms = {c: (-KGs[c]).tocsr() for c in live}
+    Ms = {c: KGs[c].T for c in live}  # CSR view of the symmetric K_G (M = −K_G)
     MV = {}
     H = {}
 
     def track(c):  # start projecting loading c on the current space
         MV[c] = np.empty((max_dim, n))
-        MV[c][:p] = (Ms[c] @ V[:p].T).T
+        MV[c][:p] = -(Ms[c] @ V[:p].T).T
         H[c] = np.zeros((max_dim, max_dim))
         H[c][:p, :p] = V[:p] @ MV[c][:p].T
 
     def grow(q):  # project the tracked loadings on the new basis vectors q..p-1
+        if p == q:
+            return
         for c in MV:
-            for k in range(q, p):
-                MV[c][k] = Ms[c] @ V[k]
-                H[c][k, :k + 1] = MV[c][k] @ V[:k + 1].T
-                H[c][:k + 1, k] = H[c][k, :k + 1]
+            MV[c][q:p] = -(Ms[c] @ V[q:p].T).T
+            H[c][q:p, :p] = MV[c][q:p] @ V[:p].T
+            H[c][:p, q:p] = H[c][q:p, :p].T
 
-    # first the first loading alone (Lanczos), then all the others together
-    for group in ([live[0]], live[1:]):
+    # first the first loading alone (Lanczos), then all the others together, one block solve per round
+    for phase, group in enumerate(([live[0]], live[1:])):
+        if phase == 1 and starts is not None:  # warm starts only enrich the space after a
+            S = np.asarray(starts, dtype=float).reshape(n, -1)  # Lanczos run from a random vector
+            q0 = p
+            for j in range(S.shape[1]):
+                if np.any(S[:, j]):
+                    add(S[:, j], K @ S[:, j])
+            grow(q0)
         pending = list(group)
         for c in pending:
             track(c)
         while pending:
             q = p
-            for c in list(pending):
+            ritz = {}
+            R = np.empty((n, len(pending)))
+            for k, c in enumerate(pending):
                 Hp = H[c][:q, :q]
                 th, Sv = np.linalg.eigh(0.5 * (Hp + Hp.T))
-                mu, sv = th[-1], Sv[:, -1]
-                r = sv @ MV[c][:q] - mu * (sv @ KV[:q])
-                t = factor.solve(r)
+                ritz[c] = (th, Sv[:, -1])
+                R[:, k] = Sv[:, -1] @ MV[c][:q] - th[-1] * (Sv[:, -1] @ KV[:q])
+            T = factor.solve(R).reshape(n, -1)
+            for k, c in enumerate(list(pending)):
+                th, sv = ritz[c]
+                mu, r, t = th[-1], R[:, k], T[:, k]
                 res = math.sqrt(abs(r @ t))
                 done = (mu > 0 and res <= tol * mu) or (mu <= 0 and q > 20 and res <= tol * abs(th).max())
                 if not done and not add(t, r):

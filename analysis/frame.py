@@ -486,7 +486,8 @@ class FrameSystem:
         new_slot = np.cumsum(keep_full) - 1
         self.nnz = int(keep_full.sum())
         self._indices = fidx[row_dof[keep_full]].astype(np.int32)
-        self._indptr = np.concatenate([[0], np.cumsum(np.bincount(fidx[col_dof[keep_full]], minlength=nf))]).astype(np.int32)
+        counts = np.bincount(fidx[col_dof[keep_full]], minlength=nf)
+        self._indptr = np.concatenate([[0], np.cumsum(counts)]).astype(np.int32)
         fs = full_slot.reshape(-1)
         keep = keep_full[fs]
         self._keep = keep

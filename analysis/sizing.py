@@ -163,17 +163,20 @@ class DesignProblem:
         """Steel mass [kg] at diameter ``D``."""
         return float(self.material.rho * self.section(D).A * self.total_length)
 
-    def evaluate(self, D: float, buckling: bool = True, combinations=None, tol: float = 1e-4) -> Evaluation:
+    def evaluate(self, D: float, buckling: bool = True, combinations=None, tol: float = 1e-3) -> Evaluation:
         """Static analysis of the load cases, the combinations, and (if asked) ULS buckling at ``D``.
 
         ``combinations`` restricts the buckling analysis to some ULS combinations (indices into the
-        combination list); all ULS ones by default.
+        combination list); all ULS ones by default. ``tol`` is the relative residual at which a
+        buckling mode is accepted; the load factor is then accurate to about ``tol²`` (1e-6 for the
+        default 1e-3).
         """
         self.evaluations += 1
         sysm, mat = self.system, self.material
         sec = self.section(D)
         EA, EI, GJ = sysm.rigidities(sec, mat)
-        factor = sysm.factorize(sysm.stiffness(EA, EI, GJ))
+        K = sysm.stiffness(EA, EI, GJ)
+        factor = sysm.factorize(K)
         F, feq, wl = self.cases.vectors(sysm, float(mat.rho * G_ACC * sec.A))
         U = sysm.solve(factor, F)  # (n_dof, 7)
         C = self.cases.combinations
@@ -197,7 +200,7 @@ class DesignProblem:
             KGs = sysm.geometric_stiffnesses(P, float(2 * sec.I / sec.A))
             KGs = [kg if np.any(P[:, j] < 0) else None for j, kg in enumerate(KGs)]
             starts = self._modes
-            lam, modes = combination_buckling(factor, sysm.stiffness(EA, EI, GJ), KGs, tol=tol, starts=starts)
+            lam, modes = combination_buckling(factor, K, KGs, tol=tol, starts=starts)
             if np.any(modes):
                 self._modes = modes[:, np.any(modes, axis=0)]
             lam_min = float(lam.min())

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from topofind import cli
-from topofind.analysis.frame import FrameModel, MechanismError, analyse, shallow_dome_grid
+from topofind.analysis.frame import MechanismError, analyse, shallow_dome_grid
 from topofind.analysis.model_io import frame_model_to_dict, parse_frame_model, read_frame_model, write_frame_model
 from topofind.errors import InputError
 
@@ -119,7 +119,8 @@ def test_cli_bad_input_exit_2(tmp_path, capsys):
 
 MECHANISMS = {
     "unsupported": dict(supports=[]),
-    "free twist": dict(supports=[[0, 1, 1, 1, 0, 0, 0], [2, 1, 1, 1, 0, 0, 0]], nodes=[[0, 0, 0], [2, 0, 0], [4, 0, 0]]),
+    "free twist": dict(supports=[[0, 1, 1, 1, 0, 0, 0], [2, 1, 1, 1, 0, 0, 0]],
+                       nodes=[[0, 0, 0], [2, 0, 0], [4, 0, 0]]),
     "node without element": dict(nodes=[[0, 0, 0], [2, 0, 0], [4, 0, 1], [9, 9, 9]]),
 }
 

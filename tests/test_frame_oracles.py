@@ -106,3 +106,49 @@ MODULES = ["topofind.analysis", "topofind.analysis.sections", "topofind.analysis
 def test_docstring_examples(name):
     res = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
     assert res.failed == 0 and res.attempted > 0
+
+
+def _random_frame(seed=1):
+    rng = np.random.default_rng(seed)
+    nodes = rng.standard_normal((7, 3))
+    nodes[5] = nodes[4] + [0, 0, 2]  # a vertical beam (the other reference axis)
+    el = np.array([[0, 1], [1, 2], [2, 3], [3, 0], [0, 4], [4, 5], [5, 6], [6, 2]])
+    sup = np.zeros((7, 6), bool)
+    sup[0] = True
+    sup[3, :3] = True
+    return nodes, el, sup
+
+
+def test_closed_form_and_pattern_equal_the_textbook_assembly():
+    """Tᵀ k T element by element, summed into a dense matrix, against the vectorised system."""
+    from topofind.analysis.buckling import local_unit_geometric
+    from topofind.analysis.frame import (element_axes, global_unit_geometric, global_unit_stiffness,
+                                         local_unit_stiffness, to_global)
+
+    nodes, el, sup = _random_frame()
+    L, R = element_axes(nodes, el)
+    for a, b in zip(global_unit_stiffness(L, R), local_unit_stiffness(L)):
+        assert np.abs(a - to_global(R, b)).max() < 1e-12 * np.abs(a).max()
+    for a, b in zip(global_unit_geometric(L, R), local_unit_geometric(L)):
+        assert np.abs(a - to_global(R, b)).max() < 1e-12 * np.abs(a).max()
+    s = FrameSystem(nodes, el, sup)
+    EA, EI, GJ = 2.0, 3.0, 5.0
+    kl = sum(c * k for c, k in zip((EA, EI, GJ), local_unit_stiffness(L)))
+    P = np.random.default_rng(2).standard_normal(len(el))
+    gb, gt = local_unit_geometric(L)
+    for got, kk in ((s.stiffness(EA, EI, GJ), kl), (s.geometric_stiffness(P, 0.7), P[:, None, None] * (gb + 0.7 * gt))):
+        dense = np.zeros((s.n_dof, s.n_dof))
+        kg = to_global(R, kk)
+        for e in range(len(el)):
+            dense[np.ix_(s.dofs[e], s.dofs[e])] += kg[e]
+        assert np.abs(got.toarray() - dense[np.ix_(s.free_dofs, s.free_dofs)]).max() < 1e-12 * np.abs(dense).max()
+    # analytic member forces = k · T u_e
+    U = np.random.default_rng(3).standard_normal((s.n_dof, 2))
+    f = s.member_forces(U, EA, EI, GJ)
+    ref = np.matmul(kl, s.element_displacements(U))
+    assert np.abs(f - ref).max() < 1e-12 * np.abs(ref).max()
+    # reactions balance the loads
+    m = FrameModel(nodes, el, SEC, MAT, supports=sup, loads=[[6, 1e3, -2e3, 5e2, 10, 0, -30]])
+    r = analyse(m, buckling=False)
+    total = r.reactions.sum(axis=0)[:3] + m.loads.sum(axis=0)[:3]
+    assert np.abs(total).max() < 1e-9 * 2e3
