@@ -119,6 +119,35 @@ def _evaluate(expr, mesh: QuadMesh, env: dict[str, int]):
     raise TypeError(f"unknown condition node {expr!r}")  # pragma: no cover
 
 
+def compile_condition(expr) -> Callable[[QuadMesh, dict], object]:
+    """Turn a condition into a closure ``f(mesh, env)``: no tree walk at match time.
+
+    Same semantics as `_evaluate` (which stays the reference, and is what the tests compare to).
+    """
+    if isinstance(expr, ast.Call):
+        fn, names = PREDICATE_FUNCTIONS[expr.name], expr.args
+        if expr.name == "adjacent":
+            a, b = names
+            return lambda mesh, env: mesh.has_edge(env[a], env[b])
+        if len(names) == 1 and expr.name not in ("boundary", "interior"):
+            (a,) = names
+            return lambda mesh, env: fn(mesh, env[a])
+        return lambda mesh, env: _evaluate(expr, mesh, env)
+    if isinstance(expr, ast.Compare):
+        left, op, right = compile_condition(expr.left), _CMP[expr.op], expr.right
+        return lambda mesh, env: op(left(mesh, env), right)
+    if isinstance(expr, ast.Not):
+        inner = compile_condition(expr.operand)
+        return lambda mesh, env: not inner(mesh, env)
+    if isinstance(expr, ast.And):
+        l, r = compile_condition(expr.left), compile_condition(expr.right)
+        return lambda mesh, env: l(mesh, env) and r(mesh, env)
+    if isinstance(expr, ast.Or):
+        l, r = compile_condition(expr.left), compile_condition(expr.right)
+        return lambda mesh, env: l(mesh, env) or r(mesh, env)
+    raise TypeError(f"unknown condition node {expr!r}")  # pragma: no cover
+
+
 def _vertex_type_holds(mesh: QuadMesh, v: int, kind: str) -> bool:
     if kind == "interior":
         return not mesh.is_boundary_vertex(v)
@@ -241,6 +270,7 @@ class CompiledRule:
     edge_anchor: bool
     new_chords: tuple = ()  # edges the replacement draws between matched vertices (diagonals)
     position_weights: tuple = ()  # (new vertex, ((source, normalised float weight), ...)), in order
+    condition: Callable | None = None  # the rule's `where`, compiled
 
     @property
     def name(self) -> str:
@@ -268,7 +298,7 @@ class CompiledRule:
         used = {u: a, v: b}
         faces: list[int] = []
         self.plan.run(mesh, env, used, faces, what)  # for an edge anchor: what follows the edge
-        if self.rule.where is not None and not _evaluate(self.rule.where, mesh, env):
+        if self.condition is not None and not self.condition(mesh, env):
             raise NoMatch(f"{what}: the condition 'where' does not hold")
         for plan, where in self.forbid:
             if _block_matches(plan, where, mesh, env, used, faces):
@@ -295,6 +325,9 @@ class CompiledRule:
         if self._one_face:
             yield from self._one_face_matches(mesh)
             return
+        if self._faces_only:
+            yield from self._faces_matches(mesh)
+            return
         for u, v in self.sites(mesh):
             try:
                 yield self.match(mesh, u, v)
@@ -306,12 +339,74 @@ class CompiledRule:
         r = self.rule
         return len(r.match) == 1 and isinstance(r.match[0], ast.FacePattern) and not r.forbid and not r.require
 
+    @property
+    def _faces_only(self) -> bool:
+        r = self.rule
+        return (not r.forbid and not r.require and isinstance(r.match[0], ast.FacePattern)
+                and all(isinstance(p, ast.FacePattern) for p in r.match))
+
+    def _faces_matches(self, mesh: QuadMesh) -> Iterator[Match]:
+        """Several faces and a condition, no blocks: the walk of `_Plan.run` without exceptions."""
+        first, *rest = self.rule.match
+        steps = []  # (pattern, anchor index, n) for the faces after the first
+        for p, i in self.plan.items[1:]:
+            steps.append((p, i, len(p.cycle)))
+        names0, n0 = first.cycle, len(first.cycle)
+        pole_at = names0.index(first.pole) if first.pole is not None else None
+        he, face, face_pole = mesh.halfedge, mesh.face, mesh.face_pole
+        where = self.condition
+        for f0 in sorted(face):
+            cycle0 = face[f0]
+            if len(cycle0) != n0 or (face_pole.get(f0) is None) != (pole_at is None):
+                continue
+            for r in range(n0):
+                rotated = cycle0[r:] + cycle0[:r]
+                if pole_at is not None and rotated[pole_at] != face_pole[f0]:
+                    continue
+                env = dict(zip(names0, rotated))
+                used = set(rotated)
+                faces = [f0]
+                ok = True
+                for p, i, n in steps:
+                    a, b = env[p.cycle[i]], env[p.cycle[(i + 1) % n]]
+                    g = he[a].get(b)
+                    if g is None or g in faces:
+                        ok = False
+                        break
+                    cyc = face[g]
+                    pole = face_pole.get(g)
+                    if len(cyc) != n or (pole is None) != (p.pole is None):
+                        ok = False
+                        break
+                    k = cyc.index(a)
+                    for j, name in enumerate(p.cycle):
+                        x = cyc[(k + j - i) % n]
+                        bound = env.get(name)
+                        if bound is None:
+                            if x in used:
+                                ok = False
+                                break
+                            env[name] = x
+                            used.add(x)
+                        elif bound != x:
+                            ok = False
+                            break
+                    if not ok or (p.pole is not None and env[p.pole] != pole):
+                        ok = False
+                        break
+                    faces.append(g)
+                if not ok:
+                    continue
+                if where is not None and not where(mesh, env):
+                    continue
+                yield Match(self, (rotated[0], rotated[1]), env, tuple(faces))
+
     def _one_face_matches(self, mesh: QuadMesh) -> Iterator[Match]:
         pattern = self.rule.match[0]
         names = pattern.cycle
         n = len(names)
         pole_at = names.index(pattern.pole) if pattern.pole is not None else None
-        where = self.rule.where
+        where = self.condition
         face_pole = mesh.face_pole
         for f in sorted(mesh.face):
             cycle = mesh.face[f]
@@ -326,7 +421,7 @@ class CompiledRule:
                     continue
                 if where is not None:
                     env = dict(zip(names, rotated))
-                    if not _evaluate(where, mesh, env):
+                    if not where(mesh, env):
                         continue
                     yield Match(self, (rotated[0], rotated[1]), env, (f,))
                 else:
@@ -450,4 +545,5 @@ def compile_rule(rule: ast.Rule) -> CompiledRule:
         (nv.name, tuple((src, float(w / sum(x for _, x in nv.weights))) for src, w in nv.weights))
         for nv in rule.new_vertices
     )
-    return CompiledRule(rule, plan, forbid, require, ordered, edge_anchor, tuple(sorted(chords)), weights)
+    condition = compile_condition(rule.where) if rule.where is not None else None
+    return CompiledRule(rule, plan, forbid, require, ordered, edge_anchor, tuple(sorted(chords)), weights, condition)

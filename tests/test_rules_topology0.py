@@ -154,3 +154,53 @@ def test_keys_are_stable_and_new_keys_are_fresh():
     apply_rule(m, LIB["K"], (4, 5))
     assert all(v in m.vertex for v in range(20))  # K keeps every old vertex
     assert min(set(m.vertex) - set(range(20))) >= top
+
+
+@pytest.mark.parametrize("mesh_factory", [lambda: grid(3, 3), topology_0, lambda: _with_pole_and_a()])
+def test_enumeration_equals_matching_at_every_half_edge(mesh_factory):
+    # the fast enumeration paths must find exactly the sites the rooted matcher accepts
+    from topofind.engine.rewrite import NoMatch
+
+    m = mesh_factory()
+    for name, rule in LIB.items():
+        fast = sorted(x.site for x in rule.matches(m))
+        slow = []
+        for u in m.halfedge:
+            for v in m.halfedge[u]:
+                if rule.edge_anchor and rule.is_strip_rule and u > v:
+                    continue
+                try:
+                    rule.match(m, u, v)
+                    slow.append((u, v))
+                except NoMatch:
+                    pass
+        assert fast == sorted(slow), name
+
+
+def _with_pole_and_a():
+    m = topology_0()
+    apply_rule(m, LIB["Gd"], (0, 1))
+    apply_rule(m, LIB["A"], (14, 15))
+    return m
+
+
+def test_compiled_conditions_agree_with_the_reference_evaluator():
+    from topofind.engine.rewrite import _evaluate, compile_condition
+    from topofind.grammar import parse_rules
+
+    conditions = [
+        "valence(a) == 5 or corner(b)", "not adjacent(a, c) and not pole(a)", "boundary(a, b)",
+        "interior(d) and valence(c) >= 4", "singular(a) or feature(b) or boundary(c)",
+        "strip_length(a, b) > 2 and not closed_strip(b, c)", "same_strip(a, b, d, c)",
+    ]
+    m = _with_pole_and_a()
+    quads = [f for f in m.face if len(m.face[f]) == 4]
+    for text in conditions:
+        rule = parse_rules(f'rule T "t" {{ match {{ face (a b c d); }} where {text}; '
+                           f'replace {{ face (a b c d); }} }}', "t.rule")[0]
+        fast = compile_condition(rule.where)
+        for f in quads:
+            cyc = m.face[f]
+            for r in range(4):
+                env = dict(zip("abcd", cyc[r:] + cyc[:r]))
+                assert bool(fast(m, env)) == bool(_evaluate(rule.where, m, env)), (text, env)
