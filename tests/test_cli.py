@@ -178,3 +178,14 @@ def test_info_reports_faces_that_are_not_quads(capsys, tmp_path):
     assert any("5-gon" in p for p in info["problems"])
     code, _, err = run(capsys, "apply", obj, "--sequence", "K@(0,1)")
     assert code == 2 and "5 vertices" in err
+
+
+def test_metrics_of_a_densified_topology_0(capsys, tmp_path):
+    dense = tmp_path / "dense.json"
+    code, _, err = run(capsys, "densify", DATA / "topology0_compas1.json", "--density", "3", "-o", dense)
+    assert code == 0, err
+    code, out, _ = run(capsys, "metrics", dense, "--json")
+    m = json.loads(out)
+    assert code == 0 and m["number_of_faces"] == 12 * 9
+    assert m["C"] == 0.0  # a plane mesh: every quad is planar
+    assert 0 < m["S"] < 1 and m["L"] > 0

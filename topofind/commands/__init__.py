@@ -20,4 +20,5 @@ COMMAND_MODULES = [
     "formfind",
     "frame",
     "design",
+    "metrics",
 ]
