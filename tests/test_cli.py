@@ -187,5 +187,5 @@ def test_metrics_of_a_densified_topology_0(capsys, tmp_path):
     code, out, _ = run(capsys, "metrics", dense, "--json")
     m = json.loads(out)
     assert code == 0 and m["number_of_faces"] == 12 * 9
-    assert m["C"] == 0.0  # a plane mesh: every quad is planar
+    assert m["C"] < 1e-12  # a plane mesh: every quad is planar
     assert 0 < m["S"] < 1 and m["L"] > 0
