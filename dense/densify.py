@@ -64,6 +64,7 @@ def _polylines(mesh: QuadMesh, surface: bool, curved: bool) -> dict[tuple[int, i
     if not curved:
         return {}
     raw = mesh.attributes.get("edge_polylines_3d" if surface else "edge_polylines") or {}
+    pos = _positions(mesh, surface)
     out = {}
     for key, pts in raw.items():
         try:
@@ -77,9 +78,16 @@ def _polylines(mesh: QuadMesh, surface: bool, curved: bool) -> dict[tuple[int, i
             arr = np.column_stack([arr, np.zeros(len(arr))])
         if u > v:
             u, v, arr = v, u, arr[::-1]
-        if mesh.has_edge(u, v):
+        if mesh.has_edge(u, v) and _ends_match(arr, pos[u], pos[v]):
             out[(u, v)] = arr
     return out
+
+
+def _ends_match(poly: np.ndarray, a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether a polyline still runs from ``a`` to ``b``: a rule that moved or merged an end
+    vertex leaves a stale polyline behind, which must give way to the straight edge."""
+    tol = 1e-6 * max(float(np.linalg.norm(b - a)), 1.0)
+    return bool(np.linalg.norm(poly[0] - a) <= tol and np.linalg.norm(poly[-1] - b) <= tol)
 
 
 def _arc_length(poly: np.ndarray) -> np.ndarray:

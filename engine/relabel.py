@@ -85,5 +85,20 @@ def relabel_like(mesh: QuadMesh, reference: QuadMesh) -> QuadMesh:
         for name, value in mesh.vertex[b].items():
             if name != "xyz":
                 out.vertex[a][name] = value
-    out.attributes = {k: v for k, v in mesh.attributes.items() if k != "edge_polylines"}
+    out.attributes = dict(mesh.attributes)
+    for name in ("edge_polylines", "edge_polylines_3d"):  # keyed "u-v" by vertex: renumber them
+        if isinstance(mesh.attributes.get(name), dict):
+            out.attributes[name] = _relabel_polylines(mesh.attributes[name], inverse)
+    return out
+
+
+def _relabel_polylines(polylines: dict, inverse: dict[int, int]) -> dict:
+    out = {}
+    for key, points in polylines.items():
+        try:
+            u, v = (int(s) for s in str(key).split("-"))
+        except ValueError:
+            continue
+        if u in inverse and v in inverse:
+            out[f"{inverse[u]}-{inverse[v]}"] = points
     return out
