@@ -631,6 +631,16 @@ def member_utilisation(forces: np.ndarray, section: CHS, fy: float,
     """
     f = forces.reshape(forces.shape[0], 12, -1)
     N = np.maximum(np.abs(f[:, 0]), np.abs(f[:, 6]))
+    M = _design_moment(f, L, w_local)
+    return N / (section.A * fy) + M / (section.W_pl * fy)
+
+
+def _design_moment(f: np.ndarray, L: np.ndarray | None, w_local: np.ndarray | None) -> np.ndarray:
+    """Largest resultant bending moment ``√(My² + Mz²)`` ``(m, k)`` over both ends and midspan.
+
+    ``f`` is ``(m, 12, k)``; without ``L`` the midspan is skipped (ends only). Shared by the linear
+    and the EC3 utilisation (`topofind.analysis.eurocode`) so that both check the same moment.
+    """
     Mi = np.hypot(f[:, 4], f[:, 5])
     Mj = np.hypot(f[:, 10], f[:, 11])
     # internal moments at midspan from the i end: My = -My_i - x Vz_i - wz x²/2, Mz = -Mz_i + x Vy_i + wy x²/2
@@ -644,8 +654,7 @@ def member_utilisation(forces: np.ndarray, section: CHS, fy: float,
         my = my - w[:, 2] * x**2 / 2
         mz = mz + w[:, 1] * x**2 / 2
     Mm = np.hypot(my, mz) if np.any(x) else Mi
-    M = np.maximum(np.maximum(Mi, Mj), Mm)
-    return N / (section.A * fy) + M / (section.W_pl * fy)
+    return np.maximum(np.maximum(Mi, Mj), Mm)
 
 
 @dataclass
@@ -681,7 +690,8 @@ class FrameResult:
 
 
 def analyse(model: FrameModel, self_weight: bool = False, buckling: bool = True,
-            system: FrameSystem | None = None) -> FrameResult:
+            system: FrameSystem | None = None, utilisation: str = "linear",
+            buckling_curve: str = "a") -> FrameResult:
     """Static analysis of ``model`` under its nodal loads (plus self-weight), and linear buckling.
 
     Parameters
@@ -693,6 +703,13 @@ def analyse(model: FrameModel, self_weight: bool = False, buckling: bool = True,
         Compute the first buckling load factor of the load (``inf`` if nothing is compressed).
     system : FrameSystem, optional
         A prebuilt system of the same geometry and supports.
+    utilisation : {"linear", "ec3"}
+        `member_utilisation` (the linear N–M interaction) or the EN 1993-1-1 member-buckling check
+        `topofind.analysis.eurocode.member_utilisation_ec3`, with ``buckling_curve`` and the beam
+        length as buckling length.
+    buckling_curve : str
+        EC3 buckling curve for ``utilisation="ec3"``: ``"a"`` (hot-finished CHS) or ``"c"``
+        (cold-formed); ``"a0"``, ``"b"`` and ``"d"`` are accepted too.
 
     Examples
     --------
@@ -706,6 +723,12 @@ def analyse(model: FrameModel, self_weight: bool = False, buckling: bool = True,
     """
     from .buckling import critical_load_factor
 
+    if utilisation not in ("linear", "ec3"):
+        raise InputError(f"utilisation: 'linear' or 'ec3', not {utilisation!r}")
+    if utilisation == "ec3":
+        from .eurocode import imperfection_factor, member_utilisation_ec3
+
+        imperfection_factor(buckling_curve, "buckling_curve")  # fail before the analysis
     sysm = system or FrameSystem.from_model(model)
     sec, mat = model.section, model.material
     EA, EI, GJ = sysm.rigidities(sec, mat)
@@ -721,7 +744,11 @@ def analyse(model: FrameModel, self_weight: bool = False, buckling: bool = True,
     U = sysm.solve(factor, F[:, None])
     forces = sysm.member_forces(U, EA, EI, GJ, None if fef is None else fef[:, :, None])
     reactions = sysm.reactions(forces, model.loads.reshape(-1, 1))[:, :, 0]
-    util = member_utilisation(forces, sec, mat.fy, None if w_loc is None else w_loc[:, :, None], sysm.L)[:, 0]
+    wl = None if w_loc is None else w_loc[:, :, None]
+    if utilisation == "ec3":
+        util = member_utilisation_ec3(forces, sec, mat, sysm.L, wl, curve=buckling_curve)[:, 0]
+    else:
+        util = member_utilisation(forces, sec, mat.fy, wl, sysm.L)[:, 0]
     lam = None
     if buckling:
         P = 0.5 * (forces[:, 6, 0] - forces[:, 0, 0])

@@ -40,6 +40,7 @@ import numpy as np
 from topofind.errors import InputError
 
 from .buckling import combination_buckling
+from .eurocode import imperfection_factor, member_utilisation_ec3
 from .frame import FrameSystem, member_utilisation
 from .loads import LoadCases, paper_load_cases
 from .sections import CHS, G_ACC, S355, Material
@@ -132,11 +133,21 @@ class DesignProblem:
     limits : Limits
     deflection : {"norm", "uz"}
         Measure of the SLS deflection: translation magnitude or vertical component.
+    utilisation : {"linear", "ec3"}
+        The ULS member check: the linear N–M interaction (`member_utilisation`, the default) or
+        EN 1993-1-1 with flexural buckling of each beam over its length
+        (`topofind.analysis.eurocode.member_utilisation_ec3`).
+    buckling_curve : str
+        EC3 buckling curve for ``utilisation="ec3"``: ``"a"`` (hot-finished CHS, the default) or
+        ``"c"`` (cold-formed); ``"a0"``, ``"b"``, ``"d"`` are accepted too.
     """
 
     def __init__(self, nodes, elements, faces=None, supports=None, t: float = 0.040,
                  material: Material = S355, cases: LoadCases | None = None, limits: Limits = Limits(),
-                 deflection: str = "norm"):
+                 deflection: str = "norm", utilisation: str = "linear", buckling_curve: str = "a"):
+        if utilisation not in ("linear", "ec3"):
+            raise InputError(f"utilisation: 'linear' or 'ec3', not {utilisation!r}")
+        imperfection_factor(buckling_curve, "buckling_curve")  # also with "linear": a typo must not pass unseen
         nodes = np.asarray(nodes, dtype=float)
         if supports is None:
             raise InputError("supports: a design needs supports")
@@ -149,6 +160,7 @@ class DesignProblem:
             raise InputError(f"deflection: 'norm' or 'uz', not {deflection!r}")
         self.cases, self.t, self.material, self.limits = cases, float(t), material, limits
         self.deflection_measure = deflection
+        self.utilisation_method, self.buckling_curve = utilisation, buckling_curve
         names = cases.combination_names
         self.sls = [k for k, nm in enumerate(names) if nm.startswith("SLS")]
         self.uls = [k for k, nm in enumerate(names) if nm.startswith("ULS")]
@@ -188,7 +200,11 @@ class DesignProblem:
         else:
             d = np.abs(u[:, 2]).max(axis=0)
         fu = forces @ C[self.uls].T
-        util = member_utilisation(fu, sec, mat.fy, wl @ C[self.uls].T, sysm.L).max(axis=0)
+        if self.utilisation_method == "ec3":
+            util = member_utilisation_ec3(fu, sec, mat, sysm.L, wl @ C[self.uls].T, curve=self.buckling_curve)
+        else:
+            util = member_utilisation(fu, sec, mat.fy, wl @ C[self.uls].T, sysm.L)
+        util = util.max(axis=0)
         names = self.cases.combination_names
         per = {names[k]: float(v) for k, v in zip(self.sls, d)}
         per.update({names[k] + " utilisation": float(v) for k, v in zip(self.uls, util)})
