@@ -1,0 +1,135 @@
+"""Running a study: every design completes or says why, stages are cached by their inputs, an
+interrupted run resumes, and the designs run the same on a process pool and on a Dask cluster."""
+
+import json
+import time
+
+import pytest
+
+from topofind.engine.examples import grid
+from topofind.errors import InputError
+from topofind.exploration.executors import SerialExecutor, open_executor
+from topofind.exploration.run import explore
+from topofind.exploration.study import load_study
+from topofind.formats import write_mesh
+
+SURFACE = {"type": "height-grid", "x": [-1.0, 13.0], "y": [-1.0, 9.0], "z": [[1.0, 1.5], [1.5, 2.0]]}
+
+
+def write_study(folder, structure="", designs=None, densify="target_length = 2.0\nquick_target_length = 4.0"):
+    write_mesh(grid(3, 2, size=4.0), folder / "start.json")
+    (folder / "surface.json").write_text(json.dumps(SURFACE))
+    designs = designs or [("plain", ""), ("pole", "G@(0,1)"), ("collapsed", "J@(0,1)")]
+    text = [
+        '[study]\nname = "small"\nstart = "start.json"\nsurface = "surface.json"\n',
+        f"[densify]\n{densify}\n", "[relax]\niterations = 5\n",
+        '[structure]\nthickness = 0.01\nD_max = 1.0\n' + structure + "\n",
+        '[structure.conditions]\nM1 = "boundary"\nM3 = "corners"\n',
+    ]
+    for name, seq in designs:
+        text.append(f'[[design]]\nname = "{name}"\nsequence = "{seq}"\n')
+    path = folder / "study.toml"
+    path.write_text("\n".join(text))
+    return load_study(path)
+
+
+def run(study, out, **kw):
+    return explore(study, out, SerialExecutor(), report=False, **kw)
+
+
+def test_every_design_gets_its_metrics_masses_and_files(tmp_path):
+    outcome = run(write_study(tmp_path), tmp_path / "out")
+    assert [r["design"] for r in outcome.records] == ["plain", "pole", "collapsed"]
+    for rec in outcome.records:
+        assert rec["status"] == "ok", rec["status"]
+        assert all(rec[k] is not None and rec[k] >= 0 for k in ("C", "S", "L", "M1", "M3"))
+        # thrust at 4 corners never needs less steel than all along the boundary (up to the 0.1 mm bracket)
+        assert rec["M3"] >= rec["M1"] * (1 - 1e-3)
+        folder = tmp_path / "out" / "designs" / rec["design"]
+        assert {p.name for p in folder.iterdir()} == {"coarse.json", "pattern.json", "metrics.json", "frame-M1.json",
+                                                      "frame-M3.json", "design.json"}
+        model = json.loads((folder / "frame-M1.json").read_text())
+        assert model["section"]["D"] == pytest.approx(rec["conditions"]["M1"]["D"])
+    assert outcome.records[1]["counts"]["poles"] == 1
+    assert outcome.computed == 3 * 3 and outcome.cached == 0
+
+
+def test_a_design_whose_sequence_cannot_apply_fails_alone(tmp_path):
+    study = write_study(tmp_path, designs=[("plain", ""), ("wrong", "J@(0,99)")])
+    outcome = run(study, tmp_path / "out")
+    ok, wrong = outcome.records
+    assert ok["status"] == "ok" and ok["M1"] > 0
+    assert wrong["status"].startswith("failed: ") and "not a half-edge" in wrong["status"]
+    assert wrong["M1"] is None and wrong["C"] is None
+    saved = json.loads((tmp_path / "out" / "designs" / "wrong" / "design.json").read_text())
+    assert saved["status"] == wrong["status"]
+
+
+def test_a_second_run_recomputes_only_what_changed(tmp_path):
+    out = tmp_path / "out"
+    first = run(write_study(tmp_path), out)
+    again = run(write_study(tmp_path), out)
+    assert (again.computed, again.cached) == (0, 9)
+    assert [r["M1"] for r in again.records] == [r["M1"] for r in first.records]
+    # a sizing setting: only the 3 x 2 sizing stages run again
+    stricter = run(write_study(tmp_path, structure="deflection_limit = 0.03"), out)
+    assert (stricter.computed, stricter.cached) == (6, 3)
+    assert all(s["M1"] > f["M1"] for s, f in zip(stricter.records, first.records))
+    # a geometry setting: everything
+    denser = run(write_study(tmp_path, densify="target_length = 1.0"), out)
+    assert (denser.computed, denser.cached) == (9, 0)
+    # --fresh ignores the cache
+    assert run(write_study(tmp_path), out, fresh=True).computed == 9
+
+
+def test_an_interrupted_run_resumes_and_leaves_nothing_half_written(tmp_path):
+    out = tmp_path / "out"
+    seen = []
+
+    def stop_after_four(stage, design, status):
+        seen.append((stage, design))
+        if len(seen) == 4:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run(write_study(tmp_path), out, progress=stop_after_four)
+    leftovers = [p for p in (out / "designs").rglob("*") if p.name.startswith(".")] if (out / "designs").exists() else []
+    assert leftovers == []
+    assert not (out / "table.csv").exists()
+    resumed = run(write_study(tmp_path), out)
+    assert resumed.cached == 4 and resumed.computed == 5
+    assert all(r["status"] == "ok" for r in resumed.records)
+
+
+def test_the_study_runs_the_same_on_a_process_pool(tmp_path):
+    serial = run(write_study(tmp_path), tmp_path / "serial")
+    with open_executor("process", workers=2) as (pool, where):
+        pooled = explore(write_study(tmp_path), tmp_path / "pool", pool, report=False)
+    assert where == "2 worker processes"
+    assert [r["M3"] for r in pooled.records] == pytest.approx([r["M3"] for r in serial.records], rel=1e-12)
+
+
+def test_the_study_runs_on_a_dask_cluster(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    serial = run(write_study(tmp_path), tmp_path / "serial")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        with open_executor("dask", scheduler=cluster.scheduler_address) as (ex, where):
+            assert "Dask cluster" in where and "2 workers" in where
+            on_dask = explore(write_study(tmp_path), tmp_path / "dask", ex, report=False)
+    assert [r["status"] for r in on_dask.records] == ["ok"] * 3
+    assert [r["M1"] for r in on_dask.records] == pytest.approx([r["M1"] for r in serial.records], rel=1e-12)
+
+
+def test_a_scheduler_that_does_not_answer_is_a_clear_error(tmp_path):
+    pytest.importorskip("distributed")
+    t0 = time.perf_counter()
+    with pytest.raises(InputError, match=r"no Dask scheduler answers there within 1 s"):
+        with open_executor("dask", scheduler="tcp://127.0.0.1:9", timeout=1):
+            pass
+    assert time.perf_counter() - t0 < 30  # no hang
+
+
+def test_dask_needs_an_address():
+    with pytest.raises(InputError, match="needs --scheduler"):
+        with open_executor("dask"):
+            pass
