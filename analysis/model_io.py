@@ -33,7 +33,6 @@ topofind.errors.InputError: model: elements[0]: unknown node 2 (there are 2 node
 
 from __future__ import annotations
 
-import json
 import math
 import os
 
@@ -60,15 +59,22 @@ def _is_int(v) -> bool:
     return (isinstance(v, int) and not isinstance(v, bool)) or (isinstance(v, float) and v.is_integer())
 
 
+def _keys(value: dict, allowed, required, where: str, prefix: str = "") -> None:
+    """Check that every key of ``value`` is allowed and every required key is present (``prefix`` goes
+    before a key in the messages)."""
+    for k in value:
+        if k not in allowed:
+            raise InputError(f"{where}: unknown key '{prefix}{k}' (expected {', '.join(allowed)})")
+    for k in required:
+        if k not in value:
+            raise InputError(f"{where}: missing key '{prefix}{k}'")
+
+
 def _object(value, key: str, allowed, required, where: str) -> dict:
     if not isinstance(value, dict):
         raise InputError(f"{where}: {key}: expected an object, got {type(value).__name__}")
-    for k in value:
-        if k not in allowed:
-            raise InputError(f"{where}: unknown key '{key}.{k}' (expected {', '.join(allowed)})")
+    _keys(value, allowed, required, where, f"{key}.")
     for k in required:
-        if k not in value:
-            raise InputError(f"{where}: missing key '{key}.{k}'")
         if not _is_num(value[k]):
             raise InputError(f"{where}: {key}.{k}: expected a number, got {value[k]!r}")
     return value
@@ -94,12 +100,7 @@ def parse_frame_model(data, source: str = "model") -> FrameModel:
     where = source
     if not isinstance(data, dict):
         raise InputError(f"{where}: expected a JSON object with keys {', '.join(MODEL_KEYS)}")
-    for k in data:
-        if k not in MODEL_KEYS:
-            raise InputError(f"{where}: unknown key '{k}' (expected {', '.join(MODEL_KEYS)})")
-    for k in REQUIRED:
-        if k not in data:
-            raise InputError(f"{where}: missing key '{k}'")
+    _keys(data, MODEL_KEYS, REQUIRED, where)
     nodes = _rows(data["nodes"], "nodes", 3, where, "nnn")
     if not nodes:
         raise InputError(f"{where}: nodes: expected at least one node")
@@ -136,16 +137,9 @@ def parse_frame_model(data, source: str = "model") -> FrameModel:
 
 def read_frame_model(path: str | os.PathLike) -> FrameModel:
     """Read a frame model JSON file (see the module docstring for the format)."""
-    try:
-        with open(path, encoding="utf-8") as fh:
-            text = fh.read()
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InputError(f"{path}: not valid JSON: line {exc.lineno} column {exc.colno}: {exc.msg}") from None
-    return parse_frame_model(data, str(path))
+    from topofind.formats.readers import load_json
+
+    return parse_frame_model(load_json(path, "frame model file", style="plain"), str(path))
 
 
 def frame_model_to_dict(model: FrameModel) -> dict:
@@ -170,10 +164,9 @@ def frame_model_to_dict(model: FrameModel) -> dict:
 
 def write_frame_model(model: FrameModel, path: str | os.PathLike) -> None:
     """Write ``model`` as frame model JSON, atomically (full float precision)."""
-    from topofind.formats.atomic import write_text_atomic
+    from topofind.formats.atomic import write_json_atomic
 
-    text = json.dumps(frame_model_to_dict(model), separators=(",", ":"))
     try:
-        write_text_atomic(path, text + "\n")
+        write_json_atomic(path, frame_model_to_dict(model))
     except OSError as exc:
         raise InputError(f"{path}: cannot write: {exc.strerror or exc}") from None

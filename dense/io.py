@@ -35,15 +35,13 @@ Examples
 
 from __future__ import annotations
 
-import io
-import json
 import os
-from pathlib import Path
 
 import numpy as np
 
 from topofind.errors import InputError
-from topofind.formats.atomic import atomic_write
+from topofind.formats.atomic import write_json_atomic
+from topofind.formats.polygons import write_json_or_obj, write_polygon_obj
 
 from .mesh import DenseMesh
 
@@ -79,23 +77,12 @@ def dense_to_dict(dense: DenseMesh) -> dict:
 
 def write_dense_json(dense: DenseMesh, path: str | os.PathLike) -> None:
     """Write ``topofind/dense-mesh`` JSON atomically."""
-    text = json.dumps(dense_to_dict(dense), separators=(",", ":"), allow_nan=False)
-    with atomic_write(path, "w") as fh:
-        fh.write(text)
-        fh.write("\n")
+    write_json_atomic(path, dense_to_dict(dense))
 
 
 def write_dense_obj(dense: DenseMesh, path: str | os.PathLike) -> None:
     """Write the vertices and faces as Wavefront OBJ (1-based indices), atomically."""
-    buf = io.StringIO()
-    buf.write(f"# topofind dense mesh: {dense.number_of_vertices()} vertices, {dense.number_of_faces()} faces\n")
-    np.savetxt(buf, dense.vertices, fmt="v %.17g %.17g %.17g")
-    if len(dense.quads):
-        np.savetxt(buf, dense.quads + 1, fmt="f %d %d %d %d")
-    if len(dense.triangles):
-        np.savetxt(buf, dense.triangles + 1, fmt="f %d %d %d")
-    with atomic_write(path, "w") as fh:
-        fh.write(buf.getvalue())
+    write_polygon_obj(path, "topofind dense mesh", dense.vertices, [(None, dense.quads), (None, dense.triangles)])
 
 
 def write_dense(dense: DenseMesh, path: str | os.PathLike) -> None:
@@ -106,13 +93,7 @@ def write_dense(dense: DenseMesh, path: str | os.PathLike) -> None:
     InputError
         On another extension.
     """
-    ext = Path(path).suffix.lower()
-    if ext == ".json":
-        write_dense_json(dense, path)
-    elif ext == ".obj":
-        write_dense_obj(dense, path)
-    else:
-        raise InputError(f"{path}: use a .json (topofind dense mesh) or .obj file")
+    write_json_or_obj(dense, path, write_dense_json, write_dense_obj, "topofind dense mesh")
 
 
 # ------------------------------------------------------------------------------------ reading

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import json
 import os
 import tempfile
 from contextlib import contextmanager
 from pathlib import Path
 from typing import IO, Iterator
 
-__all__ = ["atomic_write", "write_text_atomic", "write_bytes_atomic"]
+__all__ = ["atomic_write", "write_text_atomic", "write_bytes_atomic", "write_json_atomic"]
 
 
 @contextmanager
@@ -39,3 +40,12 @@ def write_text_atomic(path: str | os.PathLike, text: str) -> None:
 def write_bytes_atomic(path: str | os.PathLike, data: bytes) -> None:
     with atomic_write(path, "wb") as fh:
         fh.write(data)
+
+
+def write_json_atomic(path: str | os.PathLike, data) -> None:
+    """Write ``data`` as compact JSON on one line (and a newline), atomically.
+
+    NaN and infinity are refused (``ValueError``): strict JSON has neither.
+    """
+    text = json.dumps(data, separators=(",", ":"), allow_nan=False)
+    write_text_atomic(path, text + "\n")

@@ -79,10 +79,6 @@ def read_mesh(path: str | os.PathLike, allow_polygons: bool = False) -> QuadMesh
     InputError
         On any problem with the file, naming it.
     """
-    from .compas_json import mesh_from_compas_dict
-    from .obj import read_obj
-    from .topofind_json import mesh_from_dict
-
     token = _ALLOW_POLYGONS.set(allow_polygons)
     try:
         return _read_mesh(path)
@@ -108,8 +104,11 @@ def _read_mesh(path):
 # ---------------------------------------------------------------------------------------- files
 
 
-def read_text(path: str | os.PathLike) -> str:
+def read_text(path: str | os.PathLike, what: str = "mesh file") -> str:
     """The text of a UTF-8 file (a leading BOM is dropped), or an `InputError` naming the file.
+
+    ``what`` names the kind of file in the messages that say what the file is not
+    (``"is a directory, not a mesh file"``, ``"binary data, not a text mesh file"``).
 
     Examples
     --------
@@ -128,7 +127,7 @@ def read_text(path: str | os.PathLike) -> str:
     except FileNotFoundError:
         raise InputError(f"{source}: no such file") from None
     except IsADirectoryError:
-        raise InputError(f"{source}: is a directory, not a mesh file") from None
+        raise InputError(f"{source}: is a directory, not a {what}") from None
     except PermissionError:
         raise InputError(f"{source}: permission denied") from None
     except OSError as exc:
@@ -136,7 +135,7 @@ def read_text(path: str | os.PathLike) -> str:
     if not raw.strip():
         raise InputError(f"{source}: file is empty")
     if b"\x00" in raw:
-        raise InputError(f"{source}: binary data, not a text mesh file")
+        raise InputError(f"{source}: binary data, not a text {what}")
     try:
         return raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
@@ -145,16 +144,54 @@ def read_text(path: str | os.PathLike) -> str:
         ) from None
 
 
-def load_json(path: str | os.PathLike):
-    """Parse a JSON file; invalid JSON is an `InputError` with ``file:line:col``."""
+# How `load_json` words invalid JSON, by style: (a decoding error, nesting too deep to parse).
+_INVALID_JSON = {
+    # the place first, as a compiler (and the OBJ reader, ``m.obj:12: ...``) puts it
+    "located": (
+        "{source}:{line}:{column}: invalid JSON: {msg}",
+        "{source}: invalid JSON: nested too deeply",
+    ),
+    # the file name alone first, the place in the words after it
+    "plain": (
+        "{source}: not valid JSON: line {line} column {column}: {msg}",
+        "{source}: not valid JSON: nested too deeply",
+    ),
+}
+
+
+def load_json(path: str | os.PathLike, what: str = "mesh file", *, style: str = "located"):
+    """Parse a JSON file; every problem is an `InputError` naming the file.
+
+    The file is read by `read_text` (``what`` as there). Invalid JSON is worded by ``style``:
+    ``"located"`` gives ``file:line:col: invalid JSON: ...`` (the mesh readers' form,
+    docs/formats.md), ``"plain"`` gives ``file: not valid JSON: line L column C: ...`` (the
+    domain, surface and frame model files).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "bad.json"
+    >>> _ = p.write_text('{"a": 1,}')
+    >>> for style in ("located", "plain"):
+    ...     try:
+    ...         load_json(p, style=style)
+    ...     except InputError as exc:
+    ...         print(str(exc).split("bad.json", 1)[1])
+    :1:9: invalid JSON: Expecting property name enclosed in double quotes
+    : not valid JSON: line 1 column 9: Expecting property name enclosed in double quotes
+    """
+    try:
+        invalid, too_deep = _INVALID_JSON[style]
+    except KeyError:
+        raise ValueError(f"style must be one of {', '.join(_INVALID_JSON)}, not {style!r}") from None
     source = str(path)
-    text = read_text(path)
+    text = read_text(path, what)
     try:
         return json.loads(text)
     except json.JSONDecodeError as exc:
-        raise InputError(f"{source}:{exc.lineno}:{exc.colno}: invalid JSON: {exc.msg}") from None
+        raise InputError(invalid.format(source=source, line=exc.lineno, column=exc.colno, msg=exc.msg)) from None
     except RecursionError:
-        raise InputError(f"{source}: invalid JSON: nested too deeply") from None
+        raise InputError(too_deep.format(source=source)) from None
 
 
 def sniff_json(data, source: str) -> str:

@@ -21,7 +21,6 @@ topofind.errors.InputError: outer loop: self-intersecting near (0.5, 0.5)
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from dataclasses import dataclass, field
@@ -270,16 +269,10 @@ class Domain:
 
 def load_domain(path: str | os.PathLike, snap_tolerance: float | None = None) -> Domain:
     """Read a domain JSON file (docs/domain-format.md)."""
+    from topofind.formats.readers import load_json
+
     name = os.fspath(path)
-    try:
-        with open(path, encoding="utf-8") as fh:
-            data = json.load(fh)
-    except FileNotFoundError:
-        raise InputError(f"{name}: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"{name}: cannot read ({exc})") from None
-    except json.JSONDecodeError as exc:
-        raise InputError(f"{name}: not valid JSON (line {exc.lineno}: {exc.msg})") from None
+    data = load_json(path, "domain file", style="plain")
     try:
         return Domain.from_dict(data, source=name, snap_tolerance=snap_tolerance)
     except InputError as exc:

@@ -19,7 +19,6 @@ Examples
 
 from __future__ import annotations
 
-import json
 import os
 
 import numpy as np
@@ -233,17 +232,11 @@ def surface_from_dict(data, source: str = "surface"):
 
 
 def load_surface(path: str | os.PathLike):
+    """Read a surface JSON file (docs/domain-format.md, "Surfaces")."""
+    from topofind.formats.readers import load_json
+
     name = os.fspath(path)
-    try:
-        with open(path, encoding="utf-8") as fh:
-            data = json.load(fh)
-    except FileNotFoundError:
-        raise InputError(f"{name}: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"{name}: cannot read ({exc})") from None
-    except json.JSONDecodeError as exc:
-        raise InputError(f"{name}: not valid JSON (line {exc.lineno}: {exc.msg})") from None
-    return surface_from_dict(data, source=name)
+    return surface_from_dict(load_json(path, "surface file", style="plain"), source=name)
 
 
 def apply_surface(mesh, surface) -> None:

@@ -24,15 +24,13 @@ Examples
 
 from __future__ import annotations
 
-import io
-import json
 import os
-from pathlib import Path
 
 import numpy as np
 
 from topofind.errors import InputError
-from topofind.formats.atomic import atomic_write
+from topofind.formats.atomic import write_json_atomic
+from topofind.formats.polygons import write_json_or_obj, write_polygon_obj
 
 from .pattern import Pattern
 from .polymesh import FaceList
@@ -57,39 +55,23 @@ def pattern_to_dict(p: Pattern) -> dict:
 
 
 def write_pattern_json(p: Pattern, path: str | os.PathLike) -> None:
-    text = json.dumps(pattern_to_dict(p), separators=(",", ":"), allow_nan=False)
-    with atomic_write(path, "w") as fh:
-        fh.write(text)
-        fh.write("\n")
+    """Write ``topofind/pattern`` JSON atomically."""
+    write_json_atomic(path, pattern_to_dict(p))
 
 
 def write_pattern_obj(p: Pattern, path: str | os.PathLike) -> None:
     """Vertices and faces as OBJ (1-based); the singular faces form the group ``singular``."""
-    buf = io.StringIO()
-    buf.write(f"# topofind pattern {p.name}: {p.number_of_vertices()} vertices, {p.number_of_faces()} faces\n")
-    np.savetxt(buf, p.vertices, fmt="v %.17g %.17g %.17g")
-    flat = (p.faces.indices + 1).astype(str).tolist()
-    o = p.faces.offsets.tolist()
-    sing = p.face_singular
-    for group in (False, True):
-        rows = np.flatnonzero(sing == group).tolist()
-        if not rows:
-            continue
-        buf.write(f"g {'singular' if group else 'regular'}\n")
-        buf.write("".join("f " + " ".join(flat[o[i] : o[i + 1]]) + "\n" for i in rows))
-    with atomic_write(path, "w") as fh:
-        fh.write(buf.getvalue())
+    faces = p.faces.tolist()
+    groups = [
+        (name, [faces[i] for i in np.flatnonzero(p.face_singular == singular).tolist()])
+        for name, singular in (("regular", False), ("singular", True))
+    ]
+    write_polygon_obj(path, f"topofind pattern {p.name}", p.vertices, groups)
 
 
 def write_pattern(p: Pattern, path: str | os.PathLike) -> None:
     """By extension: ``.json`` (topofind/pattern) or ``.obj``."""
-    ext = Path(path).suffix.lower()
-    if ext == ".json":
-        write_pattern_json(p, path)
-    elif ext == ".obj":
-        write_pattern_obj(p, path)
-    else:
-        raise InputError(f"{path}: use a .json (topofind pattern) or .obj file")
+    write_json_or_obj(p, path, write_pattern_json, write_pattern_obj, "topofind pattern")
 
 
 def read_pattern_json(path: str | os.PathLike) -> Pattern:

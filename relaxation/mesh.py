@@ -24,8 +24,6 @@ Examples
 
 from __future__ import annotations
 
-import json
-import math
 import os
 from dataclasses import dataclass, field
 
@@ -404,19 +402,10 @@ def read_mesh_json(path: str | os.PathLike) -> PolyMesh:
     InputError
         Missing file, invalid JSON, wrong structure, NaN coordinates, bad indices.
     """
+    from topofind.formats.readers import load_json
+
     name = os.fspath(path)
-    try:
-        with open(path, encoding="utf-8") as fh:
-            data = json.load(fh, parse_constant=lambda c: math.nan)
-    except FileNotFoundError:
-        raise InputError(f"{name}: no such file") from None
-    except IsADirectoryError:
-        raise InputError(f"{name}: is a directory") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"{name}: cannot read ({exc})") from None
-    except json.JSONDecodeError as exc:
-        raise InputError(f"{name}: not valid JSON (line {exc.lineno}: {exc.msg})") from None
-    return mesh_from_dict(data, source=name)
+    return mesh_from_dict(load_json(path), source=name)
 
 
 def index_list(mesh: PolyMesh, key: str, source: str = "mesh") -> np.ndarray:
@@ -436,11 +425,11 @@ def index_list(mesh: PolyMesh, key: str, source: str = "mesh") -> np.ndarray:
 
 
 def write_mesh_json(path: str | os.PathLike, data: dict) -> None:
-    """Write a JSON dict atomically (no partial file on error)."""
-    from topofind.formats.atomic import write_text_atomic
+    """Write a JSON dict atomically, compact on one line as dense meshes and patterns are (no
+    partial file on error)."""
+    from topofind.formats.atomic import write_json_atomic
 
-    text = json.dumps(data, allow_nan=False)
     try:
-        write_text_atomic(path, text)
+        write_json_atomic(path, data)
     except OSError as exc:
         raise InputError(f"{path}: cannot write: {exc.strerror or exc}") from None

@@ -24,6 +24,7 @@ from topofind.formats import (
     write_obj,
 )
 from topofind.formats import obj as obj_module
+from topofind.formats.readers import load_json
 
 DATA = Path(__file__).parent / "data"
 
@@ -271,6 +272,59 @@ def test_invalid_json_names_line_and_column(tmp_path):
     expect_input_error(path, f"{path}:3:18: invalid JSON")
 
 
+def test_load_json_styles(tmp_path):
+    path = tmp_path / "bad.json"
+    path.write_text('{\n  "a": 1,,\n}')
+    with pytest.raises(InputError) as info:
+        load_json(path)
+    assert str(info.value) == f"{path}:2:10: invalid JSON: Expecting property name enclosed in double quotes"
+    with pytest.raises(InputError) as info:
+        load_json(path, style="plain")
+    assert str(info.value) == f"{path}: not valid JSON: line 2 column 10: Expecting property name enclosed in double quotes"
+    path.write_text("[" * 100_000)
+    with pytest.raises(InputError, match="not valid JSON: nested too deeply"):
+        load_json(path, style="plain")
+    with pytest.raises(ValueError, match="style"):
+        load_json(path, style="terse")
+
+
+def _json_readers():
+    from topofind.analysis.model_io import read_frame_model
+    from topofind.geometry.domain import load_domain
+    from topofind.geometry.surfaces import load_surface
+    from topofind.relaxation.mesh import read_mesh_json
+
+    return [
+        (load_domain, "domain file", "plain"),
+        (load_surface, "surface file", "plain"),
+        (read_frame_model, "frame model file", "plain"),
+        (read_mesh_json, "mesh file", "located"),
+    ]
+
+
+@pytest.mark.parametrize("reader, what, style", _json_readers(), ids=lambda x: getattr(x, "__name__", None))
+def test_every_json_reader_shares_the_file_checks(tmp_path, reader, what, style):
+    def error(path) -> str:
+        with pytest.raises(InputError) as info:
+            reader(path)
+        message = str(info.value)
+        assert message.startswith(f"{path}:") and "\n" not in message
+        return message
+
+    assert error(tmp_path / "nope.json").endswith("nope.json: no such file")
+    assert error(tmp_path).endswith(f": is a directory, not a {what}")
+    (tmp_path / "empty.json").write_text(" \n")
+    assert error(tmp_path / "empty.json").endswith(": file is empty")
+    (tmp_path / "bin.json").write_bytes(bytes(range(256)))
+    assert error(tmp_path / "bin.json").endswith(f": binary data, not a text {what}")
+    (tmp_path / "latin.json").write_bytes('{"caf\xe9": 1}'.encode("latin-1"))
+    assert "not UTF-8 text (byte 0xe9 at offset 5)" in error(tmp_path / "latin.json")
+    bad = tmp_path / "bad.json"
+    bad.write_text("{not json")
+    expected = f"{bad}:1:2: invalid JSON" if style == "located" else f"{bad}: not valid JSON: line 1 column 2"
+    assert error(bad).startswith(expected)
+
+
 @pytest.mark.parametrize(
     "doc, fragment",
     [
@@ -467,3 +521,27 @@ def test_failed_obj_write_leaves_existing_file(tmp_path, monkeypatch):
     with pytest.raises(OSError, match="disk full"):
         write_mesh(topology_0_poles(), path)
     _assert_untouched(path, before)
+
+
+@pytest.mark.parametrize(
+    "module",
+    ["topofind.formats", "topofind.formats.readers", "topofind.formats.polygons", "topofind.formats.obj",
+     "topofind.formats.topofind_json", "topofind.formats.compas_json"],
+)
+def test_docstring_examples(module):
+    import doctest
+    import importlib
+
+    result = doctest.testmod(importlib.import_module(module), optionflags=doctest.ELLIPSIS)
+    assert result.failed == 0 and result.attempted > 0
+
+
+def test_polygon_obj_leaves_out_empty_groups(tmp_path):
+    import numpy as np
+
+    from topofind.formats.polygons import write_polygon_obj
+
+    path = tmp_path / "p.obj"
+    V = [[0, 0, 0], [1, 0, 0], [0, 0.1, 0]]
+    write_polygon_obj(path, "t", V, [("quads", np.zeros((0, 4), int)), ("tri", [[0, 1, 2]]), (None, [])])
+    assert path.read_text() == "# t: 3 vertices, 1 faces\nv 0 0 0\nv 1 0 0\nv 0 0.10000000000000001 0\ng tri\nf 1 2 3\n"

@@ -114,7 +114,7 @@ def test_cli_bad_input_exit_2(tmp_path, capsys):
     code, out, err = _run(["frame", str(p)], capsys)
     assert code == 2 and "not valid JSON: line 1" in err
     code, out, err = _run(["frame", str(tmp_path / "missing.json")], capsys)
-    assert code == 2 and "cannot read" in err
+    assert code == 2 and "missing.json: no such file" in err
 
 
 MECHANISMS = {
