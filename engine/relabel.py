@@ -36,9 +36,18 @@ def _cycles(mesh: QuadMesh) -> set[tuple[int, ...]]:
 
 
 def oriented_isomorphism(mesh: QuadMesh, reference: QuadMesh, limit: int = 10_000) -> dict[int, int] | None:
-    """A map reference vertex -> mesh vertex preserving faces and their orientation, or None."""
+    """A map reference vertex -> mesh vertex preserving faces and their orientation, or None.
+
+    A symmetric topology has several such maps (topology 0: the identity and the half turn); the
+    one kept is the closest in plan, both layouts scaled to their bounding boxes, then the smallest
+    in key order, so that the choice does not depend on search order (which varies with Python's
+    string hashing from one process to the next) and a site keeps its place in the plan.
+    """
     g_ref, g = incidence_graph(reference), incidence_graph(mesh)
     target = _cycles(mesh)
+    best, best_key = None, None
+    ref_xy = _unit_plan(reference)
+    mesh_xy = _unit_plan(mesh)
     for i, iso in enumerate(nx.vf2pp_all_isomorphisms(g_ref, g, node_label="label")):
         if i >= limit:
             break
@@ -50,9 +59,22 @@ def oriented_isomorphism(mesh: QuadMesh, reference: QuadMesh, limit: int = 10_00
             if tuple(mapped[k:] + mapped[:k]) not in target:
                 ok = False
                 break
-        if ok:
-            return vmap
-    return None
+        if not ok:
+            continue
+        cost = sum((ref_xy[a][0] - mesh_xy[b][0]) ** 2 + (ref_xy[a][1] - mesh_xy[b][1]) ** 2 for a, b in vmap.items())
+        key = (round(cost, 9), tuple(sorted(vmap.items())))
+        if best_key is None or key < best_key:
+            best, best_key = vmap, key
+    return best
+
+
+def _unit_plan(mesh: QuadMesh) -> dict[int, tuple[float, float]]:
+    """Plan positions scaled to the unit square of their bounding box."""
+    xy = {k: mesh.xyz(k)[:2] for k in mesh.vertex}
+    xs = [p[0] for p in xy.values()]
+    ys = [p[1] for p in xy.values()]
+    sx, sy = (max(xs) - min(xs)) or 1.0, (max(ys) - min(ys)) or 1.0
+    return {k: ((p[0] - min(xs)) / sx, (p[1] - min(ys)) / sy) for k, p in xy.items()}
 
 
 def relabel_like(mesh: QuadMesh, reference: QuadMesh) -> QuadMesh:

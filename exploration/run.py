@@ -20,6 +20,7 @@ Every file is written atomically, and each design folder is swapped in whole.
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import tempfile
 import time
@@ -31,6 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from topofind.errors import InputError, TopofindError
+from topofind.formats.atomic import UMASK
 
 from .cache import StageCache, content_hash, file_digest
 from .pipeline import run_geometry, run_sizing, sizing_task
@@ -174,6 +176,7 @@ def _write_design(folder: Path, rec: dict, geometry: dict | None, sizing: dict) 
     target.parent.mkdir(parents=True, exist_ok=True)
     work = Path(tempfile.mkdtemp(prefix=f".{rec['design']}.", dir=target.parent))
     try:
+        os.chmod(work, 0o777 & ~UMASK)  # mkdtemp makes 0700
         files = {}
         if geometry is not None:
             _write_json(work / "coarse.json", _jsonable(geometry["coarse"]))

@@ -133,3 +133,16 @@ def test_dask_needs_an_address():
     with pytest.raises(InputError, match="needs --scheduler"):
         with open_executor("dask"):
             pass
+
+
+def test_written_files_get_the_usual_permissions(tmp_path):
+    import os
+    import stat
+
+    from topofind.formats.atomic import UMASK
+
+    run(write_study(tmp_path, designs=[("plain", "")]), tmp_path / "out")
+    folder = tmp_path / "out" / "designs" / "plain"
+    assert stat.S_IMODE(os.stat(folder).st_mode) == 0o777 & ~UMASK
+    entry = next((tmp_path / "out" / ".cache").rglob("*.pkl"))  # written through atomic_write (mkstemp: 0600)
+    assert stat.S_IMODE(os.stat(entry).st_mode) == 0o666 & ~UMASK

@@ -48,3 +48,29 @@ def test_a_stale_polyline_gives_way_to_the_straight_edge():
     d = p[-1] - p[0]
     off = np.cross(p - p[0], d) / np.linalg.norm(d)
     assert np.abs(off).max() < 1e-9
+
+
+def test_the_renumbering_keeps_the_plan_and_does_not_depend_on_hashing():
+    """Topology 0 maps onto itself by a half turn too: the renumbering must keep corner 0 at the
+    south-west of the court in every process, whatever PYTHONHASHSEED is."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    script = (
+        "from topofind.engine.examples import topology_0\n"
+        "from topofind.engine.relabel import relabel_like\n"
+        "from topofind.geometry.decomposition import decompose\n"
+        "from topofind.geometry.examples import british_museum_domain, british_museum_surface\n"
+        "m = relabel_like(decompose(british_museum_domain(), surface=british_museum_surface()).mesh, topology_0())\n"
+        "print([round(c, 3) for c in m.xyz(0)[:2]])\n"
+    )
+    outputs = set()
+    for seed in ("0", "1", "2", "3"):
+        env = dict(os.environ, PYTHONHASHSEED=seed)
+        out = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True)
+        outputs.add(out.stdout.strip())
+    assert len(outputs) == 1
+    x, y = json.loads(outputs.pop())
+    assert x < 0 and y < 0  # vertex 0 is the south-west corner, as in the built-in topology 0

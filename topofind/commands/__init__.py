@@ -20,5 +20,6 @@ COMMAND_MODULES = [
     "formfind",
     "frame",
     "design",
+    "explore",
     "metrics",
 ]

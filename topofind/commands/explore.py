@@ -1,0 +1,119 @@
+"""``topofind explore [STUDY.toml | --example british-museum] -o DIR``: the main job (paper §5).
+
+Runs every design of a study (rules -> dense mesh -> relaxed pattern -> fabrication metrics C, S,
+L -> sized frames for each support condition, masses M1..) in parallel, caches each stage by a
+content hash of its inputs (a re-run recomputes only what changed; an interrupted run resumes),
+and writes DIR/table.csv, table.md, gallery.png, som.png and report.html, plus every design's files
+under DIR/designs/. ``--quick`` runs the same study at the study's coarse density.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from topofind.errors import InputError
+
+from ._common import integer, number
+
+
+def register(sub) -> None:
+    p = sub.add_parser("explore", help="run a design study: every design's metrics and masses, table, gallery, map, report",
+                       description=__doc__.split("\n\n", 1)[1])
+    p.add_argument("study", nargs="?", metavar="STUDY.toml", help="the study file (see the shipped british-museum-study.toml)")
+    p.add_argument("--example", choices=["british-museum"], help="the paper's study of the British Museum (Tables 1 and 2)")
+    p.add_argument("-o", "--output", metavar="DIR", help="output folder (default: out/NAME, or out/NAME-quick)")
+    p.add_argument("--quick", action="store_true", help="the study at its coarse density (quick_target_length)")
+    p.add_argument("--workers", type=integer, metavar="N", help="worker processes (default: the number of cores)")
+    p.add_argument("--executor", choices=["process", "serial", "dask"], default="process",
+                   help="where designs run (default: a process pool)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler address, with --executor dask")
+    p.add_argument("--timeout", type=number, default=10.0, metavar="S", help="seconds to wait for the Dask scheduler (default 10)")
+    p.add_argument("--fresh", action="store_true", help="recompute every stage (ignore the cache)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar (also when not on a terminal)")
+    p.set_defaults(func=run)
+
+
+class _Progress:
+    """A rich progress bar: one line for whole designs, one per stage (geometry, M1, M2, ...)."""
+
+    def __init__(self, n_designs: int, conditions: list[str], enabled: bool):
+        self.enabled = enabled
+        self.failed = 0
+        if not enabled:
+            return
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+        self.bar = Progress(TextColumn("{task.description:<10}"), BarColumn(), MofNCompleteColumn(),
+                            TextColumn("{task.fields[note]}"), TimeElapsedColumn(), transient=False)
+        self.stages = {"designs": self.bar.add_task("designs", total=n_designs, note="")}
+        for stage in ["geometry", *conditions]:
+            self.stages[stage] = self.bar.add_task(stage, total=n_designs, note="")
+        self.remaining = {name: 1 + len(conditions) for name in ()}
+        self.per_design: dict[str, int] = {}
+        self.n_stages = 1 + len(conditions)
+
+    def __enter__(self):
+        if self.enabled:
+            self.bar.__enter__()
+        return self
+
+    def __exit__(self, *exc):
+        if self.enabled:
+            self.bar.__exit__(*exc)
+
+    def __call__(self, stage: str, design: str, status: str) -> None:
+        if status == "failed":
+            self.failed += 1
+        if not self.enabled:
+            return
+        self.bar.advance(self.stages[stage])
+        if status != "done":
+            self.bar.update(self.stages[stage], note=f"{status}: {design}")
+        self.per_design[design] = self.per_design.get(design, 0) + 1
+        if self.per_design[design] == self.n_stages:
+            self.bar.advance(self.stages["designs"])
+
+
+def run(args) -> int:
+    from topofind.exploration.executors import open_executor
+    from topofind.exploration.run import explore
+    from topofind.exploration.study import british_museum_study, load_study
+
+    if bool(args.study) == bool(args.example):
+        raise InputError("give a study file or --example british-museum (one of them)")
+    study = british_museum_study() if args.example else load_study(args.study)
+    output = Path(args.output or f"out/{study.name}{'-quick' if args.quick else ''}")
+    if output.exists() and not output.is_dir():
+        raise InputError(f"-o {output}: exists and is not a folder")
+    if args.timeout <= 0:
+        raise InputError("--timeout must be positive")
+    show = not args.no_progress and sys.stderr.isatty()
+    with open_executor(args.executor, args.workers, args.scheduler, args.timeout) as (executor, where):
+        print(f"study '{study.name}': {len(study.designs)} designs, {where}"
+              f"{', quick density' if args.quick else ''} -> {output}/", flush=True)
+        progress = _Progress(len(study.designs), study.condition_names, show)
+        try:
+            with progress:
+                outcome = explore(study, output, executor, quick=args.quick, progress=progress, fresh=args.fresh,
+                                  executor_description=where)
+        except KeyboardInterrupt:
+            print(f"\ninterrupted: finished stages are cached in {output}/.cache; run the same command again to resume",
+                  file=sys.stderr)
+            return 130
+    s = outcome.summary
+    print(f"{len(outcome.records) - len(outcome.failed)} of {len(outcome.records)} designs complete "
+          f"({outcome.computed} stages computed, {outcome.cached} from the cache) in {outcome.seconds:.1f} s")
+    for rec in outcome.failed:
+        print(f"  design {rec['design']}: {rec['status']}")
+    cols = s["metrics"]
+    print("  " + "  ".join(f"{c:>8}" for c in ["design", *cols]))
+    for rec in outcome.records:
+        cells = [f"{rec['design']:>8}"]
+        for c in cols:
+            v = rec.get(c)
+            cells.append(f"{'-':>8}" if v is None else (f"{v:8.0f}" if c not in ("C", "S", "L") else f"{v:8.4f}"))
+        print("  " + "  ".join(cells))
+    report = outcome.files.get("report.html") or output / "report.html"
+    print(f"report: {report}")
+    return 0
