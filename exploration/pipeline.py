@@ -34,7 +34,7 @@ import numpy as np
 
 from topofind.errors import InputError, RuleRefused
 
-__all__ = ["run_geometry", "run_sizing", "sizing_task", "thrust_point_indices", "geometry_task_for_tests"]
+__all__ = ["run_geometry", "run_sizing", "sizing_task", "thrust_locations", "thrust_point_indices", "geometry_task_for_tests"]
 
 #: turning angle [degrees] above which an outer-boundary vertex is a corner (for "corners" thrust)
 CORNER_ANGLE = 30.0
@@ -89,18 +89,49 @@ def _plan_area(P: np.ndarray) -> float:
     return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
 
 
-def thrust_point_indices(vertices: np.ndarray, loops: list[np.ndarray], where) -> np.ndarray:
+def thrust_locations(outline: np.ndarray, where: str) -> np.ndarray:
+    """Plan points of a named thrust condition on a closed outline polygon ``(k, 2)``.
+
+    ``"corners"``: the vertices where the outline turns by more than `CORNER_ANGLE`;
+    ``"corners+midpoints"``: with the point half-way (by length) between consecutive corners.
+
+    >>> square = np.array([[0, 0], [4, 0], [4, 2], [0, 2]], float)
+    >>> thrust_locations(square, "corners+midpoints").tolist()
+    [[0.0, 0.0], [4.0, 0.0], [4.0, 2.0], [0.0, 2.0], [2.0, 0.0], [4.0, 1.0], [2.0, 2.0], [0.0, 1.0]]
+    """
+    from topofind.relaxation.constraints import detect_corners
+
+    P = np.asarray(outline, float)[:, :2]
+    corners = detect_corners(P, [np.arange(len(P))], CORNER_ANGLE).tolist()
+    if not corners:
+        raise InputError(f"the outer boundary has no corner turning by more than {CORNER_ANGLE}°: "
+                         "give the thrust points as plan locations [[x, y], ...]")
+    out = [P[i] for i in corners]
+    if where == "corners+midpoints":
+        closed = np.vstack([P, P[:1]])
+        s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(closed, axis=0), axis=1))])
+        perimeter = s[-1]
+        for a, b in zip(corners, corners[1:] + [corners[0]]):
+            half = s[a] + ((s[b] - s[a]) % perimeter or perimeter) / 2
+            t = half % perimeter
+            out.append(np.array([np.interp(t, s, closed[:, 0]), np.interp(t, s, closed[:, 1])]))
+    return np.array(out, float)
+
+
+def thrust_point_indices(vertices: np.ndarray, loops: list[np.ndarray], where, outline=None) -> np.ndarray:
     """Pattern vertices taking the horizontal thrust for a support condition.
 
     Parameters
     ----------
     vertices : (n, 3) array
-    loops : boundary loops (ordered vertex index arrays)
+    loops : boundary loops of the pattern (ordered vertex index arrays)
     where : "boundary" | "corners" | "corners+midpoints" | list of [x, y]
-        ``"boundary"``: every boundary vertex (the paper's M1). ``"corners"``: the outer boundary's
-        corners (turning by more than `CORNER_ANGLE`); ``"corners+midpoints"`` adds the point
-        half-way along the outer boundary between consecutive corners (the British Museum's M3
-        and M2). A list gives plan locations: each takes its nearest boundary vertex.
+        ``"boundary"``: every boundary vertex (the paper's M1). A list gives plan locations, each
+        taking its nearest boundary vertex. The named ones are located on ``outline`` by
+        `thrust_locations` (the British Museum's M3 and M2), each taking its nearest vertex of the
+        pattern's outer boundary.
+    outline : (k, 2) array, optional
+        The design's outer boundary (the domain's outer loop); default: the pattern's own.
 
     Examples
     --------
@@ -118,31 +149,15 @@ def thrust_point_indices(vertices: np.ndarray, loops: list[np.ndarray], where) -
         raise InputError("the pattern has no boundary to support")
     if isinstance(where, str) and where == "boundary":
         return np.unique(np.concatenate(loops)).astype(np.int64)
-    if not isinstance(where, str):
+    if isinstance(where, str):
+        outer = max(loops, key=lambda lp: abs(_plan_area(X[lp])))
+        locations = thrust_locations(X[outer, :2] if outline is None else outline, where)
+        candidates = np.asarray(outer)
+    else:
         locations = np.asarray(where, float).reshape(-1, 2)
         candidates = np.unique(np.concatenate(loops))
-        d = np.linalg.norm(X[candidates, None, :2] - locations[None], axis=2)
-        return np.unique(candidates[d.argmin(axis=0)])
-    outer = max(loops, key=lambda lp: abs(_plan_area(X[lp])))
-    from topofind.relaxation.constraints import detect_corners
-
-    corner_set = set(detect_corners(X[:, :2], [outer], CORNER_ANGLE).tolist())
-    corner_pos = [i for i, v in enumerate(outer) if int(v) in corner_set]
-    if not corner_pos:
-        raise InputError(f"the outer boundary has no corner turning by more than {CORNER_ANGLE}°: "
-                         "give the thrust points as plan locations [[x, y], ...]")
-    chosen = [int(outer[i]) for i in corner_pos]
-    if where == "corners+midpoints":
-        P = X[outer, :2]
-        seg = np.linalg.norm(np.roll(P, -1, axis=0) - P, axis=1)
-        s = np.concatenate([[0.0], np.cumsum(seg)])  # arc length at outer[i]; s[-1] = perimeter
-        n = len(outer)
-        for a, b in zip(corner_pos, corner_pos[1:] + [corner_pos[0] + n]):
-            half = 0.5 * (s[a] + (s[b] if b < n else s[-1] + s[b - n]))
-            idx = np.arange(a, b + 1)
-            arc = np.where(idx < n, s[np.minimum(idx, n - 1)], s[-1] + s[idx % n])
-            chosen.append(int(outer[idx[np.abs(arc - half).argmin()] % n]))
-    return np.unique(np.asarray(chosen, dtype=np.int64))
+    d = np.linalg.norm(X[candidates, None, :2] - locations[None], axis=2)
+    return np.unique(candidates[d.argmin(axis=0)]).astype(np.int64)
 
 
 def _relax(vertices, faces, surface, curves, fixed, iterations: int, damping: float):
@@ -179,6 +194,7 @@ def run_geometry(task: dict) -> dict:
 
     t0 = time.perf_counter()
     mesh = mesh_from_dict(task["start"], "start topology")
+    start = mesh.copy()
     if task.get("sequence"):
         report = Runner(_library(task.get("rules_dirs") or ())).run(mesh, task["sequence"])
         if report.stop_reason != "completed":
@@ -186,8 +202,16 @@ def run_geometry(task: dict) -> dict:
     bad = problems(mesh)
     if bad:
         raise InputError(f"the coarse mesh is not a valid quad mesh: {bad[0]}")
-    dense = densify(mesh, float(task["target_length"]), curved=True)
     surface, curves = _surface_and_curves(task["source"])
+    if curves:  # the edited boundary back on the design boundary, new vertices re-placed
+        from topofind.geometry.remap import fit_boundary, smooth_edited
+
+        mesh = smooth_edited(mesh, start, curves) if task.get("sequence") else fit_boundary(mesh, curves)
+    if surface is not None:
+        from topofind.geometry.surfaces import apply_surface
+
+        apply_surface(mesh, surface)
+    dense = densify(mesh, float(task["target_length"]), curved=True)
     X = _relax(dense.vertices, dense.faces, surface, curves, np.flatnonzero(dense.fixed),
                task["relax_iterations"], task["damping"])
     op = task.get("pattern", "quad")
@@ -206,7 +230,8 @@ def run_geometry(task: dict) -> dict:
         X = _relax(pattern.vertices, faces, surface, curves, None, task["relax_iterations"], task["damping"])
     fm = fabrication_metrics(X, faces, planarity=task.get("planarity", "segments"))
     loops = _boundary_loops(X, faces)
-    thrust = {name: thrust_point_indices(X, loops, where) for name, where in task["conditions"].items()}
+    outline = max(curves, key=lambda c: abs(_plan_area(c))) if curves else _coarse_outline(mesh)
+    thrust = {name: thrust_point_indices(X, loops, where, outline) for name, where in task["conditions"].items()}
     edges = _edges(faces)
     coarse = mesh_to_dict(mesh)
     ckeys = sorted(mesh.vertex)
@@ -225,6 +250,7 @@ def run_geometry(task: dict) -> dict:
         },
     }
     counts = {
+        "inverted_faces": _inverted_faces(X, faces),
         "coarse_vertices": mesh.number_of_vertices(), "coarse_faces": mesh.number_of_faces(),
         "dense_vertices": int(len(X)), "dense_faces": int(len(faces)), "beams": int(len(edges)),
         "poles": len(mesh.poles()), "singularities": len(drawing["coarse"]["singular"]),
@@ -237,6 +263,26 @@ def run_geometry(task: dict) -> dict:
         "thrust": thrust, "boundary": np.unique(np.concatenate(loops)), "counts": counts, "drawing": drawing,
         "seconds": time.perf_counter() - t0,
     }
+
+
+def _inverted_faces(X: np.ndarray, faces) -> int:
+    """Faces whose plan orientation is reversed (folded by the layout or the relaxation)."""
+    sizes = np.fromiter((len(f) for f in faces), dtype=np.int64, count=len(faces))
+    count = 0
+    for k in np.unique(sizes):  # one shoelace per face size, vectorised over the faces
+        F = np.array([f for f, n in zip(faces, sizes) if n == k], dtype=np.int64)
+        x, y = X[F, 0], X[F, 1]
+        area = 0.5 * (x * np.roll(y, -1, axis=1) - y * np.roll(x, -1, axis=1)).sum(axis=1)
+        count += int((area <= 0).sum())
+    return count
+
+
+def _coarse_outline(mesh) -> np.ndarray:
+    """The coarse mesh's outer boundary polygon in plan (its corners are the design's corners)."""
+    from topofind.engine.topology import boundary_loops
+
+    polygons = [np.array([mesh.xyz(k)[:2] for k in cycle], float) for cycle in boundary_loops(mesh)]
+    return max(polygons, key=lambda P: abs(_plan_area(P)))
 
 
 def _singular(mesh, k) -> bool:

@@ -105,3 +105,11 @@ def test_a_mechanism_is_reported_not_a_nan_mass():
     st["boundary"] = st["thrust"]  # one support point only: the frame can rotate and slide
     out = run_sizing(st)
     assert out["status"].startswith("mechanism:") and out["mass"] is None
+
+
+def test_inverted_faces_are_counted():
+    from topofind.exploration.pipeline import _inverted_faces
+
+    X = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [2, 0, 0], [2, 1, 0]], float)
+    assert _inverted_faces(X, [[0, 1, 2, 3], [1, 4, 5, 2]]) == 0
+    assert _inverted_faces(X, [[0, 1, 2, 3], [1, 2, 5, 4], [0, 2, 3]]) == 1

@@ -1,0 +1,201 @@
+"""Remap an edited coarse mesh onto the design: its boundary on the domain's, new vertices smoothed.
+
+Rules move and merge vertices, and insert new ones on straight coarse edges: after a strip
+collapse a boundary edge of the coarse mesh may cut straight across a curved boundary (the Reading
+Room circle), and the dense mesh built on it folds when the relaxation slides its boundary back
+onto the curve. `fit_boundary` maps every coarse boundary loop onto its domain loop (paper §3.2:
+the coarse mesh is remapped before densification): each boundary vertex moves to its closest point
+on the loop, and each boundary edge gets the stretch of the loop between its two ends as its
+``edge_polylines`` entry, so that densification follows the curve. The positions rules give to the vertices they create or
+merge are only initial guesses (grammar.md §0.2); `smooth_edited` re-places them by constrained
+centroid smoothing (grammar.md §3.6: 20 iterations, damping 0.5), the untouched vertices fixed.
+
+Examples
+--------
+>>> import numpy as np
+>>> from topofind.engine.examples import grid
+>>> m = grid(2, 2, size=1.0)          # a 2 x 2 square, boundary vertices on the square's outline
+>>> t = np.linspace(0, 2 * np.pi, 400, endpoint=False)
+>>> circle = np.column_stack([1 + 1.2 * np.cos(t), 1 + 1.2 * np.sin(t)])
+>>> fitted = fit_boundary(m, [circle], tolerance=0.5)
+>>> r = [float(np.hypot(*(np.array(fitted.xyz(k)[:2]) - 1))) for k in fitted.vertex if fitted.is_boundary_vertex(k)]
+>>> round(min(r), 4), round(max(r), 4)
+(1.2, 1.2)
+>>> len(fitted.attributes["edge_polylines"])      # the 8 boundary edges follow the circle
+8
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from topofind.errors import InputError
+
+__all__ = ["fit_boundary", "smooth_edited"]
+
+
+def _closest_on_loop(loop: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Closest points of ``P`` on the closed polyline ``loop``: (points, arc-length parameters, distances)."""
+    A = loop
+    B = np.roll(loop, -1, axis=0)
+    AB = B - A
+    L2 = np.maximum((AB**2).sum(axis=1), 1e-300)
+    t = np.clip(((P[:, None, :] - A[None]) * AB[None]).sum(axis=2) / L2[None], 0.0, 1.0)
+    Q = A[None] + t[..., None] * AB[None]
+    d = np.linalg.norm(P[:, None, :] - Q, axis=2)
+    i = d.argmin(axis=1)
+    seg = np.sqrt(L2)
+    s0 = np.concatenate([[0.0], np.cumsum(seg)[:-1]])
+    rows = np.arange(len(P))
+    return Q[rows, i], s0[i] + t[rows, i] * seg[i], d[rows, i]
+
+
+def _arc(loop: np.ndarray, s0: float, s1: float, direction: int) -> np.ndarray:
+    """The polyline along ``loop`` from parameter s0 to s1, going ``direction`` (+1: the loop's own)."""
+    if direction < 0:  # backwards from s0 to s1 is forwards from s1 to s0, reversed
+        return _arc(loop, s1, s0, 1)[::-1]
+    closed = np.vstack([loop, loop[:1]])
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(closed, axis=0), axis=1))])
+    perimeter = float(s[-1])
+    length = (s1 - s0) % perimeter
+    offset = (s[:-1] - s0) % perimeter
+    inside = (offset > 0) & (offset < length)
+    pts = loop[inside][np.argsort(offset[inside])]
+
+    def at(t):
+        return np.array([np.interp(t, s, closed[:, 0]), np.interp(t, s, closed[:, 1])])
+
+    return np.vstack([at(s0), pts, at(s1)])
+
+
+def fit_boundary(mesh, loops, tolerance: float | None = None):
+    """A copy of ``mesh`` with its boundary on the domain ``loops`` (plan polylines, closed).
+
+    Parameters
+    ----------
+    mesh : QuadMesh
+    loops : list of (k, 2) arrays
+        The domain's boundary loops, in the coordinates of the mesh's ``xyz`` (plan, or (u, v)).
+    tolerance : float, optional
+        A coarse boundary loop whose vertices lie, on average, further than this from its nearest
+        domain loop is left as it is (default: 25 % of the domain's size). Each mesh boundary goes
+        to its nearest domain loop; if two would share one, nothing is fitted.
+
+    Returns
+    -------
+    QuadMesh
+        Boundary vertices moved onto their loop, boundary edges with ``edge_polylines`` following
+        it; ``surface_xyz`` and ``edge_polylines_3d`` are dropped (they belong to the old
+        positions: apply the surface again).
+    """
+    from topofind.engine.topology import boundary_loops
+
+    loops = [np.asarray(lp, float)[:, :2] for lp in loops]
+    if not loops:
+        return mesh.copy()
+    out = mesh.copy()
+    allpts = np.vstack(loops)
+    size = float(np.ptp(allpts, axis=0).max())
+    tol = 0.25 * size if tolerance is None else float(tolerance)
+    polylines = {k: v for k, v in (out.attributes.get("edge_polylines") or {}).items()}
+    cycles = boundary_loops(out)
+    fits, choice = [], []
+    for cycle in cycles:
+        P = np.array([out.xyz(k)[:2] for k in cycle], float)
+        f = [_closest_on_loop(lp, P) for lp in loops]
+        fits.append(f)
+        choice.append(int(np.argmin([g[2].mean() for g in f])))
+    if len(set(choice)) != len(choice):  # two mesh boundaries on one domain loop: no sound fit
+        return out
+    for cycle, f, j in zip(cycles, fits, choice):
+        Q, s, d = f[j]
+        if d.mean() > tol:
+            continue
+        loop = loops[j]
+        perimeter = float(np.linalg.norm(np.roll(loop, -1, axis=0) - loop, axis=1).sum())
+        # the direction along the domain loop in which the mesh's boundary goes round once
+        forward = float(np.sum((np.roll(s, -1) - s) % perimeter))
+        backward = float(np.sum((s - np.roll(s, -1)) % perimeter))
+        direction = 1 if abs(forward - perimeter) <= abs(backward - perimeter) else -1
+        if min(abs(forward - perimeter), abs(backward - perimeter)) > 1e-6 * perimeter:
+            continue  # its vertices do not go round the loop in order (`smooth_edited` re-places them)
+        for k, q in zip(cycle, Q):
+            z = out.xyz(k)[2] if len(out.xyz(k)) > 2 else 0.0
+            out.vertex[k]["xyz"] = (float(q[0]), float(q[1]), float(z))
+        n = len(cycle)
+        for i in range(n):
+            u, v = cycle[i], cycle[(i + 1) % n]
+            arc = _arc(loop, s[i], s[(i + 1) % n], direction)
+            a, b = (u, v) if u < v else (v, u)
+            pts = arc if u < v else arc[::-1]
+            polylines[f"{a}-{b}"] = pts.tolist()  # plan points, as the decomposition writes them
+            polylines.pop(f"{b}-{a}", None)
+    for k in out.vertex:
+        out.vertex[k].pop("surface_xyz", None)
+    out.attributes["edge_polylines"] = polylines
+    out.attributes.pop("edge_polylines_3d", None)
+    return out
+
+
+def _signed_area(P: np.ndarray) -> float:
+    x, y = P[:, 0], P[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+
+
+def _point_at(loop: np.ndarray, t: float) -> np.ndarray:
+    closed = np.vstack([loop, loop[:1]])
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(closed, axis=0), axis=1))])
+    t = t % s[-1]
+    return np.array([np.interp(t, s, closed[:, 0]), np.interp(t, s, closed[:, 1])])
+
+
+def smooth_edited(mesh, start, loops):
+    """A copy of ``mesh`` with the interior vertices that rules created or moved re-placed.
+
+    Boundary vertices go to their closest points on the domain loops (`fit_boundary`) and stay
+    there (sliding, they could overtake each other). An interior vertex with the same key and
+    position as in ``start`` (the topology before the rules) stays where it is; the others take the
+    converged centroid positions (a harmonic map: each the mean of its neighbours), one sparse
+    solve. Plan coordinates; ``surface_xyz`` and ``edge_polylines_3d`` are dropped.
+
+    Examples
+    --------
+    >>> from topofind.engine.examples import grid
+    >>> m = grid(2, 2, size=1.0)
+    >>> moved = m.copy(); moved.vertex[4]["xyz"] = (1.9, 0.2, 0.0)     # the centre, misplaced
+    >>> square = np.array([[0, 0], [2, 0], [2, 2], [0, 2]], float)
+    >>> [round(c, 9) for c in smooth_edited(moved, m, [square]).xyz(4)[:2]]
+    [1.0, 1.0]
+    """
+    import scipy.sparse as sp
+    from scipy.sparse.linalg import spsolve
+
+    out = fit_boundary(mesh, loops) if loops else mesh.copy()
+    anchor = {k: k in start.vertex and np.allclose(start.xyz(k)[:2], mesh.xyz(k)[:2], atol=1e-9) for k in out.vertex}
+    keys = sorted(out.vertex)
+    index = {k: i for i, k in enumerate(keys)}
+    free = [k for k in keys if not anchor[k] and not out.is_boundary_vertex(k)]
+    if free:
+        X = np.array([out.xyz(k)[:2] for k in keys], float)
+        fidx = np.array([index[k] for k in free])
+        position = -np.ones(len(keys), dtype=np.int64)
+        position[fidx] = np.arange(len(free))
+        e = np.array([(index[u], index[v]) for u, v in out.edges()], dtype=np.int64)
+        e = np.vstack([e, e[:, ::-1]])
+        rows = position[e[:, 0]]
+        e = e[rows >= 0]
+        rows = position[e[:, 0]]
+        cols = position[e[:, 1]]
+        deg = np.bincount(rows, minlength=len(free)).astype(float)
+        inner = cols >= 0
+        A = sp.csr_matrix((np.r_[deg, -np.ones(int(inner.sum()))], (np.r_[np.arange(len(free)), rows[inner]],
+                           np.r_[np.arange(len(free)), cols[inner]])), shape=(len(free), len(free)))
+        b = np.zeros((len(free), 2))
+        np.add.at(b, rows[~inner], X[e[~inner, 1]])
+        Y = spsolve(A.tocsc(), b)
+        for k, y in zip(free, np.atleast_2d(Y)):
+            out.vertex[k]["xyz"] = (float(y[0]), float(y[1]), 0.0)
+    for k in out.vertex:
+        out.vertex[k].pop("surface_xyz", None)
+    out.attributes.pop("edge_polylines_3d", None)
+    return fit_boundary(out, loops) if loops else out
