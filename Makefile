@@ -14,8 +14,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/topofind table1 -o out/table1
-	$(BIN)/topofind design -o out/british-museum
+	$(BIN)/topofind explore --example british-museum -o out/british-museum
 
 test: $(STAMP)
 	HYPOTHESIS_PROFILE=ci $(BIN)/python -m pytest

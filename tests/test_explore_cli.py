@@ -1,0 +1,59 @@
+"""`topofind explore`: the main job's command line, its outputs and its refusals."""
+
+import csv
+import json
+
+import pytest
+
+from topofind.cli import main
+from test_exploration_run import write_study
+
+
+def test_a_small_study_writes_every_output(tmp_path, capsys):
+    write_study(tmp_path, designs=[("plain", ""), ("pole", "G@(0,1)"), ("wrong", "J@(0,99)")])
+    out = tmp_path / "out"
+    assert main(["explore", str(tmp_path / "study.toml"), "-o", str(out), "--executor", "serial"]) == 0
+    printed = capsys.readouterr().out
+    assert "2 of 3 designs complete" in printed and "design wrong: failed:" in printed
+    assert f"report: {out / 'report.html'}" in printed
+    for name in ("table.csv", "table.md", "gallery.png", "som.png", "report.html"):
+        assert (out / name).stat().st_size > 0, name
+    rows = list(csv.DictReader(open(out / "table.csv")))
+    assert [r["design"] for r in rows] == ["plain", "pole", "wrong"]
+    assert rows[2]["M1"] == "" and rows[2]["status"].startswith("failed:")
+    assert float(rows[0]["M3"]) > 0
+    html = (out / "report.html").read_text()
+    assert "data:image/png;base64," in html and "wrong" in html
+    # a second run takes everything from the cache
+    assert main(["explore", str(tmp_path / "study.toml"), "-o", str(out), "--executor", "serial"]) == 0
+    assert "(0 stages computed, 6 from the cache)" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["explore"], "give a study file or --example british-museum"),
+    (["explore", "x.toml", "--example", "british-museum"], "give a study file or --example british-museum"),
+    (["explore", "missing.toml"], "missing.toml: cannot read"),
+    (["explore", "--example", "british-museum", "--scheduler", "tcp://1.2.3.4:1"], "--scheduler is for --executor dask"),
+    (["explore", "--example", "british-museum", "--executor", "dask"], "needs --scheduler"),
+])
+def test_refusals(argv, message, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_the_british_museum_study_at_the_quick_density(tmp_path, capsys):
+    """The paper's sixteen designs, all six metrics, end to end (at the coarse --quick density)."""
+    out = tmp_path / "bm"
+    assert main(["explore", "--example", "british-museum", "--quick", "--workers", "2", "-o", str(out)]) == 0
+    rows = list(csv.DictReader(open(out / "table.csv")))
+    assert [r["design"] for r in rows] == [str(i) for i in range(16)]
+    for r in rows:
+        assert r["status"] == "ok", (r["design"], r["status"])
+        assert all(float(r[k]) > 0 for k in ("C", "S", "L", "M1", "M2", "M3"))
+        assert float(r["M1"]) < float(r["M3"])  # 4 thrust points need more steel than the whole boundary
+    design12 = json.loads((out / "designs" / "12" / "design.json").read_text())
+    assert design12["counts"]["poles"] == 4
+    assert len(design12["pattern"]["thrust_points"]["M3"]) == 4
+    assert len(design12["pattern"]["thrust_points"]["M2"]) == 8
+    assert "Spearman" in (out / "report.html").read_text()
