@@ -194,7 +194,6 @@ def run_geometry(task: dict) -> dict:
 
     t0 = time.perf_counter()
     mesh = mesh_from_dict(task["start"], "start topology")
-    start = mesh.copy()
     if task.get("sequence"):
         report = Runner(_library(task.get("rules_dirs") or ())).run(mesh, task["sequence"])
         if report.stop_reason != "completed":
@@ -203,10 +202,10 @@ def run_geometry(task: dict) -> dict:
     if bad:
         raise InputError(f"the coarse mesh is not a valid quad mesh: {bad[0]}")
     surface, curves = _surface_and_curves(task["source"])
-    if curves:  # the edited boundary back on the design boundary, new vertices re-placed
-        from topofind.geometry.remap import fit_boundary, smooth_edited
+    if curves:  # the edited boundary back on the design boundary
+        from topofind.geometry.remap import fit_boundary
 
-        mesh = smooth_edited(mesh, start, curves) if task.get("sequence") else fit_boundary(mesh, curves)
+        mesh = fit_boundary(mesh, curves)
     if surface is not None:
         from topofind.geometry.surfaces import apply_surface
 

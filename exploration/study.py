@@ -25,7 +25,7 @@ Examples
 ... sequence = "[G@(0,1)+G@(3,7)+G@(19,18)+G@(16,12)]"
 ... ''', "mine.toml")
 >>> s.name, [d.name for d in s.designs], s.condition_names, s.target_length
-('mine', ['corners'], ['M1', 'M2', 'M3'], 1.5)
+('mine', ['corners'], ['M1', 'M2', 'M3'], 2.4)
 >>> parse_study('[study]\\nexample = "british-museum"\\ncolour = "red"\\n', "bad.toml")
 Traceback (most recent call last):
 ...
@@ -80,7 +80,8 @@ class Design:
 
 @dataclass
 class Study:
-    """A parsed study; defaults are the paper's (see the shipped British Museum study)."""
+    """A parsed study; the defaults are those of the shipped British Museum study (the paper's
+    loads, supports and limits; our density and relaxation, which the paper does not give)."""
 
     name: str
     designs: list[Design]
@@ -92,10 +93,10 @@ class Study:
     spacing: float | None = None
     rules_dirs: list[str] = field(default_factory=list)
     reference: str | None = None
-    target_length: float = 1.5
+    target_length: float = 2.4
     quick_target_length: float = 5.0
     pattern: str = "quad"
-    relax_iterations: int = 20
+    relax_iterations: int = 100
     damping: float = 0.5
     planarity: str = "segments"
     thickness: float = 0.040

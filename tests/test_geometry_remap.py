@@ -1,5 +1,5 @@
-"""Remapping an edited coarse mesh onto its design: boundary on the domain, rule-made vertices
-re-placed, and the dense mesh of an edited British Museum topology without folds at the opening."""
+"""Remapping an edited coarse mesh onto its design: its boundary on the domain's, so that the dense
+mesh of an edited British Museum topology keeps the Reading Room round."""
 
 import numpy as np
 
@@ -10,7 +10,7 @@ from topofind.engine.relabel import relabel_like
 from topofind.engine.runner import Runner
 from topofind.geometry.decomposition import decompose
 from topofind.geometry.examples import british_museum_domain, british_museum_surface
-from topofind.geometry.remap import fit_boundary, smooth_edited
+from topofind.geometry.remap import fit_boundary
 
 SQUARE = np.array([[0, 0], [2, 0], [2, 2], [0, 2]], float)
 
@@ -25,15 +25,6 @@ def test_boundary_edges_follow_the_domain_loop():
         assert np.allclose(p[0], fitted.xyz(u)[:2]) and np.allclose(p[-1], fitted.xyz(v)[:2])
         assert np.allclose(np.hypot(p[:, 0] - 1, p[:, 1] - 1), 1.2, atol=1e-4)
         assert len(p) > 10  # a quarter circle, not a chord
-
-
-def test_untouched_vertices_stay_and_moved_ones_are_re_placed():
-    m = grid(2, 2, size=1.0)
-    moved = m.copy()
-    moved.vertex[4]["xyz"] = (1.9, 0.2, 0.0)
-    out = smooth_edited(moved, m, [SQUARE])
-    assert np.allclose(out.xyz(4)[:2], (1, 1))
-    assert all(np.allclose(out.xyz(k), m.xyz(k)) for k in m.vertex if k != 4)
 
 
 def test_two_mesh_boundaries_on_one_domain_loop_are_not_fitted():
@@ -55,7 +46,7 @@ def test_collapsing_the_radial_strips_keeps_the_opening_round():
     moved by the collapse, and its edges are chords of the Reading Room circle (no dense vertex on
     it); remapped, every boundary vertex of the dense mesh lies on the rectangle or the circle."""
     start, mesh, loops = _edited_british_museum("[K@(9,8)+K@(10,11)]-J@(8,10)-J@(11,9)")
-    dense = densify(smooth_edited(mesh, start, loops), 5.0, curved=True, use_surface=False)
+    dense = densify(fit_boundary(mesh, loops), 5.0, curved=True, use_surface=False)
     b = dense.vertices[dense.boundary]
     r = np.hypot(b[:, 0], b[:, 1])
     on_circle = np.abs(r - 22.245) < 1e-3
