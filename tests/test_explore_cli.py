@@ -57,3 +57,29 @@ def test_the_british_museum_study_at_the_quick_density(tmp_path, capsys):
     assert len(design12["pattern"]["thrust_points"]["M3"]) == 4
     assert len(design12["pattern"]["thrust_points"]["M2"]) == 8
     assert "Spearman" in (out / "report.html").read_text()
+
+
+def test_every_design_writes_a_frame_model_that_topofind_frame_reads(tmp_path, capsys):
+    write_study(tmp_path, designs=[("plain", "")])
+    out = tmp_path / "out"
+    assert main(["explore", str(tmp_path / "study.toml"), "-o", str(out), "--executor", "serial"]) == 0
+    record = json.loads((out / "designs" / "plain" / "design.json").read_text())
+    capsys.readouterr()
+    assert main(["frame", str(out / "designs" / "plain" / "frame-M1.json"), "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    # the model is the sized design under ULS0: its mass is the design's M1
+    assert result["mass"] / 1e3 == pytest.approx(record["M1"], rel=1e-9)
+    assert result["buckling_factor"] > 1
+
+
+def test_the_progress_bar_counts_designs_and_stages():
+    from topofind.commands.explore import _Progress
+
+    with _Progress(2, ["M1"], enabled=True) as bar:
+        for stage, design in (("geometry", "a"), ("geometry", "b"), ("M1", "a")):
+            bar(stage, design, "done")
+        counts = {t.description: t.completed for t in bar.bar.tasks}
+        bar("M1", "b", "failed")
+        final = {t.description: t.completed for t in bar.bar.tasks}
+    assert counts == {"designs": 1, "geometry": 2, "M1": 1}
+    assert final == {"designs": 2, "geometry": 2, "M1": 2} and bar.failed == 1

@@ -49,7 +49,6 @@ class _Progress:
         self.stages = {"designs": self.bar.add_task("designs", total=n_designs, note="")}
         for stage in ["geometry", *conditions]:
             self.stages[stage] = self.bar.add_task(stage, total=n_designs, note="")
-        self.remaining = {name: 1 + len(conditions) for name in ()}
         self.per_design: dict[str, int] = {}
         self.n_stages = 1 + len(conditions)
 
