@@ -32,9 +32,9 @@ import time
 
 import numpy as np
 
-from topofind.errors import InputError, RuleRefused
+from topofind.errors import InputError, RuleRefused, TopofindError
 
-__all__ = ["run_geometry", "run_sizing", "sizing_task", "thrust_locations", "thrust_point_indices", "geometry_task_for_tests"]
+__all__ = ["geometry_stage", "sizing_stage", "run_geometry", "run_sizing", "sizing_task", "thrust_locations", "thrust_point_indices", "geometry_task_for_tests"]
 
 #: turning angle [degrees] above which an outer-boundary vertex is a corner (for "corners" thrust)
 CORNER_ANGLE = 30.0
@@ -358,6 +358,31 @@ def _frame_model(problem, D: float, supports: np.ndarray) -> dict:
     loads = (F @ problem.cases.combinations[k]).reshape(-1, 6)
     model = FrameModel(sysm.nodes, sysm.elements, sec, mat, supports=supports, loads=loads)
     return frame_model_to_dict(model)
+
+
+# ------------------------------------------------------------------------------ executor tasks
+
+
+def _refusal(exc: TopofindError) -> dict:
+    return {"error": str(exc).splitlines()[0] if str(exc) else exc.__class__.__name__}
+
+
+def geometry_stage(task: dict) -> dict:
+    """`run_geometry` as an executor task: ``{"result": ...}``, or ``{"error": why}`` when the design
+    is refused. A refusal travels back as text: an exception raised while handling another carries
+    it along, and that one (a lark parser state, say) may not pickle across processes."""
+    try:
+        return {"result": run_geometry(task)}
+    except TopofindError as exc:
+        return _refusal(exc)
+
+
+def sizing_stage(task: dict) -> dict:
+    """`run_sizing` as an executor task (see `geometry_stage`)."""
+    try:
+        return {"result": run_sizing(task)}
+    except TopofindError as exc:
+        return _refusal(exc)
 
 
 # ---------------------------------------------------------------------------------------- tests

@@ -35,7 +35,7 @@ from topofind.errors import InputError, TopofindError
 from topofind.formats.atomic import UMASK
 
 from .cache import StageCache, content_hash, file_digest
-from .pipeline import run_geometry, run_sizing, sizing_task
+from .pipeline import geometry_stage, sizing_stage, sizing_task
 from .study import Study
 
 __all__ = ["explore", "start_topology", "StudyOutcome"]
@@ -288,7 +288,7 @@ def explore(study: Study, output, executor, *, quick: bool = False, progress=Non
                 outcome.cached += 1
                 note(c, name, "cached")
             else:
-                pending[executor.submit(run_sizing, sizing_task(g, c, tasks[name]))] = ("sizing", name, c, k)
+                pending[executor.submit(sizing_stage, sizing_task(g, c, tasks[name]))] = ("sizing", name, c, k)
         finish_if_complete(name)
 
     try:
@@ -299,32 +299,33 @@ def explore(study: Study, output, executor, *, quick: bool = False, progress=Non
                 note("geometry", d.name, "cached")
                 geometry_ready(d.name, hit)
             else:
-                pending[executor.submit(run_geometry, tasks[d.name])] = ("geometry", d.name, None, gkeys[d.name])
+                pending[executor.submit(geometry_stage, tasks[d.name])] = ("geometry", d.name, None, gkeys[d.name])
         while pending:
             finished, _ = wait(list(pending), return_when=FIRST_COMPLETED)
             for fut in finished:
                 kind, name, c, key = pending.pop(fut)
                 exc = fut.exception()
+                out = fut.result() if exc is None else {"error": _failure(exc)}
                 if kind == "geometry":
-                    if exc is not None:
-                        errors[name] = _failure(exc)
+                    if "error" in out:
+                        errors[name] = out["error"]
                         note("geometry", name, "failed")
                         for cc in conditions:
                             note(cc, name, "failed")
                         finish_if_complete(name)
                         continue
-                    result = fut.result()
+                    result = out["result"]
                     cache.put(key, result)
                     outcome.computed += 1
                     note("geometry", name, "done")
                     geometry_ready(name, result)
                 else:
-                    if exc is not None:
-                        result = {"condition": c, "status": f"failed: {_failure(exc)}", "mass": None, "D": None,
+                    if "error" in out:
+                        result = {"condition": c, "status": f"failed: {out['error']}", "mass": None, "D": None,
                                   "governing": None, "deflection": None, "utilisation": None,
                                   "buckling_factor": None, "evaluations": 0, "model": None, "seconds": 0.0}
                     else:
-                        result = fut.result()
+                        result = out["result"]
                         cache.put(key, result)
                         outcome.computed += 1
                     sizing[name][c] = result

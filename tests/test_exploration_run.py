@@ -109,24 +109,62 @@ def test_the_study_runs_the_same_on_a_process_pool(tmp_path):
     assert [r["M3"] for r in pooled.records] == pytest.approx([r["M3"] for r in serial.records], rel=1e-12)
 
 
+# Dask runs in a child process: importing `distributed` installs tblib's exception pickling for
+# every exception class of the process, which would change how the other tests' exceptions pickle.
+DASK_PROBE = """
+import json, sys, time
+sys.path.insert(0, {tests!r})
+from pathlib import Path
+from distributed import LocalCluster
+from topofind.errors import InputError
+from topofind.exploration.executors import SerialExecutor, open_executor
+from topofind.exploration.run import explore
+from test_exploration_run import write_study
+
+folder = Path({folder!r})
+out = {{}}
+serial = explore(write_study(folder), folder / "serial", SerialExecutor(), report=False)
+out["serial"] = [r["M1"] for r in serial.records]
+with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+    with open_executor("dask", scheduler=cluster.scheduler_address) as (ex, where):
+        out["where"] = where
+        study = write_study(folder, designs=[("plain", ""), ("pole", "G@(0,1)"), ("wrong", "J@(0,99)")])
+        run = explore(study, folder / "dask", ex, report=False)
+        out["status"] = [r["status"] for r in run.records]
+        out["dask"] = [r["M1"] for r in run.records]
+t0 = time.perf_counter()
+try:
+    with open_executor("dask", scheduler="tcp://127.0.0.1:9", timeout=1):
+        pass
+except InputError as exc:
+    out["unreachable"] = str(exc)
+out["unreachable_seconds"] = time.perf_counter() - t0
+print(json.dumps(out))
+"""
+
+
 def test_the_study_runs_on_a_dask_cluster(tmp_path):
-    distributed = pytest.importorskip("distributed")
-    serial = run(write_study(tmp_path), tmp_path / "serial")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
-        with open_executor("dask", scheduler=cluster.scheduler_address) as (ex, where):
-            assert "Dask cluster" in where and "2 workers" in where
-            on_dask = explore(write_study(tmp_path), tmp_path / "dask", ex, report=False)
-    assert [r["status"] for r in on_dask.records] == ["ok"] * 3
-    assert [r["M1"] for r in on_dask.records] == pytest.approx([r["M1"] for r in serial.records], rel=1e-12)
+    """Against a LocalCluster of 2 worker processes: the same masses as in this process, a design
+    refused on a worker reported with its reason, and an address where no scheduler answers
+    refused clearly within the timeout (no hang)."""
+    import os
+    import subprocess
+    import sys
 
+    import importlib.util
 
-def test_a_scheduler_that_does_not_answer_is_a_clear_error(tmp_path):
-    pytest.importorskip("distributed")
-    t0 = time.perf_counter()
-    with pytest.raises(InputError, match=r"no Dask scheduler answers there within 1 s"):
-        with open_executor("dask", scheduler="tcp://127.0.0.1:9", timeout=1):
-            pass
-    assert time.perf_counter() - t0 < 30  # no hang
+    if importlib.util.find_spec("distributed") is None:  # find it without importing it
+        pytest.skip("dask[distributed] is not installed")
+    script = DASK_PROBE.format(tests=os.path.dirname(__file__), folder=str(tmp_path))
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    out = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert "Dask cluster" in out["where"] and "2 workers" in out["where"]
+    assert out["status"][:2] == ["ok", "ok"]
+    assert out["status"][2].startswith("failed: ") and "not a half-edge" in out["status"][2]
+    assert out["dask"][:2] == pytest.approx(out["serial"][:2], rel=1e-12)
+    assert "no Dask scheduler answers there within 1 s" in out["unreachable"]
+    assert out["unreachable_seconds"] < 30
 
 
 def test_dask_needs_an_address():
