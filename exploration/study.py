@@ -25,7 +25,7 @@ Examples
 ... sequence = "[G@(0,1)+G@(3,7)+G@(19,18)+G@(16,12)]"
 ... ''', "mine.toml")
 >>> s.name, [d.name for d in s.designs], s.condition_names, s.target_length
-('mine', ['corners'], ['M1', 'M2', 'M3'], 2.4)
+('mine', ['corners'], ['M1', 'M2', 'M3'], 3.5)
 >>> parse_study('[study]\\nexample = "british-museum"\\ncolour = "red"\\n', "bad.toml")
 Traceback (most recent call last):
 ...
@@ -93,7 +93,7 @@ class Study:
     spacing: float | None = None
     rules_dirs: list[str] = field(default_factory=list)
     reference: str | None = None
-    target_length: float = 2.4
+    target_length: float = 3.5
     quick_target_length: float = 5.0
     pattern: str = "quad"
     relax_iterations: int = 100

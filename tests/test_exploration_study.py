@@ -33,7 +33,7 @@ def test_the_shipped_study_is_the_papers_table_1():
 
 def test_defaults_are_the_shipped_studys():
     s = parse_study(MINIMAL, "s.toml")
-    assert (s.name, s.target_length, s.pattern, s.utilisation, s.D_max) == ("s", 2.4, "quad", "linear", 2.0)
+    assert (s.name, s.target_length, s.pattern, s.utilisation, s.D_max) == ("s", 3.5, "quad", "linear", 2.0)
     shipped = british_museum_study()
     for key in ("target_length", "quick_target_length", "pattern", "relax_iterations", "damping", "planarity",
                 "thickness", "deflection_limit", "utilisation", "D_max", "conditions"):
