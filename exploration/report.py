@@ -840,6 +840,11 @@ def _html_designs(records: Sequence[dict]) -> str:
     return "\n".join(out)
 
 
+def _workers(value) -> str:
+    """The executor as the runner describes it ("2 worker processes"), or a bare count."""
+    return f"{value} worker(s)" if isinstance(value, int) else str(value)
+
+
 def write_report_html(folder: str | os.PathLike, records: Sequence[dict], summary: dict,
                       images: Sequence[str] = ("gallery.png", "som.png")) -> Path:
     """Write ``report.html``: one self-contained page of the study, readable offline.
@@ -882,7 +887,7 @@ def write_report_html(folder: str | os.PathLike, records: Sequence[dict], summar
         f"<title>topofind study: {_e(name)}</title><style>{_CSS}</style></head><body>",
         f"<h1>topofind study: {_e(name)}</h1>",
         f'<p class="meta">{n} designs: {ok} ok, {partial} partial, {failed} failed · total time '
-        f"{_e(_duration(summary.get('seconds')))} · {_e(summary.get('workers', MISSING))} worker(s)</p>",
+        f"{_e(_duration(summary.get('seconds')))} · {_e(_workers(summary.get('workers', MISSING)))}</p>",
         "<h2>Settings</h2>",
     ]
     settings = _flatten(summary.get("settings") or {})
