@@ -5,8 +5,8 @@ run them and the progress shows every stage:
 
 * `run_geometry` — rules on the start topology -> dense quad mesh (one density per strip) ->
   relaxed on the surface -> pattern (the quad mesh itself, or a Conway operator, relaxed again)
-  -> fabrication metrics; it also finds the thrust points of every support condition;
-* `run_sizing` — one support condition of one design: the paper's seven load cases, the smallest
+  -> fabrication metrics;
+* `run_sizing` — one support condition of one design: its thrust points, the paper's seven load cases, the smallest
   CHS diameter meeting deflection, utilisation and buckling, the mass, and the frame model file.
 
 Tasks and results are dicts of JSON-able values and numpy arrays (they travel by pickle), built
@@ -172,12 +172,12 @@ def run_geometry(task: dict) -> dict:
 
     ``task`` keys: ``start`` (topofind mesh JSON dict), ``sequence``, ``rules_dirs``, ``source``
     (``example`` or ``domain``/``surface`` paths), ``target_length``, ``pattern`` (``"quad"`` or an
-    operator), ``relax_iterations``, ``damping``, ``planarity``, ``conditions`` (name -> where,
-    see `thrust_point_indices`).
+    operator), ``relax_iterations``, ``damping``, ``planarity``.
 
     Returns a dict with ``coarse`` (the edited coarse mesh JSON), ``vertices``, ``faces`` (the
     relaxed pattern), ``quads``/``triangles`` (the dense mesh), ``metrics``, ``per_face``,
-    ``boundary`` and ``thrust`` (name -> vertex indices), ``counts``, ``drawing``, ``seconds``.
+    ``boundary`` (vertex indices), ``loops`` (boundary loops) and ``outline`` (the design's outer
+    boundary in plan, for the thrust points), ``counts``, ``drawing``, ``seconds``.
 
     Raises
     ------
@@ -230,7 +230,6 @@ def run_geometry(task: dict) -> dict:
     fm = fabrication_metrics(X, faces, planarity=task.get("planarity", "segments"))
     loops = _boundary_loops(X, faces)
     outline = max(curves, key=lambda c: abs(_plan_area(c))) if curves else _coarse_outline(mesh)
-    thrust = {name: thrust_point_indices(X, loops, where, outline) for name, where in task["conditions"].items()}
     edges = _edges(faces)
     coarse = mesh_to_dict(mesh)
     ckeys = sorted(mesh.vertex)
@@ -245,7 +244,6 @@ def run_geometry(task: dict) -> dict:
         "pattern": {
             "vertices": X.tolist(), "edges": edges.tolist(),
             "singular": np.flatnonzero(vertex_singular).tolist(),
-            "thrust_points": {n: v.tolist() for n, v in thrust.items() if not isinstance(task["conditions"][n], str) or task["conditions"][n] != "boundary"},
         },
     }
     counts = {
@@ -259,7 +257,8 @@ def run_geometry(task: dict) -> dict:
         "metrics": {k: float(getattr(fm, k)) for k in ("C", "S", "L", "L_relative")},
         "per_face": {"C": face_planarity(X, faces, planarity=task.get("planarity", "segments")).tolist(),
                      "S": face_skewness(X, faces).tolist()},
-        "thrust": thrust, "boundary": np.unique(np.concatenate(loops)), "counts": counts, "drawing": drawing,
+        "loops": loops, "outline": np.asarray(outline, float)[:, :2],
+        "boundary": np.unique(np.concatenate(loops)), "counts": counts, "drawing": drawing,
         "seconds": time.perf_counter() - t0,
     }
 
@@ -299,7 +298,7 @@ def sizing_task(geometry: dict, condition: str, study_task: dict) -> dict:
     return {
         "condition": condition, "where": study_task["conditions"][condition],
         "nodes": geometry["vertices"], "elements": geometry["edges"], "faces": geometry["faces"],
-        "boundary": geometry["boundary"], "thrust": geometry["thrust"][condition], **s,
+        "boundary": geometry["boundary"], "loops": geometry["loops"], "outline": geometry["outline"], **s,
     }
 
 
@@ -307,8 +306,9 @@ def run_sizing(task: dict) -> dict:
     """Size the tube diameter of one design under one support condition.
 
     ``task`` keys: ``nodes``, ``elements``, ``faces``, ``boundary`` (vertex indices, held
-    vertically), ``thrust`` (vertex indices held horizontally too), ``where`` (``"boundary"``
-    for full thrust), ``thickness``, ``deflection_limit``, ``utilisation``, ``D_max``.
+    vertically), ``where`` (the horizontal thrust: see `thrust_point_indices`), ``loops`` and
+    ``outline`` (to find the thrust points), ``thickness``, ``deflection_limit``, ``utilisation``,
+    ``D_max``.
 
     Returns a dict: ``status`` (``"ok"``, ``"infeasible: ..."``, ``"mechanism: ..."``), ``mass``
     [t] (None unless ok), ``D`` [m], ``governing``, the constraint values at ``D``, the number of
@@ -322,7 +322,9 @@ def run_sizing(task: dict) -> dict:
     n = len(task["nodes"])
     boundary = np.zeros(n, bool)
     boundary[np.asarray(task["boundary"], np.int64)] = True
-    thrust = None if task["where"] == "boundary" else np.asarray(task["thrust"], np.int64)
+    where = task["where"]
+    thrust = None if isinstance(where, str) and where == "boundary" else \
+        thrust_point_indices(task["nodes"], task["loops"], where, task.get("outline"))
     supports = support_conditions(boundary, thrust)
     base = {"condition": task["condition"], "mass": None, "D": None, "governing": None, "deflection": None,
             "utilisation": None, "buckling_factor": None, "evaluations": 0, "model": None,

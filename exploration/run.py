@@ -131,7 +131,9 @@ def _record(design, geometry: dict | None, sizing: dict, conditions: list[str], 
         return rec
     rec.update({k: geometry["metrics"][k] for k in ("C", "S", "L", "L_relative")})
     rec["counts"] = geometry["counts"]
-    rec["coarse"], rec["pattern"] = geometry["drawing"]["coarse"], geometry["drawing"]["pattern"]
+    rec["coarse"] = geometry["drawing"]["coarse"]
+    rec["pattern"] = dict(geometry["drawing"]["pattern"], thrust_points={
+        c: s["thrust_points"] for c, s in sizing.items() if s.get("thrust_points")})
     rec["seconds"]["geometry"] = round(geometry["seconds"], 3)
     bad = []
     for c in conditions:
@@ -183,7 +185,7 @@ def _write_design(folder: Path, rec: dict, geometry: dict | None, sizing: dict) 
             _write_json(work / "pattern.json", _jsonable({
                 "format": "topofind/pattern-result", "vertices": geometry["vertices"], "faces": geometry["faces"],
                 "singular": rec["pattern"]["singular"], "boundary": geometry["boundary"],
-                "thrust_points": geometry["thrust"]}))
+                "thrust_points": {c: s.get("thrust_points", []) for c, s in sizing.items()}}))
             _write_json(work / "metrics.json", _jsonable({
                 "C": rec["C"], "S": rec["S"], "L": rec["L"], "L_relative": rec["L_relative"],
                 "per_face": geometry["per_face"]}))
@@ -253,7 +255,7 @@ def explore(study: Study, output, executor, *, quick: bool = False, progress=Non
         }
         tasks[d.name] = task
         gkeys[d.name] = content_hash({"stage": "geometry", **context,
-                                      **{k: v for k, v in task.items() if k not in ("structure", "rules_dirs")}})
+                                      **{k: v for k, v in task.items() if k not in ("structure", "rules_dirs", "conditions")}})
     geometry: dict[str, dict | None] = {}
     errors: dict[str, str] = {}
     sizing: dict[str, dict] = {d.name: {} for d in study.designs}

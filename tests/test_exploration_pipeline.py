@@ -59,9 +59,9 @@ def test_geometry_of_a_flat_grid():
     assert (n["dense_faces"], n["dense_vertices"], n["beams"]) == (24, 35, 58)
     assert geo["metrics"]["C"] == pytest.approx(0.0, abs=1e-12)
     assert geo["metrics"]["S"] == pytest.approx(0.0, abs=1e-9)
-    assert geo["thrust"]["M3"].tolist() == sorted(geo["thrust"]["M3"].tolist()) and len(geo["thrust"]["M3"]) == 4
+    corners = thrust_point_indices(geo["vertices"], geo["loops"], "corners", geo["outline"])
     X = geo["vertices"]
-    assert {tuple(X[i, :2]) for i in geo["thrust"]["M3"]} == {(0, 0), (12, 0), (0, 8), (12, 8)}
+    assert {tuple(X[i, :2]) for i in corners} == {(0, 0), (12, 0), (0, 8), (12, 8)}
     assert len(geo["boundary"]) == 20
 
 
@@ -75,6 +75,17 @@ def test_a_sequence_changes_the_design():
 def test_a_sequence_that_cannot_apply_is_refused_with_its_reason():
     with pytest.raises(RuleRefused, match=r"J@\(0,99\).*not a half-edge"):
         run_geometry(small_task(sequence="J@(0,99)"))
+
+
+def test_sizing_finds_the_thrust_points_of_its_condition():
+    task = small_task()
+    geo = run_geometry(task)
+    out = run_sizing(sizing_task(geo, "M3", task))
+    X = geo["vertices"]
+    assert {tuple(X[i, :2]) for i in out["thrust_points"]} == {(0, 0), (12, 0), (0, 8), (12, 8)}
+    fixed = {row[0]: row[1:4] for row in out["model"]["supports"]}
+    assert all(fixed[i] == [1, 1, 1] for i in out["thrust_points"])
+    assert sum(v == [0, 0, 1] for v in fixed.values()) == len(geo["boundary"]) - 4
 
 
 def test_sizing_reports_the_governing_constraint_and_the_mass():
@@ -102,7 +113,7 @@ def test_a_mechanism_is_reported_not_a_nan_mass():
     task = small_task(conditions={"M1": "boundary", "one": [[0.0, 0.0]]})
     geo = run_geometry(task)
     st = sizing_task(geo, "one", task)
-    st["boundary"] = st["thrust"]  # one support point only: the frame can rotate and slide
+    st["boundary"] = thrust_point_indices(geo["vertices"], geo["loops"], [[0.0, 0.0]])  # one support point only
     out = run_sizing(st)
     assert out["status"].startswith("mechanism:") and out["mass"] is None
 

@@ -16,7 +16,8 @@ from topofind.formats import write_mesh
 SURFACE = {"type": "height-grid", "x": [-1.0, 13.0], "y": [-1.0, 9.0], "z": [[1.0, 1.5], [1.5, 2.0]]}
 
 
-def write_study(folder, structure="", designs=None, densify="target_length = 2.0\nquick_target_length = 4.0"):
+def write_study(folder, structure="", designs=None, densify="target_length = 2.0\nquick_target_length = 4.0",
+                conditions='M1 = "boundary"\nM3 = "corners"'):
     write_mesh(grid(3, 2, size=4.0), folder / "start.json")
     (folder / "surface.json").write_text(json.dumps(SURFACE))
     designs = designs or [("plain", ""), ("pole", "G@(0,1)"), ("collapsed", "J@(0,1)")]
@@ -24,7 +25,7 @@ def write_study(folder, structure="", designs=None, densify="target_length = 2.0
         '[study]\nname = "small"\nstart = "start.json"\nsurface = "surface.json"\n',
         f"[densify]\n{densify}\n", "[relax]\niterations = 5\n",
         '[structure]\nthickness = 0.01\nD_max = 1.0\n' + structure + "\n",
-        '[structure.conditions]\nM1 = "boundary"\nM3 = "corners"\n',
+        f"[structure.conditions]\n{conditions}\n",
     ]
     for name, seq in designs:
         text.append(f'[[design]]\nname = "{name}"\nsequence = "{seq}"\n')
@@ -71,7 +72,9 @@ def test_a_second_run_recomputes_only_what_changed(tmp_path):
     again = run(write_study(tmp_path), out)
     assert (again.computed, again.cached) == (0, 9)
     assert [r["M1"] for r in again.records] == [r["M1"] for r in first.records]
-    # a sizing setting: only the 3 x 2 sizing stages run again
+    # a support condition: only its sizing stages run again (the geometry does not depend on it)
+    moved = run(write_study(tmp_path, conditions='M1 = "boundary"\nM3 = [[0.0, 4.0], [12.0, 4.0]]'), out)
+    assert (moved.computed, moved.cached) == (3, 6)
     stricter = run(write_study(tmp_path, structure="deflection_limit = 0.03"), out)
     assert (stricter.computed, stricter.cached) == (6, 3)
     assert all(s["M1"] > f["M1"] for s, f in zip(stricter.records, first.records))
