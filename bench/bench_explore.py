@@ -54,16 +54,21 @@ def quick_study(study) -> bool:
         serial = time.perf_counter() - t0
         with open_executor("process", 2) as (pool, _):
             t0 = time.perf_counter()
-            explore(study, b, pool, quick=True)
+            explore(study, b, pool, quick=True, report=False)
             pooled = time.perf_counter() - t0
             t0 = time.perf_counter()
-            again = explore(study, b, pool, quick=True)
+            again = explore(study, b, pool, quick=True, report=False)
             cached = time.perf_counter() - t0
-    print(f"--quick study, {len(study.designs)} designs: 1 process {serial:.1f} s, 2 workers {pooled:.1f} s "
-          f"(with the report), ratio {serial / pooled:.2f}; target < 60 s: {'met' if pooled < 60 else 'MISSED'}")
+            t0 = time.perf_counter()
+            explore(study, b, pool, quick=True)
+            report = time.perf_counter() - t0 - cached
+    total = pooled + report
+    print(f"--quick study, {len(study.designs)} designs: 1 process {serial:.1f} s, 2 workers {pooled:.1f} s, "
+          f"ratio {serial / pooled:.2f}; the report {report:.1f} s more; target < 60 s: "
+          f"{'met' if total < 60 else 'MISSED'} ({total:.1f} s)")
     print(f"  re-run from the cache: {cached:.1f} s ({again.computed} stages computed, {again.cached} cached), "
           f"ratio to the first run {cached / pooled:.2f}")
-    return pooled < 60
+    return total < 60
 
 
 def full_study(study) -> bool:
