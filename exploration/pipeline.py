@@ -171,7 +171,8 @@ def run_geometry(task: dict) -> dict:
     """Rules, dense mesh, relaxation, pattern and fabrication metrics of one design.
 
     ``task`` keys: ``start`` (topofind mesh JSON dict), ``sequence``, ``rules_dirs``, ``source``
-    (``example`` or ``domain``/``surface`` paths), ``target_length``, ``pattern`` (``"quad"`` or an
+    (``example`` or ``domain``/``surface`` paths), ``target_length`` (or ``density``: one
+    subdivision count for every strip), ``pattern`` (``"quad"`` or an
     operator), ``relax_iterations``, ``damping``, ``planarity``.
 
     Returns a dict with ``coarse`` (the edited coarse mesh JSON), ``vertices``, ``faces`` (the
@@ -210,7 +211,10 @@ def run_geometry(task: dict) -> dict:
         from topofind.geometry.surfaces import apply_surface
 
         apply_surface(mesh, surface)
-    dense = densify(mesh, float(task["target_length"]), curved=True)
+    if task.get("density"):  # one subdivision count for every strip
+        dense = densify(mesh, density=int(task["density"]), curved=True)
+    else:
+        dense = densify(mesh, float(task["target_length"]), curved=True)
     X = _relax(dense.vertices, dense.faces, surface, curves, np.flatnonzero(dense.fixed),
                task["relax_iterations"], task["damping"])
     op = task.get("pattern", "quad")

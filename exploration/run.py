@@ -248,7 +248,7 @@ def explore(study: Study, output, executor, *, quick: bool = False, progress=Non
     for d in study.designs:
         task = {
             "start": start_dict, "sequence": d.sequence, "rules_dirs": study.rules_dirs, "source": study.source,
-            "target_length": target_length, "pattern": study.pattern, "relax_iterations": study.relax_iterations,
+            "target_length": target_length, "density": None if quick else study.density, "pattern": study.pattern, "relax_iterations": study.relax_iterations,
             "damping": study.damping, "planarity": study.planarity, "conditions": study.conditions,
             "structure": {"thickness": study.thickness, "deflection_limit": study.deflection_limit,
                           "utilisation": study.utilisation, "D_max": study.D_max},

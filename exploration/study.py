@@ -3,10 +3,10 @@
 ::
 
     [study]        name, example | domain (+ surface) | start, renumber, spacing, rules_dirs, reference
-    [densify]      target_length, quick_target_length
+    [densify]      target_length | density, quick_target_length
     [pattern]      operator
     [relax]        iterations, damping
-    [metrics]      planarity
+    [metrics]      planarity, fabrication (which of C, S, L the table shows)
     [structure]    thickness, deflection_limit, utilisation, D_max
     [structure.conditions]   NAME = "boundary" | "corners" | "corners+midpoints" | [[x, y], ...]
     [[design]]     name, sequence        (one table per design)
@@ -53,10 +53,10 @@ NUMBER = (int, float)
 SCHEMA: dict[str, dict[str, object]] = {
     "study": {"name": str, "example": str, "domain": str, "surface": str, "start": str, "renumber": str,
               "spacing": NUMBER, "rules_dirs": list, "reference": str},
-    "densify": {"target_length": NUMBER, "quick_target_length": NUMBER},
+    "densify": {"target_length": NUMBER, "density": int, "quick_target_length": NUMBER},
     "pattern": {"operator": str},
     "relax": {"iterations": int, "damping": NUMBER},
-    "metrics": {"planarity": str},
+    "metrics": {"planarity": str, "fabrication": list},
     "structure": {"thickness": NUMBER, "deflection_limit": NUMBER, "utilisation": str, "D_max": NUMBER,
                   "conditions": dict},
     "design": {"name": str, "sequence": str},
@@ -94,11 +94,13 @@ class Study:
     rules_dirs: list[str] = field(default_factory=list)
     reference: str | None = None
     target_length: float = 3.5
+    density: int | None = None
     quick_target_length: float = 5.0
     pattern: str = "quad"
     relax_iterations: int = 100
     damping: float = 0.5
     planarity: str = "segments"
+    fabrication: list = field(default_factory=lambda: ["C", "S", "L"])
     thickness: float = 0.040
     deflection_limit: float = 0.060
     utilisation: str = "linear"
@@ -112,8 +114,8 @@ class Study:
 
     @property
     def metric_names(self) -> list[str]:
-        """The table's columns: C, S, L and one mass per support condition."""
-        return ["C", "S", "L", *self.conditions]
+        """The table's columns: the fabrication metrics (C, S, L) and one mass per support condition."""
+        return [*self.fabrication, *self.conditions]
 
     @property
     def source(self) -> dict:
@@ -127,6 +129,7 @@ class Study:
         return {
             "start": self.start or f"medial axis of {self.example or self.domain}",
             "renumber": self.renumber, "target_length": self.quick_target_length if quick else self.target_length,
+            "density": None if quick else self.density,
             "pattern": self.pattern, "relax_iterations": self.relax_iterations, "damping": self.damping,
             "planarity": self.planarity, "thickness": self.thickness, "deflection_limit": self.deflection_limit,
             "utilisation": self.utilisation, "D_max": self.D_max, "conditions": self.conditions,
@@ -242,6 +245,17 @@ def parse_study(text: str, source: str = "<study>", base: Path | None = None) ->
             if not v > 0 or v != v or v == float("inf"):
                 raise errors.at((table,), None, key, f"[{table}] {key} must be a positive number, got {v!r}")
             kwargs[name] = float(v)
+    if ("densify", "density") in values:
+        if ("densify", "target_length") in values:
+            raise errors.at(("densify",), None, "density", "[densify] gives both target_length and density: choose one")
+        if values[("densify", "density")] < 1:
+            raise errors.at(("densify",), None, "density", "[densify] density must be at least 1")
+        kwargs["density"] = values[("densify", "density")]
+    if ("metrics", "fabrication") in values:
+        chosen = values[("metrics", "fabrication")]
+        if not all(isinstance(m, str) and m in ("C", "S", "L") for m in chosen) or len(set(chosen)) != len(chosen):
+            raise errors.at(("metrics",), None, "fabrication", f"[metrics] fabrication = {chosen!r}: a list of distinct names among C, S, L")
+        kwargs["fabrication"] = list(chosen)
     if ("relax", "iterations") in values:
         if values[("relax", "iterations")] < 1:
             raise errors.at(("relax",), None, "iterations", "[relax] iterations must be at least 1")

@@ -55,6 +55,27 @@ def test_every_design_gets_its_metrics_masses_and_files(tmp_path):
     assert outcome.computed == 3 * 3 and outcome.cached == 0
 
 
+def test_user_rules_and_a_uniform_density(tmp_path):
+    """A study can use rules of its own (here Lz, a double split, from tests/rules/user) and one
+    subdivision count for every strip."""
+    import shutil
+    from pathlib import Path
+
+    shutil.copytree(Path(__file__).parent / "rules" / "user", tmp_path / "my-rules")
+    study = write_study(tmp_path, designs=[("plain", ""), ("split", "Lz@(0,1)")], densify="density = 3")
+    text = (tmp_path / "study.toml").read_text().replace('[study]\n', '[study]\nrules_dirs = ["my-rules"]\n', 1)
+    (tmp_path / "study.toml").write_text(text)
+    outcome = run(load_study(tmp_path / "study.toml"), tmp_path / "out")
+    plain, split = outcome.records
+    assert plain["status"] == split["status"] == "ok"
+    # density 3: every coarse quad gives 3 x 3 dense quads; Lz (known only through rules_dirs)
+    # adds coarse quads
+    assert plain["counts"]["dense_faces"] == 6 * 9
+    assert split["counts"]["dense_faces"] == split["counts"]["coarse_faces"] * 9
+    assert split["counts"]["coarse_faces"] > plain["counts"]["coarse_faces"]
+    assert split["counts"]["dense_faces"] > plain["counts"]["dense_faces"]
+
+
 def test_a_design_whose_sequence_cannot_apply_fails_alone(tmp_path):
     study = write_study(tmp_path, designs=[("plain", ""), ("wrong", "J@(0,99)")])
     outcome = run(study, tmp_path / "out")

@@ -42,9 +42,22 @@ def test_defaults_are_the_shipped_studys():
 
 
 def test_an_unknown_key_names_its_line_and_table():
-    text = MINIMAL + '[densify]\ntarget_length = 2.0\ndensity = 4\n'
-    assert refusal(text) == ("s.toml:7: [densify] has an unknown key 'density' "
-                             "(known: target_length, quick_target_length)")
+    text = MINIMAL + '[densify]\ntarget_length = 2.0\nspacing = 4\n'
+    assert refusal(text) == ("s.toml:7: [densify] has an unknown key 'spacing' "
+                             "(known: target_length, density, quick_target_length)")
+
+
+def test_a_uniform_density_instead_of_a_target_length():
+    s = parse_study(MINIMAL + '[densify]\ndensity = 6\n', "s.toml")
+    assert s.density == 6
+    assert "choose one" in refusal(MINIMAL + '[densify]\ntarget_length = 2.0\ndensity = 4\n')
+    assert "at least 1" in refusal(MINIMAL + '[densify]\ndensity = 0\n')
+
+
+def test_the_table_can_show_some_fabrication_metrics():
+    s = parse_study(MINIMAL + '[metrics]\nfabrication = ["S", "C"]\n', "s.toml")
+    assert s.metric_names == ["S", "C", "M1", "M2", "M3"]
+    assert "distinct names among C, S, L" in refusal(MINIMAL + '[metrics]\nfabrication = ["C", "X"]\n')
 
 
 def test_a_wrong_type_names_its_line():
