@@ -51,7 +51,7 @@ _NOTES = {
 _FORMATS = {"C": ".3f", "S": ".3f", "L": ".2f", "L_relative": ".2f", "M1": ".0f", "M2": ".0f", "M3": ".0f"}
 
 
-def _number(value: Any) -> float | None:
+def finite_number(value: Any) -> float | None:
     """A finite float, or None (missing, failed, NaN, not a number)."""
     if value is None or isinstance(value, bool):
         return None
@@ -148,10 +148,10 @@ def fidelity(records: Sequence[dict], reference: str = "paper-table-2") -> dict[
     for name, column in _PAPER_COLUMNS.items():
         paper_name = _PAPER_NAMES[column]
         paper = table[paper_name]
-        ours = {lab: x for lab, r in zip(labels, records) if (x := _number(r.get(name))) is not None}
+        ours = {lab: x for lab, r in zip(labels, records) if (x := finite_number(r.get(name))) is not None}
         pairs = [(ours[lab], paper[lab]) for lab in dict.fromkeys(labels) if lab in ours and lab in paper]
         rho, p = _spearman([a for a, _ in pairs], [b for _, b in pairs])
-        mine = _stats([_number(r.get(name)) for r in records if _number(r.get(name)) is not None])
+        mine = _stats([finite_number(r.get(name)) for r in records if finite_number(r.get(name)) is not None])
         theirs = _stats(list(paper.values()))
         entry = {"compared_with": paper_name}
         entry.update({f"ours_{k}": v for k, v in mine.items()})

@@ -52,7 +52,7 @@ import numpy as np
 
 from topofind.formats.atomic import atomic_write, write_text_atomic
 
-from .fidelity import REFERENCES, fidelity, fidelity_rows, reference_table
+from .fidelity import REFERENCES, finite_number as _number, fidelity, fidelity_rows, reference_table
 
 __all__ = [
     "column_stats",
@@ -84,17 +84,6 @@ _MASS = re.compile(r"^M\d+$")
 
 
 # ------------------------------------------------------------------------------- values, ranks
-
-
-def _number(value: Any) -> float | None:
-    """A finite float, or None (missing, failed, NaN, not a number)."""
-    if value is None or isinstance(value, bool):
-        return None
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        return None
-    return x if math.isfinite(x) else None
 
 
 def _spec(metric: str) -> str:
