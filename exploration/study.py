@@ -34,6 +34,7 @@ topofind.errors.InputError: bad.toml:3: [study] has an unknown key 'colour' (kno
 
 from __future__ import annotations
 
+import math
 import re
 import tomllib
 from dataclasses import dataclass, field
@@ -68,6 +69,12 @@ PLANARITY = ("segments", "lines")
 UTILISATION = ("linear", "ec3")
 NAMED_THRUST = ("boundary", "corners", "corners+midpoints")
 DEFAULT_CONDITIONS = {"M1": "boundary", "M2": "corners+midpoints", "M3": "corners"}
+MAX_NAME = 100
+NAME = r"[A-Za-z0-9][A-Za-z0-9_.\-]{0,%d}" % (MAX_NAME - 1)
+#: the table's own columns: a support condition may not take these names
+RESERVED = ("C", "S", "L", "L_relative", "design", "sequence", "status", "conditions", "counts", "coarse",
+            "pattern", "files", "seconds")
+RESERVED_PREFIXES = ("D_", "governing_", "deflection_", "utilisation_", "buckling_factor_", "status_")
 
 
 @dataclass(frozen=True)
@@ -172,7 +179,7 @@ class _Errors:
         return InputError(f"{self.source}:{line}: {message}" if line else f"{self.source}: {message}")
 
 
-def _check_type(value, kind, table: str, key: str, err, where):
+def _check_type(value, kind, table: str, key: str, err):
     ok = isinstance(value, kind) and not (isinstance(value, bool) and kind is not bool)
     if not ok:
         expected = {str: "a string", int: "an integer", NUMBER: "a number", list: "a list", dict: "a table"}.get(kind, str(kind))
@@ -203,7 +210,7 @@ def parse_study(text: str, source: str = "<study>", base: Path | None = None) ->
             err = lambda msg, key=key, table=table: errors.at((table,), None, key, msg)  # noqa: E731
             if key not in schema:
                 raise err(f"[{table}] has an unknown key '{key}' (known: {', '.join(schema)})")
-            _check_type(value, schema[key], table, key, err, None)
+            _check_type(value, schema[key], table, key, err)
             values[(table, key)] = value
     study_keys = {k: v for (t, k), v in values.items() if t == "study"}
     err = lambda key, msg: errors.at(("study",), None, key, msg)  # noqa: E731
@@ -222,7 +229,8 @@ def parse_study(text: str, source: str = "<study>", base: Path | None = None) ->
         if key in study_keys:
             path = (base / study_keys[key]).resolve()
             if not path.is_file():
-                raise err(key, f"[study] {key} = {study_keys[key]!r}: no such file {path}")
+                what = "a folder, not a file" if path.is_dir() else "no such file"
+                raise err(key, f"[study] {key} = {study_keys[key]!r}: {what} {path}")
             study_keys[key] = str(path)
     dirs = study_keys.get("rules_dirs", [])
     resolved = []
@@ -231,11 +239,14 @@ def parse_study(text: str, source: str = "<study>", base: Path | None = None) ->
             raise err("rules_dirs", f"[study] rules_dirs: {d!r} is not a folder")
         resolved.append(str((base / d).resolve()))
     study_keys["rules_dirs"] = resolved
-    if "spacing" in study_keys and not study_keys["spacing"] > 0:
-        raise err("spacing", "[study] spacing must be positive")
+    if "spacing" in study_keys and not 0 < study_keys["spacing"] < float("inf"):
+        raise err("spacing", "[study] spacing must be a positive number")
 
     kwargs = dict(study_keys)
     kwargs.setdefault("name", Path(source).stem if source != "<study>" else "study")
+    if not re.fullmatch(NAME, kwargs["name"]):
+        raise err("name", f"[study] name {kwargs['name']!r}: use up to {MAX_NAME} letters, digits, '.', '_' or '-' "
+                  "(it names the default output folder)")
     positive = {("densify", "target_length"): "target_length", ("densify", "quick_target_length"): "quick_target_length",
                 ("structure", "thickness"): "thickness", ("structure", "deflection_limit"): "deflection_limit",
                 ("structure", "D_max"): "D_max"}
@@ -281,9 +292,11 @@ def parse_study(text: str, source: str = "<study>", base: Path | None = None) ->
                 raise errors.at(("pattern",), None, "operator", f"[pattern] operator = {op!r}: unknown operator "
                                 f"{unknown[0]!r} (known: quad, {', '.join(OPERATORS)})")
         kwargs["pattern"] = op
-    if ("structure", "thickness") in values and ("structure", "D_max") in values:
-        if kwargs["D_max"] <= 2 * kwargs["thickness"]:
-            raise errors.at(("structure",), None, "D_max", "[structure] D_max must exceed twice the wall thickness")
+    thickness, D_max = kwargs.get("thickness", Study.thickness), kwargs.get("D_max", Study.D_max)
+    if D_max <= 2 * thickness + 1e-3:  # sizing starts at D = 2t + 1 mm
+        key = "D_max" if ("structure", "D_max") in values else "thickness"
+        raise errors.at(("structure",), None, key, f"[structure] D_max = {D_max:g} m must exceed twice the wall "
+                        f"thickness ({thickness:g} m) plus 1 mm")
     if ("structure", "conditions") in values:
         kwargs["conditions"] = _conditions(values[("structure", "conditions")], errors)
     kwargs["designs"] = _designs(data.get("design"), errors)
@@ -297,8 +310,9 @@ def _conditions(raw: dict, errors: _Errors) -> dict:
     out = {}
     for name, where in raw.items():
         err = lambda msg, name=name: errors.at(table, None, name, msg)  # noqa: E731
-        if not re.fullmatch(r"[A-Za-z][A-Za-z0-9_]*", name) or name in ("C", "S", "L"):
-            raise err(f"[structure.conditions] {name!r}: a condition name is a word other than C, S, L")
+        if not re.fullmatch(r"[A-Za-z][A-Za-z0-9_]*", name) or name in RESERVED or name.startswith(RESERVED_PREFIXES):
+            raise err(f"[structure.conditions] {name!r}: a condition name is a word that is not a column of the "
+                      f"table already ({', '.join(RESERVED)}, or starting {', '.join(RESERVED_PREFIXES)})")
         if isinstance(where, str):
             if where not in NAMED_THRUST:
                 raise err(f"[structure.conditions] {name} = {where!r}: expected one of {', '.join(NAMED_THRUST)} "
@@ -306,10 +320,11 @@ def _conditions(raw: dict, errors: _Errors) -> dict:
             out[name] = where
             continue
         ok = isinstance(where, list) and where and all(
-            isinstance(p, list) and len(p) == 2 and all(isinstance(c, (int, float)) and not isinstance(c, bool) for c in p)
+            isinstance(p, list) and len(p) == 2
+            and all(isinstance(c, (int, float)) and not isinstance(c, bool) and math.isfinite(c) for c in p)
             for p in where)
         if not ok:
-            raise err(f"[structure.conditions] {name}: expected a named thrust or a non-empty list of [x, y] points")
+            raise err(f"[structure.conditions] {name}: expected a named thrust or a non-empty list of finite [x, y] points")
         out[name] = [[float(c) for c in p] for p in where]
     return out
 
@@ -317,8 +332,10 @@ def _conditions(raw: dict, errors: _Errors) -> dict:
 def _designs(raw, errors: _Errors) -> list[Design]:
     if raw is None:
         raise errors.at(("design",), None, None, "the study lists no [[design]]")
-    if not isinstance(raw, list):
+    if not isinstance(raw, list) or not all(isinstance(d, dict) for d in raw):
         raise errors.at(("design",), None, None, "designs are an array of tables: write [[design]] for each")
+    if not raw:
+        raise errors.at(("design",), None, None, "the study lists no [[design]]")
     from topofind.grammar.sequence import parse_sequence
 
     out, seen = [], {}
@@ -327,13 +344,16 @@ def _designs(raw, errors: _Errors) -> list[Design]:
         for key, value in d.items():
             if key not in SCHEMA["design"]:
                 raise err(key, f"[[design]] {i + 1} has an unknown key '{key}' (known: name, sequence)")
-            _check_type(value, SCHEMA["design"][key], "design", key, lambda m, key=key: err(key, m), None)
-        name = d.get("name", str(i))
-        if not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_.\-]*", name):
-            raise err("name", f"[[design]] name {name!r}: use letters, digits, '.', '_' or '-' (it names a folder)")
-        if name in seen:
-            raise err("name", f"[[design]] name {name!r} is used twice")
-        seen[name] = i
+            _check_type(value, SCHEMA["design"][key], "design", key, lambda m, key=key: err(key, m))
+        if "name" not in d:
+            raise err(None, f"[[design]] {i + 1} has no name")
+        name = d["name"]
+        if not re.fullmatch(NAME, name):
+            raise err("name", f"[[design]] name {name!r}: use up to {MAX_NAME} letters, digits, '.', '_' or '-' "
+                      "(it names a folder)")
+        if name.lower() in seen:  # folders of names differing only in case collide on macOS and Windows
+            raise err("name", f"[[design]] name {name!r} is used twice (letter case aside)")
+        seen[name.lower()] = i
         sequence = d.get("sequence", "").strip()
         if sequence:
             try:

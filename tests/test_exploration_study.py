@@ -89,6 +89,17 @@ def test_a_sequence_with_bad_syntax_is_refused_at_its_line():
     ('[study]\nexample = "british-museum"\n', "lists no [[design]]"),
     ('[study]\nexample = "british-museum"\n[plot]\ncolour = 1\n[[design]]\n', "s.toml:3: unknown table [plot]"),
     ('[study\nexample = 1', "not valid TOML"),
+    (MINIMAL + '[structure.conditions]\nstatus = "boundary"\n', "'status': a condition name is a word that is not a column"),
+    (MINIMAL + '[structure.conditions]\nD_M1 = "boundary"\n', "'D_M1': a condition name"),
+    (MINIMAL + '[structure.conditions]\nM2 = [[0, nan]]\n', "non-empty list of finite [x, y] points"),
+    (MINIMAL + '[structure]\nD_max = 0.05\n', "s.toml:6: [structure] D_max = 0.05 m must exceed twice the wall thickness"),
+    ('design = []\n[study]\nexample = "british-museum"\n', "lists no [[design]]"),
+    ('design = [1, 2]\n[study]\nexample = "british-museum"\n', "designs are an array of tables"),
+    ('[study]\nexample = "british-museum"\n[[design]]\n', "s.toml:3: [[design]] 1 has no name"),
+    (MINIMAL + '[[design]]\nname = "' + "x" * 101 + '"\n', "use up to 100 letters"),
+    (MINIMAL + '[[design]]\nname = "A"\n[[design]]\nname = "a"\n', "name 'a' is used twice (letter case aside)"),
+    ('[study]\nname = "../up"\nexample = "british-museum"\n[[design]]\nname = "0"\n', "s.toml:2: [study] name '../up'"),
+    ('[study]\nexample = "british-museum"\nspacing = inf\n[[design]]\nname = "0"\n', "spacing must be a positive number"),
 ])
 def test_refusals(text, expected):
     assert expected in refusal(text)
