@@ -83,6 +83,3 @@ class StageCache:
         path = self._path(key)
         with atomic_write(path, "wb") as fh:
             pickle.dump(value, fh, protocol=pickle.HIGHEST_PROTOCOL)
-
-    def __contains__(self, key: str) -> bool:
-        return self._path(key).exists()

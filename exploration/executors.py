@@ -44,6 +44,17 @@ class SerialExecutor(Executor):
         return future
 
 
+def _collect_quietly() -> None:
+    """Collect the half-made Client now: its finaliser would print a traceback at exit."""
+    import gc
+
+    hook, sys.unraisablehook = sys.unraisablehook, lambda *args: None
+    try:
+        gc.collect()
+    finally:
+        sys.unraisablehook = hook
+
+
 def _single_threaded() -> None:
     for name in _THREAD_VARIABLES:
         os.environ[name] = "1"
@@ -57,13 +68,13 @@ def open_executor(kind: str = "process", workers: int | None = None, scheduler: 
         raise InputError(f"--executor {kind!r}: expected one of {', '.join(EXECUTORS)}")
     if kind != "dask" and scheduler:
         raise InputError("--scheduler is for --executor dask")
+    if workers is not None and workers < 1:
+        raise InputError(f"--workers must be at least 1, got {workers}")
     if kind == "serial" or (kind == "process" and workers == 1):
         yield SerialExecutor(), "in this process"
         return
     if kind == "process":
         n = workers or os.cpu_count() or 1
-        if n < 1:
-            raise InputError(f"--workers must be at least 1, got {workers}")
         # children inherit the environment: set one BLAS thread before they start
         saved = {k: os.environ.get(k) for k in _THREAD_VARIABLES}
         _single_threaded()
@@ -93,8 +104,10 @@ def open_executor(kind: str = "process", workers: int | None = None, scheduler: 
     try:
         client = Client(scheduler, timeout=f"{timeout}s", set_as_default=False)
     except (OSError, TimeoutError) as exc:
+        _collect_quietly()
         raise InputError(f"--scheduler {scheduler}: no Dask scheduler answers there within {timeout:g} s ({exc.__class__.__name__})") from None
     except ValueError as exc:
+        _collect_quietly()
         raise InputError(f"--scheduler {scheduler}: not a scheduler address ({exc})") from None
     try:
         n = len(client.scheduler_info().get("workers", {}))

@@ -27,6 +27,7 @@ Examples
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 
@@ -43,18 +44,29 @@ CORNER_ANGLE = 30.0
 # ------------------------------------------------------------------------------------ geometry
 
 
-def _library(rules_dirs):
+@functools.lru_cache(maxsize=8)
+def _cached_library(rules_dirs: tuple, digest: str):
     from topofind.engine.library import builtin_library, load_rules
+
+    return load_rules(rules_dirs) if rules_dirs else builtin_library()
+
+
+def rule_library(rules_dirs=(), digest: str = ""):
+    """The compiled rules (built-in, plus ``rules_dirs``), loaded once per process and per
+    ``digest`` of the rule files (a long-lived worker sees edited rules as new ones)."""
     from topofind.grammar import DslError
 
     try:
-        return load_rules(rules_dirs) if rules_dirs else builtin_library()
+        return _cached_library(tuple(rules_dirs), digest)
     except DslError as exc:
         raise InputError(str(exc)) from None
+    except OSError as exc:
+        raise InputError(f"cannot read rules: {exc}") from None
 
 
-def _surface_and_curves(source: dict):
-    """The surface and the plan boundary curves the relaxation slides on."""
+def surface_and_curves(source: dict):
+    """The surface and the boundary curves the relaxation slides on (plan (x, y) on a height field,
+    (x, y, 0) without a surface; none on a NURBS surface, whose domain is in (u, v))."""
     if source.get("example") == "british-museum":
         from topofind.geometry.examples import british_museum_domain, british_museum_surface
 
@@ -68,14 +80,27 @@ def _surface_and_curves(source: dict):
         from topofind.geometry.domain import load_domain
 
         curves = [np.asarray(loop, float) for loop in load_domain(source["domain"]).loops()]
+        if surface is None:  # relaxed in 3-D: the curves too
+            curves = [np.column_stack([c[:, :2], np.zeros(len(c))]) for c in curves]
     return surface, curves
+
+
+def _faces_by_size(faces) -> list[np.ndarray]:
+    """The faces as ``(f, k)`` index arrays, one per face size ``k``."""
+    sizes = np.fromiter((len(f) for f in faces), dtype=np.int64, count=len(faces))
+    order = np.argsort(sizes, kind="stable")
+    flat = np.fromiter((v for i in order for v in faces[i]), dtype=np.int64, count=int(sizes.sum()))
+    out, start = [], 0
+    for k, n in zip(*np.unique(sizes[order], return_counts=True)):
+        out.append(flat[start:start + n * k].reshape(n, k))
+        start += n * k
+    return out
 
 
 def _edges(faces) -> np.ndarray:
     """Unique undirected edges ``(m, 2)`` of faces given as index lists."""
-    pairs = [(f[i], f[(i + 1) % len(f)]) for f in faces for i in range(len(f))]
-    e = np.sort(np.asarray(pairs, dtype=np.int64), axis=1)
-    return np.unique(e, axis=0)
+    pairs = [np.stack([F, np.roll(F, -1, axis=1)], axis=2).reshape(-1, 2) for F in _faces_by_size(faces)]
+    return np.unique(np.sort(np.vstack(pairs), axis=1), axis=0)
 
 
 def _boundary_loops(vertices, faces) -> list[np.ndarray]:
@@ -189,6 +214,7 @@ def run_geometry(task: dict) -> dict:
     """
     from topofind.dense.densify import densify
     from topofind.engine.runner import Runner
+    from topofind.engine.topology import is_singular
     from topofind.engine.validity import problems
     from topofind.formats.topofind_json import mesh_from_dict, mesh_to_dict
     from topofind.metrics.fabrication import face_planarity, face_skewness, fabrication_metrics
@@ -196,13 +222,13 @@ def run_geometry(task: dict) -> dict:
     t0 = time.perf_counter()
     mesh = mesh_from_dict(task["start"], "start topology")
     if task.get("sequence"):
-        report = Runner(_library(task.get("rules_dirs") or ())).run(mesh, task["sequence"])
+        report = Runner(rule_library(task.get("rules_dirs") or (), task.get("rules_digest", ""))).run(mesh, task["sequence"])
         if report.stop_reason != "completed":
             raise RuleRefused(f"sequence {task['sequence']!r}: {report.message}", kind="no_match")
     bad = problems(mesh)
     if bad:
         raise InputError(f"the coarse mesh is not a valid quad mesh: {bad[0]}")
-    surface, curves = _surface_and_curves(task["source"])
+    surface, curves = surface_and_curves(task["source"])
     if curves:  # the edited boundary back on the design boundary
         from topofind.geometry.remap import fit_boundary
 
@@ -233,16 +259,16 @@ def run_geometry(task: dict) -> dict:
         X = _relax(pattern.vertices, faces, surface, curves, None, task["relax_iterations"], task["damping"])
     fm = fabrication_metrics(X, faces, planarity=task.get("planarity", "segments"))
     loops = _boundary_loops(X, faces)
-    outline = max(curves, key=lambda c: abs(_plan_area(c))) if curves else _coarse_outline(mesh)
+    outline = max(curves, key=lambda c: abs(_plan_area(c)))[:, :2] if curves else _coarse_outline(mesh)
     edges = _edges(faces)
     coarse = mesh_to_dict(mesh)
     ckeys = sorted(mesh.vertex)
     cindex = {k: i for i, k in enumerate(ckeys)}
     drawing = {
         "coarse": {
-            "vertices": [list(mesh.xyz(k)) for k in ckeys],
+            "vertices": [list(_world(mesh, k)) for k in ckeys],
             "edges": [[cindex[u], cindex[v]] for u, v in mesh.edges()],
-            "singular": [cindex[k] for k in ckeys if _singular(mesh, k)],
+            "singular": [cindex[k] for k in ckeys if is_singular(mesh, k)],
             "poles": [cindex[k] for k in sorted(mesh.poles())],
         },
         "pattern": {
@@ -269,28 +295,26 @@ def run_geometry(task: dict) -> dict:
 
 def _inverted_faces(X: np.ndarray, faces) -> int:
     """Faces whose plan orientation is reversed (folded by the layout or the relaxation)."""
-    sizes = np.fromiter((len(f) for f in faces), dtype=np.int64, count=len(faces))
     count = 0
-    for k in np.unique(sizes):  # one shoelace per face size, vectorised over the faces
-        F = np.array([f for f, n in zip(faces, sizes) if n == k], dtype=np.int64)
+    for F in _faces_by_size(faces):  # one shoelace per face size, vectorised over the faces
         x, y = X[F, 0], X[F, 1]
         area = 0.5 * (x * np.roll(y, -1, axis=1) - y * np.roll(x, -1, axis=1)).sum(axis=1)
         count += int((area <= 0).sum())
     return count
 
 
+def _world(mesh, k) -> tuple:
+    """A coarse vertex where the pattern is: on the surface when it has been mapped (a NURBS
+    mesh's ``xyz`` is its (u, v) parameter point), else its own position."""
+    return tuple(mesh.vertex[k].get("surface_xyz") or mesh.xyz(k))
+
+
 def _coarse_outline(mesh) -> np.ndarray:
     """The coarse mesh's outer boundary polygon in plan (its corners are the design's corners)."""
     from topofind.engine.topology import boundary_loops
 
-    polygons = [np.array([mesh.xyz(k)[:2] for k in cycle], float) for cycle in boundary_loops(mesh)]
+    polygons = [np.array([_world(mesh, k)[:2] for k in cycle], float) for cycle in boundary_loops(mesh)]
     return max(polygons, key=lambda P: abs(_plan_area(P)))
-
-
-def _singular(mesh, k) -> bool:
-    from topofind.engine.topology import is_singular
-
-    return bool(is_singular(mesh, k))
 
 
 # -------------------------------------------------------------------------------------- sizing

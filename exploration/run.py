@@ -25,7 +25,7 @@ import shutil
 import tempfile
 import time
 import traceback
-from concurrent.futures import FIRST_COMPLETED, wait
+from concurrent.futures import FIRST_COMPLETED, BrokenExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -109,6 +109,48 @@ def _rule_digests(study: Study) -> dict:
 
 
 # ------------------------------------------------------------------------------------ records
+
+
+def code_digest() -> str:
+    """SHA-256 over topofind's own source, grammar and rule files: a new version of the code
+    makes new cache keys (the version number alone would not change with every edit)."""
+    import topofind
+
+    roots = {Path(topofind.__file__).resolve().parent}
+    for name in ("engine", "grammar", "rules", "formats", "geometry", "dense", "patterns", "relaxation",
+                 "formfinding", "analysis", "metrics", "som", "exploration"):
+        module = __import__(f"topofind.{name}", fromlist=["__file__"])
+        roots.add(Path(module.__file__).resolve().parent)
+    paths = sorted(p for root in roots for ext in ("*.py", "*.lark", "*.rule") for p in root.glob(ext))
+    return content_hash({str(p.relative_to(p.parents[1])): file_digest(p) for p in paths})
+
+
+def _check_inputs(study: Study, rules_digest: str) -> None:
+    """Refuse, before any design runs, what every design shares: the rules (and the rules each
+    sequence names), the surface."""
+    from topofind.grammar.sequence import parse_sequence
+
+    from .pipeline import rule_library, surface_and_curves
+
+    library = rule_library(study.rules_dirs, rules_digest)
+    for d in study.designs:
+        if not d.sequence:
+            continue
+        for batch in parse_sequence(d.sequence).steps:
+            for step in batch.items:
+                if step.rule not in library:
+                    raise InputError(f"{study.path}: design {d.name}: unknown rule '{step.rule}' in "
+                                     f"{d.sequence!r} (known: {', '.join(sorted(library))})")
+    surface_and_curves(study.source)
+
+
+def _sweep(folder: Path) -> None:
+    """Remove what a killed run left half-written: design folders still being filled."""
+    designs = folder / "designs"
+    if designs.is_dir():
+        for p in designs.glob(".*"):
+            if p.is_dir():
+                shutil.rmtree(p, ignore_errors=True)
 
 
 def _failure(exc: BaseException) -> str:
@@ -195,7 +237,10 @@ def _write_design(folder: Path, rec: dict, geometry: dict | None, sizing: dict) 
                     _write_json(work / f"frame-{c}.json", s["model"])
                     files[f"frame-{c}"] = f"frame-{c}.json"
         rec["files"] = {k: f"designs/{rec['design']}/{v}" for k, v in files.items()}
-        _write_json(work / "design.json", _jsonable(rec))
+        # the drawings' arrays are in coarse.json and pattern.json already
+        saved = {k: v for k, v in rec.items() if k not in ("coarse", "pattern")}
+        saved["thrust_points"] = (rec.get("pattern") or {}).get("thrust_points", {})
+        _write_json(work / "design.json", _jsonable(saved))
         old = None
         if target.exists():
             old = target.with_name(f".{rec['design']}.old.{time.time_ns()}")
@@ -233,22 +278,29 @@ def explore(study: Study, output, executor, *, quick: bool = False, progress=Non
     """
     t0 = time.perf_counter()
     folder = Path(output)
-    folder.mkdir(parents=True, exist_ok=True)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        _sweep(folder)
+    except OSError as exc:
+        raise InputError(f"output folder {folder}: {exc.strerror or exc}") from None
     cache = StageCache(folder / ".cache")
-    from topofind import __version__
     from topofind.formats.topofind_json import mesh_to_dict
 
+    rules = _rule_digests(study)
+    _check_inputs(study, content_hash(rules))
     start, origin = start_topology(study)
     start_dict = mesh_to_dict(start)
     conditions = study.condition_names
     files = {k: file_digest(v) for k, v in (("domain", study.domain), ("surface", study.surface)) if v}
-    context = {"version": __version__, "rules": _rule_digests(study), "files": files}
-    target_length = study.quick_target_length if quick else study.target_length
+    context = {"code": code_digest(), "rules": rules, "files": files}
+    settings = study.settings(quick)
     tasks, gkeys = {}, {}
     for d in study.designs:
         task = {
-            "start": start_dict, "sequence": d.sequence, "rules_dirs": study.rules_dirs, "source": study.source,
-            "target_length": target_length, "density": None if quick else study.density, "pattern": study.pattern, "relax_iterations": study.relax_iterations,
+            "start": start_dict, "sequence": d.sequence, "rules_dirs": study.rules_dirs,
+            "rules_digest": content_hash(rules), "source": study.source,
+            "target_length": settings["target_length"], "density": settings["density"], "pattern": study.pattern,
+            "relax_iterations": study.relax_iterations,
             "damping": study.damping, "planarity": study.planarity, "conditions": study.conditions,
             "structure": {"thickness": study.thickness, "deflection_limit": study.deflection_limit,
                           "utilisation": study.utilisation, "D_max": study.D_max},
@@ -307,6 +359,9 @@ def explore(study: Study, output, executor, *, quick: bool = False, progress=Non
             for fut in finished:
                 kind, name, c, key = pending.pop(fut)
                 exc = fut.exception()
+                if isinstance(exc, BrokenExecutor):  # a worker died: the others' work is lost too
+                    raise InputError(f"a worker process died ({exc.__class__.__name__}); the finished stages are "
+                                     f"cached in {folder / '.cache'}: run again to resume") from None
                 out = fut.result() if exc is None else {"error": _failure(exc)}
                 if kind == "geometry":
                     if "error" in out:

@@ -4,6 +4,7 @@ interrupted run resumes, and the designs run the same on a process pool and on a
 import json
 import time
 
+import numpy as np
 import pytest
 
 from topofind.engine.examples import grid
@@ -208,3 +209,71 @@ def test_written_files_get_the_usual_permissions(tmp_path):
     assert stat.S_IMODE(os.stat(folder).st_mode) == 0o777 & ~UMASK
     entry = next((tmp_path / "out" / ".cache").rglob("*.pkl"))  # written through atomic_write (mkstemp: 0600)
     assert stat.S_IMODE(os.stat(entry).st_mode) == 0o666 & ~UMASK
+
+
+def test_a_domain_without_a_surface(tmp_path):
+    """Flat: the pattern relaxed in 3-D, its boundary sliding on the domain's outline."""
+    import shutil
+    from pathlib import Path
+
+    shutil.copy(Path(__file__).parent / "data" / "domains" / "l_shape.json", tmp_path / "l.json")
+    (tmp_path / "s.toml").write_text('[study]\ndomain = "l.json"\n[densify]\ndensity = 3\n'
+                                     '[structure]\nthickness = 0.01\nD_max = 1.0\n'
+                                     '[structure.conditions]\nM1 = "boundary"\nM3 = "corners"\n'
+                                     '[[design]]\nname = "l"\n')
+    [rec] = run(load_study(tmp_path / "s.toml"), tmp_path / "out").records
+    assert rec["status"] == "ok", rec["status"]
+    assert rec["C"] == pytest.approx(0.0, abs=1e-9)  # flat quads
+    assert len(rec["conditions"]["M3"]) and len(rec["pattern"]["thrust_points"]["M3"]) == 6  # an L has 6 corners
+
+
+def test_thrust_points_on_a_nurbs_surface_are_where_the_pattern_is(tmp_path):
+    """The start mesh lives in (u, v) on [0, 1]^2; the surface maps it onto 12 x 8 m: the corners
+    taking the thrust are the pattern's four corners in the world, not points near (u, v) = 0."""
+    nurbs = {"type": "nurbs", "degree_u": 1, "degree_v": 1, "knots_u": [0, 0, 1, 1], "knots_v": [0, 0, 1, 1],
+             "control_points": [[[0, 0, 1], [0, 8, 1]], [[12, 0, 1], [12, 8, 1]]]}
+    (tmp_path / "nurbs.json").write_text(json.dumps(nurbs))
+    write_mesh(grid(2, 2, size=0.5), tmp_path / "uv.json")
+    (tmp_path / "s.toml").write_text('[study]\nstart = "uv.json"\nsurface = "nurbs.json"\n[densify]\ndensity = 2\n'
+                                     '[structure]\nthickness = 0.01\nD_max = 1.0\n'
+                                     '[structure.conditions]\nM3 = "corners"\n[[design]]\nname = "patch"\n')
+    [rec] = run(load_study(tmp_path / "s.toml"), tmp_path / "out").records
+    assert rec["status"] == "ok", rec["status"]
+    X = np.array(json.loads((tmp_path / "out" / "designs" / "patch" / "pattern.json").read_text())["vertices"])
+    corners = {tuple(np.round(X[i, :2], 6)) for i in rec["pattern"]["thrust_points"]["M3"]}
+    assert corners == {(0, 0), (12, 0), (0, 8), (12, 8)}
+
+
+def test_shared_inputs_are_refused_before_any_design_runs(tmp_path):
+    study = write_study(tmp_path, designs=[("plain", ""), ("typo", "Q@(0,1)")])
+    with pytest.raises(InputError, match=r"study.toml: design typo: unknown rule 'Q'"):
+        run(study, tmp_path / "out")
+    assert not (tmp_path / "out" / "designs").exists()
+    (tmp_path / "broken").mkdir()
+    (tmp_path / "broken" / "X.rule").write_text('rule X "broken" { match { face (a b c d) } }')
+    text = (tmp_path / "study.toml").read_text().replace("[study]\n", '[study]\nrules_dirs = ["broken"]\n', 1)
+    (tmp_path / "study.toml").write_text(text.replace('sequence = "Q@(0,1)"', 'sequence = ""'))
+    with pytest.raises(InputError, match=r"X.rule:1:\d+"):
+        run(load_study(tmp_path / "study.toml"), tmp_path / "out")
+
+
+def test_a_killed_runs_half_written_design_folder_is_swept(tmp_path):
+    out = tmp_path / "out"
+    (out / "designs" / ".plain.x1y2").mkdir(parents=True)
+    (out / "designs" / ".plain.x1y2" / "coarse.json").write_text("{")
+    run(write_study(tmp_path, designs=[("plain", "")]), out)
+    assert sorted(p.name for p in (out / "designs").iterdir()) == ["plain"]
+
+
+def test_a_dead_worker_stops_the_study_with_a_clear_message(tmp_path):
+    from concurrent.futures import Executor, Future
+    from concurrent.futures.process import BrokenProcessPool
+
+    class Dying(Executor):
+        def submit(self, fn, /, *args, **kwargs):
+            f = Future()
+            f.set_exception(BrokenProcessPool("A process in the process pool was terminated abruptly"))
+            return f
+
+    with pytest.raises(InputError, match="a worker process died .*run again to resume"):
+        explore(write_study(tmp_path), tmp_path / "out", Dying(), report=False)

@@ -42,6 +42,16 @@ def test_refusals(argv, message, capsys, tmp_path, monkeypatch):
     assert message in capsys.readouterr().err
 
 
+def test_an_output_folder_that_cannot_be_written_is_a_clear_error(tmp_path, capsys):
+    write_study(tmp_path, designs=[("plain", "")])
+    (tmp_path / "afile").write_text("not a folder")
+    assert main(["explore", str(tmp_path / "study.toml"), "-o", str(tmp_path / "afile" / "out"), "--executor", "serial"]) == 2
+    err = capsys.readouterr().err
+    assert "output folder" in err and "Traceback" not in err
+    assert main(["explore", str(tmp_path / "study.toml"), "--workers", "0"]) == 2
+    assert "--workers must be at least 1" in capsys.readouterr().err
+
+
 def test_the_british_museum_study_at_the_quick_density(tmp_path, capsys):
     """The paper's sixteen designs, all six metrics, end to end (at the coarse --quick density)."""
     out = tmp_path / "bm"
@@ -54,8 +64,8 @@ def test_the_british_museum_study_at_the_quick_density(tmp_path, capsys):
         assert float(r["M1"]) < float(r["M3"])  # 4 thrust points need more steel than the whole boundary
     design12 = json.loads((out / "designs" / "12" / "design.json").read_text())
     assert design12["counts"]["poles"] == 4
-    assert len(design12["pattern"]["thrust_points"]["M3"]) == 4
-    assert len(design12["pattern"]["thrust_points"]["M2"]) == 8
+    assert len(design12["thrust_points"]["M3"]) == 4
+    assert len(design12["thrust_points"]["M2"]) == 8
     assert "Spearman" in (out / "report.html").read_text()
 
 

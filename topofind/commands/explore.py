@@ -9,6 +9,7 @@ under DIR/designs/. ``--quick`` runs the same study at the study's coarse densit
 
 from __future__ import annotations
 
+import signal
 import sys
 from pathlib import Path
 
@@ -74,6 +75,10 @@ class _Progress:
             self.bar.advance(self.stages["designs"])
 
 
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
 def run(args) -> int:
     from topofind.exploration.executors import open_executor
     from topofind.exploration.run import explore
@@ -88,6 +93,7 @@ def run(args) -> int:
     if args.timeout <= 0:
         raise InputError("--timeout must be positive")
     show = not args.no_progress and sys.stderr.isatty()
+    signal.signal(signal.SIGTERM, _interrupt)  # a terminated run stops as an interrupted one: cleanly
     with open_executor(args.executor, args.workers, args.scheduler, args.timeout) as (executor, where):
         print(f"study '{study.name}': {len(study.designs)} designs, {where}"
               f"{', quick density' if args.quick else ''} -> {output}/", flush=True)
@@ -100,6 +106,8 @@ def run(args) -> int:
             print(f"\ninterrupted: finished stages are cached in {output}/.cache; run the same command again to resume",
                   file=sys.stderr)
             return 130
+        except OSError as exc:  # the output folder cannot be written
+            raise InputError(f"-o {output}: cannot write: {exc.strerror or exc} ({exc.filename or output})") from None
     s = outcome.summary
     print(f"{len(outcome.records) - len(outcome.failed)} of {len(outcome.records)} designs complete "
           f"({outcome.computed} stages computed, {outcome.cached} from the cache) in {outcome.seconds:.1f} s")
