@@ -78,7 +78,9 @@ DEFAULT_UNITS = {"C": "-", "S": "-", "L": "m", "L_relative": "-"}
 CONDITION_FIELDS = ("D", "governing", "deflection", "utilisation", "buckling_factor", "status")
 
 SINGULAR = "#D000D0"  # magenta, as the paper's singularities
-THRUST = {"M2": ("o", "none", "#0072B2", 34), "M3": ("s", "#E69F00", "#7a4f00", 12)}  # marker, face, edge, size
+# thrust-point markers, by the order of the conditions that have points: marker, face, edge, size
+THRUST_STYLES = (("o", "none", "#0072B2", 34), ("s", "#E69F00", "#7a4f00", 12), ("^", "#009E73", "#00573f", 16),
+                 ("D", "none", "#CC79A7", 14), ("v", "#56B4E9", "#1f5f80", 16))
 
 _MASS = re.compile(r"^M\d+$")
 
@@ -405,9 +407,10 @@ class _Layers:
     """The gallery's artists gathered across designs: one LineCollection per edge style and one
     scatter per marker style for the whole figure, however many designs (fast to draw)."""
 
-    def __init__(self) -> None:
+    def __init__(self, thrust: Sequence[str] = ()) -> None:
+        self.thrust = list(thrust)
         self.lines: dict[str, list[np.ndarray]] = {"coarse": [], "pattern": []}
-        self.points: dict[str, list[np.ndarray]] = {k: [] for k in ("singular", "pole", "p_singular", "M2", "M3")}
+        self.points: dict[str, list[np.ndarray]] = {k: [] for k in ("singular", "pole", "p_singular", *self.thrust)}
 
     def add_lines(self, kind: str, polyline: np.ndarray) -> None:
         if len(polyline):
@@ -430,10 +433,9 @@ class _Layers:
             "pole": dict(s=60, c=SINGULAR, marker="o", edgecolors="white", linewidths=0.8, zorder=4),
             "p_singular": dict(s=9, c=SINGULAR, linewidths=0, zorder=3),
         }
-        for name in ("M2", "M3"):
-            marker, face, edge, size = THRUST[name]
-            marks[name] = dict(s=size, marker=marker, facecolors=face, edgecolors=edge, linewidths=0.9,
-                               zorder=4 if name == "M2" else 5)
+        for i, name in enumerate(self.thrust):
+            marker, face, edge, size = THRUST_STYLES[i % len(THRUST_STYLES)]
+            marks[name] = dict(s=size, marker=marker, facecolors=face, edgecolors=edge, linewidths=0.9, zorder=4 + i)
         for kind, style in marks.items():
             if self.points[kind]:
                 ax.scatter(*np.vstack(self.points[kind]).T, **style)
@@ -522,7 +524,9 @@ def draw_gallery(records: Sequence[dict], path: str | os.PathLike, columns: int 
         ax.text(W / 2, H - 0.3, title, ha="center", va="center", fontsize=15, fontweight="bold",
                 parse_math=False)
     seq_width = int(cw * 72 / (6.0 * 0.62))  # characters per line at 6 pt, monospace
-    layers = _Layers()
+    thrust_names = list(dict.fromkeys(name for r in records for name in
+                                      ((r.get("pattern") or {}).get("thrust_points") or {})))
+    layers = _Layers(thrust_names)
 
     for k, (r, (coarse, pattern), (cxy, pxy)) in enumerate(zip(records, geometry, plans)):
         row, col = divmod(k, columns)
@@ -571,7 +575,7 @@ def draw_gallery(records: Sequence[dict], path: str | os.PathLike, columns: int 
             else:
                 layers.add_points("p_singular", p[_indices(geo.get("singular"), len(p))])
                 thrust = geo.get("thrust_points") or {}
-                for name in ("M2", "M3"):
+                for name in thrust_names:
                     layers.add_points(name, p[_indices(thrust.get(name), len(p))])
     layers.draw(ax)
 
@@ -580,10 +584,11 @@ def draw_gallery(records: Sequence[dict], path: str | os.PathLike, columns: int 
         Line2D([], [], color="#303030", lw=0.4, label="pattern"),
         Line2D([], [], ls="", marker="o", ms=4, mfc=SINGULAR, mec=SINGULAR, label="singular vertex"),
         Line2D([], [], ls="", marker="o", ms=7.5, mfc=SINGULAR, mec="white", label="pole"),
-        Line2D([], [], ls="", marker="o", ms=6, mfc="none", mec=THRUST["M2"][2], label="thrust point M2"),
-        Line2D([], [], ls="", marker="s", ms=3.6, mfc=THRUST["M3"][1], mec=THRUST["M3"][2],
-               label="thrust point M3"),
     ]
+    for i, name in enumerate(thrust_names):
+        marker, face, edge, size = THRUST_STYLES[i % len(THRUST_STYLES)]
+        handles.append(Line2D([], [], ls="", marker=marker, ms=size ** 0.5, mfc=face, mec=edge,
+                              label=f"thrust point {name}"))
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False, fontsize=8,
                bbox_to_anchor=(0.5, 0.05 / H))
     return _save_png(fig, path, dpi)
