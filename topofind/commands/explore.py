@@ -114,12 +114,18 @@ def run(args) -> int:
     for rec in outcome.failed:
         print(f"  design {rec['design']}: {rec['status']}")
     cols = s["metrics"]
-    print("  " + "  ".join(f"{c:>8}" for c in ["design", *cols]))
+    width = max(8, *(len(r["design"]) for r in outcome.records))
+    print("  " + "  ".join([f"{'design':>{width}}", *(f"{c:>8}" for c in cols)]))
     for rec in outcome.records:
-        cells = [f"{rec['design']:>8}"]
+        cells = [f"{rec['design']:>{width}}"]
         for c in cols:
             v = rec.get(c)
-            cells.append(f"{'-':>8}" if v is None else (f"{v:8.0f}" if c not in ("C", "S", "L") else f"{v:8.4f}"))
+            if v is None:
+                cells.append(f"{'-':>8}")
+            elif c in ("C", "S", "L"):
+                cells.append(f"{v:8.4f}")
+            else:  # a mass in tonnes
+                cells.append(f"{v:8.0f}" if v >= 100 else f"{v:8.2f}")
         print("  " + "  ".join(cells))
     report = outcome.files.get("report.html") or output / "report.html"
     print(f"report: {report}")
