@@ -34,6 +34,7 @@ import time
 import numpy as np
 
 from topofind.errors import InputError, RuleRefused, TopofindError
+from topofind.geometry.domain import signed_area
 
 __all__ = ["geometry_stage", "sizing_stage", "run_geometry", "run_sizing", "sizing_task", "thrust_locations", "thrust_point_indices", "geometry_task_for_tests"]
 
@@ -85,21 +86,11 @@ def surface_and_curves(source: dict):
     return surface, curves
 
 
-def _faces_by_size(faces) -> list[np.ndarray]:
-    """The faces as ``(f, k)`` index arrays, one per face size ``k``."""
-    sizes = np.fromiter((len(f) for f in faces), dtype=np.int64, count=len(faces))
-    order = np.argsort(sizes, kind="stable")
-    flat = np.fromiter((v for i in order for v in faces[i]), dtype=np.int64, count=int(sizes.sum()))
-    out, start = [], 0
-    for k, n in zip(*np.unique(sizes[order], return_counts=True)):
-        out.append(flat[start:start + n * k].reshape(n, k))
-        start += n * k
-    return out
-
-
 def _edges(faces) -> np.ndarray:
     """Unique undirected edges ``(m, 2)`` of faces given as index lists."""
-    pairs = [np.stack([F, np.roll(F, -1, axis=1)], axis=2).reshape(-1, 2) for F in _faces_by_size(faces)]
+    from topofind.metrics.fabrication import group_faces
+
+    pairs = [np.stack([F, np.roll(F, -1, axis=1)], axis=2).reshape(-1, 2) for _, F in group_faces(faces).groups.values()]
     return np.unique(np.sort(np.vstack(pairs), axis=1), axis=0)
 
 
@@ -107,11 +98,6 @@ def _boundary_loops(vertices, faces) -> list[np.ndarray]:
     from topofind.relaxation.mesh import PolyMesh, pad_faces
 
     return PolyMesh(np.asarray(vertices, float), pad_faces(faces, len(vertices))).boundary_loops()
-
-
-def _plan_area(P: np.ndarray) -> float:
-    x, y = P[:, 0], P[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
 
 
 def thrust_locations(outline: np.ndarray, where: str) -> np.ndarray:
@@ -175,7 +161,7 @@ def thrust_point_indices(vertices: np.ndarray, loops: list[np.ndarray], where, o
     if isinstance(where, str) and where == "boundary":
         return np.unique(np.concatenate(loops)).astype(np.int64)
     if isinstance(where, str):
-        outer = max(loops, key=lambda lp: abs(_plan_area(X[lp])))
+        outer = max(loops, key=lambda lp: abs(signed_area(X[lp])))
         locations = thrust_locations(X[outer, :2] if outline is None else outline, where)
         candidates = np.asarray(outer)
     else:
@@ -259,7 +245,7 @@ def run_geometry(task: dict) -> dict:
         X = _relax(pattern.vertices, faces, surface, curves, None, task["relax_iterations"], task["damping"])
     fm = fabrication_metrics(X, faces, planarity=task.get("planarity", "segments"))
     loops = _boundary_loops(X, faces)
-    outline = max(curves, key=lambda c: abs(_plan_area(c)))[:, :2] if curves else _coarse_outline(mesh)
+    outline = max(curves, key=lambda c: abs(signed_area(c)))[:, :2] if curves else _coarse_outline(mesh)
     edges = _edges(faces)
     coarse = mesh_to_dict(mesh)
     ckeys = sorted(mesh.vertex)
@@ -296,7 +282,9 @@ def run_geometry(task: dict) -> dict:
 def _inverted_faces(X: np.ndarray, faces) -> int:
     """Faces whose plan orientation is reversed (folded by the layout or the relaxation)."""
     count = 0
-    for F in _faces_by_size(faces):  # one shoelace per face size, vectorised over the faces
+    from topofind.metrics.fabrication import group_faces
+
+    for _, F in group_faces(faces).groups.values():  # one shoelace per face size, vectorised over the faces
         x, y = X[F, 0], X[F, 1]
         area = 0.5 * (x * np.roll(y, -1, axis=1) - y * np.roll(x, -1, axis=1)).sum(axis=1)
         count += int((area <= 0).sum())
@@ -314,7 +302,7 @@ def _coarse_outline(mesh) -> np.ndarray:
     from topofind.engine.topology import boundary_loops
 
     polygons = [np.array([_world(mesh, k)[:2] for k in cycle], float) for cycle in boundary_loops(mesh)]
-    return max(polygons, key=lambda P: abs(_plan_area(P)))
+    return max(polygons, key=lambda P: abs(signed_area(P)))
 
 
 # -------------------------------------------------------------------------------------- sizing
