@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 
 import numpy as np
 from scipy.spatial import Delaunay
@@ -21,14 +20,7 @@ from topofind.geometry.decomposition import decompose
 from topofind.geometry.examples import british_museum_domain
 from topofind.geometry.medial_axis import delaunay_input
 
-
-def best(f, repeat: int) -> float:
-    out = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        f()
-        out.append(time.perf_counter() - t0)
-    return min(out)
+from _timing import best_time  # noqa: E402 - bench/ is the script's folder
 
 
 def main(argv=None) -> int:
@@ -44,9 +36,9 @@ def main(argv=None) -> int:
         spacing = per / n
         repeat = 5 if n <= 20000 else 2
         dec = decompose(dom, spacing=spacing)
-        t_dec = best(lambda: decompose(dom, spacing=spacing), repeat)
+        t_dec = best_time(lambda: decompose(dom, spacing=spacing), repeat)
         xy = dec.samples.xy
-        t_del = best(lambda: Delaunay(delaunay_input(xy)), repeat)  # as the pipeline calls it
+        t_del = best_time(lambda: Delaunay(delaunay_input(xy)), repeat)  # as the pipeline calls it
         m = dec.mesh
         rows.append((dec.samples.n, t_dec, t_del))
         print(

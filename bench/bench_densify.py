@@ -23,14 +23,7 @@ from topofind.geometry.decomposition import decompose
 from topofind.geometry.examples import british_museum_domain, british_museum_surface
 from topofind.patterns import OPERATORS, as_pattern
 
-
-def best(f, repeat: int) -> float:
-    out = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        f()
-        out.append(time.perf_counter() - t0)
-    return min(out)
+from _timing import best_time  # noqa: E402 - bench/ is the script's folder
 
 
 def naive_densify(mesh, densities):
@@ -89,8 +82,8 @@ def main(argv=None) -> int:
     print(f"coarse mesh V/E/F {mesh.number_of_vertices()}/{mesh.number_of_edges()}/{mesh.number_of_faces()}, "
           f"density {dens[0]} per strip (target {args.faces:,} faces)")
     d = densify(mesh, overrides=dens)
-    t_vec = best(lambda: densify(mesh, overrides=dens), 5)
-    t_cur = best(lambda: densify(mesh, overrides=dens, curved=True), 5)
+    t_vec = best_time(lambda: densify(mesh, overrides=dens), 5)
+    t_cur = best_time(lambda: densify(mesh, overrides=dens, curved=True), 5)
     t0 = time.perf_counter()
     verts, faces = naive_densify(mesh, dens)
     t_naive = time.perf_counter() - t0
@@ -101,11 +94,11 @@ def main(argv=None) -> int:
     print(f"{'naive Python-loop baseline':34s} {t_naive:8.4f} s")
     print(f"{'ratio baseline / vectorised':34s} {t_naive / t_vec:8.1f} x")
     base = as_pattern(d)
-    t_conn = best(lambda: as_pattern(d).connectivity(), 3)
+    t_conn = best_time(lambda: as_pattern(d).connectivity(), 3)
     print(f"{'pattern connectivity':34s} {t_conn:8.4f} s")
     base.connectivity()
     for name in ("dual", "ambo", "kis", "gyro", "needle"):
-        t = best(lambda: OPERATORS[name](base), 3)
+        t = best_time(lambda: OPERATORS[name](base), 3)
         print(f"{'pattern ' + name:34s} {t:8.4f} s")
     if args.check and t_vec >= 1.0:
         print(f"FAIL: densification took {t_vec:.3f} s (limit 1 s)")

@@ -14,23 +14,13 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 
 import numpy as np
 
 from topofind.formfinding import connectivity_matrix, fdm, thrust_network, tributary_loads
 from topofind.relaxation import PolyMesh
 
-
-def best(f, repeat: int):
-    best_t, best_out = float("inf"), None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = f()
-        t = time.perf_counter() - t0
-        if t < best_t:
-            best_t, best_out = t, out
-    return best_t, best_out
+from _timing import best_of  # noqa: E402 - bench/ is the script's folder
 
 
 def dense_fdm(X, E, fixed, q, P):
@@ -59,14 +49,14 @@ def main(argv=None) -> int:
     X, E, fixed = m.vertices, m.edges, m.boundary_mask()
     P = np.column_stack([np.zeros((len(X), 2)), tributary_loads(X, m, 1.0)])
     q = np.full(len(E), -1.0)
-    t_sp, res = best(lambda: fdm(X, E, fixed, q=q, loads=P), 20)
-    t_dn, Xd = best(lambda: dense_fdm(X, E, fixed, q, P), 2)
+    t_sp, res = best_of(lambda: fdm(X, E, fixed, q=q, loads=P), 20)
+    t_dn, Xd = best_of(lambda: dense_fdm(X, E, fixed, q, P), 2)
     diff = np.abs(Xd - res.vertices).max()
     print(f"ours   sparse FDM, {len(X):,} nodes, {len(E):,} edges: {t_sp * 1e3:.1f} ms "
           f"(z max {res.vertices[:, 2].max():.4f} m, residual {res.residual:.1e})")  # fmt: skip
     print(f"dense  numpy.linalg.solve of the same system: {t_dn * 1e3:.0f} ms -> ratio {t_dn / t_sp:.0f}x "
           f"(max |difference| {diff:.1e})")  # fmt: skip
-    t_tna, tn = best(lambda: thrust_network(m, load=1.0, target_height=6.0), 3)
+    t_tna, tn = best_of(lambda: thrust_network(m, load=1.0, target_height=6.0), 3)
     print(f"ours   thrust network (fixed plan, target 6 m, {tn.iterations} self-weight iterations): "
           f"{t_tna * 1e3:.0f} ms (horizontal residual {tn.residual_h:.1e} kN)")  # fmt: skip
     if args.check:

@@ -11,11 +11,12 @@ from __future__ import annotations
 
 import math
 import sys
-import time
 
 import numpy as np
 
 from topofind.metrics import fabrication_metrics
+
+from _timing import best_of  # noqa: E402 - bench/ is the script's folder
 
 
 def make_mesh(n_quads: int = 100_000, seed: int = 0):
@@ -106,15 +107,6 @@ def naive_metrics(vertices, faces):
     mean = sum(lengths) / len(lengths)
     L = math.sqrt(sum((x - mean) ** 2 for x in lengths) / len(lengths))
     return wc / area_total, ws / area_total, L
-
-
-def best_of(fn, repeat=3):
-    best, out = float("inf"), None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
 
 
 def main(n_quads: int = 100_000) -> None:

@@ -23,36 +23,10 @@ import time
 
 import numpy as np
 
-from topofind.geometry.examples import BM_A, BM_B, BM_C, BM_D, british_museum_surface
+from topofind.geometry.examples import british_museum_grid, british_museum_surface
 from topofind.relaxation import PolyMesh, relax
 
-
-def court_grid(nt: int, nr: int):
-    """Quad grid of the Great Court: nt vertices around, nr rings from the circle to the rectangle."""
-    sides = [2 * BM_B, BM_C + BM_D, 2 * BM_B, BM_C + BM_D]
-    ns = [int(round(nt * s / sum(sides))) for s in sides]
-    ns[-1] = nt - sum(ns[:-1])
-    C = np.array([(-BM_B, -BM_D), (BM_B, -BM_D), (BM_B, BM_C), (-BM_B, BM_C)])
-    out = np.vstack([C[i] + (np.arange(ns[i]) / ns[i])[:, None] * (C[(i + 1) % 4] - C[i]) for i in range(4)])
-    th = np.arctan2(out[:, 1], out[:, 0])
-    inner = BM_A * np.column_stack([np.cos(th), np.sin(th)])
-    r = np.linspace(0, 1, nr)[:, None, None]
-    P = (inner[None] * (1 - r) + out[None] * r).reshape(-1, 2)
-    i, j = np.meshgrid(np.arange(nt), np.arange(nr - 1))
-    a = (j * nt + i).ravel()
-    b = (j * nt + (i + 1) % nt).ravel()
-    return np.column_stack([P, np.zeros(len(P))]), np.column_stack([a, b, b + nt, a + nt])
-
-
-def best(f, repeat: int):
-    best_t, best_out = float("inf"), None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = f()
-        t = time.perf_counter() - t0
-        if t < best_t:
-            best_t, best_out = t, out
-    return best_t, best_out
+from _timing import best_of  # noqa: E402 - bench/ is the script's folder
 
 
 def main(argv=None) -> int:
@@ -62,9 +36,9 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     surface = british_museum_surface()
 
-    V, F = court_grid(632, 158)
+    V, F = british_museum_grid(632, 158)
     mesh = PolyMesh(V, F)
-    t_big, res = best(lambda: relax(mesh, surface=surface, iterations=100), args.repeat)
+    t_big, res = best_of(lambda: relax(mesh, surface=surface, iterations=100), args.repeat)
     err = np.abs(res.vertices[:, 2] - surface.height(res.vertices[:, :2])).max()
     print(f"ours   relax 100 it, V={mesh.n_vertices:,} on Williams: {t_big:.3f} s "
           f"({t_big / 100 * 1e3:.1f} ms/it; iterations only {res.seconds:.3f} s; height error {err:.1e} m; "
@@ -72,11 +46,11 @@ def main(argv=None) -> int:
 
     from compas.datastructures import Mesh
 
-    V5, F5 = court_grid(200, 25)
+    V5, F5 = british_museum_grid(200, 25)
     m5 = PolyMesh(V5, F5)
     bnd = np.flatnonzero(m5.boundary_mask())
-    t_ours, r5 = best(lambda: relax(m5, boundary="fixed", corner_angle=None, iterations=100), args.repeat)
-    t_ours_c, _ = best(lambda: relax(m5, surface=surface, iterations=100), args.repeat)
+    t_ours, r5 = best_of(lambda: relax(m5, boundary="fixed", corner_angle=None, iterations=100), args.repeat)
+    t_ours_c, _ = best_of(lambda: relax(m5, surface=surface, iterations=100), args.repeat)
 
     def peer():
         cm = Mesh.from_vertices_and_faces(V5.tolist(), F5.tolist())

@@ -20,14 +20,7 @@ import time
 from topofind.grammar import check_rule, load_library
 from topofind.grammar.parser import clear_parser_cache, get_parser
 
-
-def best(f, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t0)
-    return min(times)
+from _timing import best_time  # noqa: E402 - bench/ is the script's folder
 
 
 def main(argv=None) -> int:
@@ -45,9 +38,9 @@ def main(argv=None) -> int:
     library = load_library()
     cold = time.perf_counter() - t0
 
-    warm = best(load_library, args.repeat)
+    warm = best_time(load_library, args.repeat)
     rules = list(library.values())
-    check = best(lambda: [check_rule(r) for r in rules], args.repeat)
+    check = best_time(lambda: [check_rule(r) for r in rules], args.repeat)
     files = len({r.span.path for r in rules})
     lines = sum(r.source.count("\n") + 1 for r in rules)
 

@@ -14,7 +14,8 @@ Examples
 0.0
 """
 
-from .fabrication import (
+from .fabrication import (  # noqa: F401 - __all__: one list of names, kept in fabrication
+    __all__,
     PLANARITY_METHODS,
     FabricationMetrics,
     edge_lengths,
@@ -26,16 +27,3 @@ from .fabrication import (
     group_faces,
     mesh_metrics,
 )
-
-__all__ = [
-    "FabricationMetrics",
-    "PLANARITY_METHODS",
-    "edge_lengths",
-    "equiangle",
-    "fabrication_metrics",
-    "face_areas",
-    "face_planarity",
-    "face_skewness",
-    "group_faces",
-    "mesh_metrics",
-]

@@ -7,7 +7,7 @@ import pytest
 
 from topofind.cli import main
 from topofind.errors import InputError
-from topofind.geometry.examples import BM_A, BM_B, BM_C, BM_D, british_museum_domain
+from topofind.geometry.examples import BM_A, BM_B, BM_C, BM_D, british_museum_grid, british_museum_domain
 from topofind.geometry.surfaces import GriddedHeight, NurbsSurface, WilliamsSurface
 from topofind.relaxation import (
     PolyMesh,
@@ -18,29 +18,12 @@ from topofind.relaxation import (
 )
 
 
-def annulus(nt=64, nr=8):
-    """Quad grid of the Great Court: rectangle (corners on samples) to the Reading Room circle."""
-    sides = [2 * BM_B, BM_C + BM_D, 2 * BM_B, BM_C + BM_D]
-    ns = [int(round(nt * s / sum(sides))) for s in sides]
-    ns[-1] = nt - sum(ns[:-1])
-    C = np.array([(-BM_B, -BM_D), (BM_B, -BM_D), (BM_B, BM_C), (-BM_B, BM_C)])
-    out = np.vstack([C[i] + (np.arange(ns[i]) / ns[i])[:, None] * (C[(i + 1) % 4] - C[i]) for i in range(4)])
-    th = np.arctan2(out[:, 1], out[:, 0])
-    inner = BM_A * np.column_stack([np.cos(th), np.sin(th)])
-    r = np.linspace(0, 1, nr)[:, None, None]
-    P = (inner[None] * (1 - r) + out[None] * r).reshape(-1, 2)
-    i, j = np.meshgrid(np.arange(nt), np.arange(nr - 1))
-    a = (j * nt + i).ravel()
-    b = (j * nt + (i + 1) % nt).ravel()
-    return np.column_stack([P, np.zeros(len(P))]), np.column_stack([a, b, b + nt, a + nt])
-
-
 def loops_xy(mesh):
     return [np.vstack([mesh.vertices[lp, :2], mesh.vertices[lp[:1], :2]]) for lp in mesh.boundary_loops()]
 
 
 def test_williams_vertices_on_surface_corners_kept_boundary_on_polyline():
-    V, F = annulus()
+    V, F = british_museum_grid(64, 8)
     s = WilliamsSurface()
     mesh = PolyMesh(V, F)
     X0 = s.evaluate(V[:, :2])
@@ -67,7 +50,7 @@ def test_williams_vertices_on_surface_corners_kept_boundary_on_polyline():
 
 
 def test_british_museum_true_outlines_as_curves():
-    V, F = annulus(48, 6)
+    V, F = british_museum_grid(48, 6)
     curves = [np.asarray(lp) for lp in british_museum_domain().loops()]
     res = relax(V, F, surface=WilliamsSurface(), curves=curves, iterations=20)
     X = res.vertices
@@ -216,7 +199,7 @@ def write_mesh(path, V, F, **extra):
 
 
 def test_cli_relax_british_museum(tmp_path, capsys):
-    V, F = annulus(40, 5)
+    V, F = british_museum_grid(40, 5)
     src = tmp_path / "dense.json"
     write_mesh(src, V, F, fixed=[100], coarse_map={"0": 1})
     out, fig = tmp_path / "relaxed.json", tmp_path / "relaxed.png"
