@@ -9,27 +9,20 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from topofind.engine.topology import boundary_loops, index_sum, singularity_census
+from topofind.engine.topology import boundary_loops, singularity_census
 from topofind.errors import InputError
 from topofind.geometry.decomposition import decompose
 from topofind.geometry.domain import Domain, load_domain
 from topofind.geometry.examples import british_museum_domain
+from test_geometry_decompose import assert_valid
 
 DATA = Path(__file__).parent / "data" / "domains"
 RECT = [[0, 0], [12, 0], [12, 8], [0, 8]]
 
 
 def assert_valid_with_curves(mesh, domain):
-    assert mesh.euler() == domain.euler()
-    assert len(boundary_loops(mesh)) == domain.n_boundaries()
-    assert index_sum(mesh) == mesh.euler()
-    for f in mesh.faces():
-        assert mesh.face_kind(f) in ("quad", "pseudo_quad"), (f, mesh.face[f])
+    assert_valid(mesh, domain)
     polys = mesh.attributes["edge_polylines"]
-    assert len(polys) == mesh.number_of_edges()
-    for u, v in mesh.edges():
-        pl = np.asarray(polys[f"{u}-{v}"])
-        assert np.allclose(pl[0], mesh.vertex[u]["xyz"][:2]) and np.allclose(pl[-1], mesh.vertex[v]["xyz"][:2])
     chains = mesh.attributes["feature_curves"]
     assert sorted(chains) == [str(i) for i in range(len(domain.curves))]
     for ci, chain in chains.items():
