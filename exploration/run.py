@@ -287,7 +287,8 @@ def explore(study: Study, output, executor, *, quick: bool = False, progress=Non
     from topofind.formats.topofind_json import mesh_to_dict
 
     rules = _rule_digests(study)
-    _check_inputs(study, content_hash(rules))
+    rules_digest = content_hash(rules)
+    _check_inputs(study, rules_digest)
     start, origin = start_topology(study)
     start_dict = mesh_to_dict(start)
     conditions = study.condition_names
@@ -298,7 +299,7 @@ def explore(study: Study, output, executor, *, quick: bool = False, progress=Non
     for d in study.designs:
         task = {
             "start": start_dict, "sequence": d.sequence, "rules_dirs": study.rules_dirs,
-            "rules_digest": content_hash(rules), "source": study.source,
+            "rules_digest": rules_digest, "source": study.source,
             "target_length": settings["target_length"], "density": settings["density"], "pattern": study.pattern,
             "relax_iterations": study.relax_iterations,
             "damping": study.damping, "planarity": study.planarity, "conditions": study.conditions,
@@ -311,7 +312,7 @@ def explore(study: Study, output, executor, *, quick: bool = False, progress=Non
     geometry: dict[str, dict | None] = {}
     errors: dict[str, str] = {}
     sizing: dict[str, dict] = {d.name: {} for d in study.designs}
-    done: set[str] = set()
+    records: dict[str, dict] = {}
     pending: dict = {}
     outcome = StudyOutcome(records=[])
     by_name = {d.name: d for d in study.designs}
@@ -326,11 +327,10 @@ def explore(study: Study, output, executor, *, quick: bool = False, progress=Non
                              "where": t["conditions"][c], "structure": t["structure"]})
 
     def finish_if_complete(name):
-        if name in done or (name not in errors and len(sizing[name]) < len(conditions)):
+        if name in records or (name not in errors and len(sizing[name]) < len(conditions)):
             return
-        done.add(name)
-        rec = _record(by_name[name], geometry.get(name), sizing[name], conditions, errors.get(name))
-        _write_design(folder, rec, geometry.get(name), sizing[name])
+        records[name] = _record(by_name[name], geometry.get(name), sizing[name], conditions, errors.get(name))
+        _write_design(folder, records[name], geometry.get(name), sizing[name])  # sets its "files"
 
     def geometry_ready(name, g):
         geometry[name] = g
@@ -392,12 +392,7 @@ def explore(study: Study, output, executor, *, quick: bool = False, progress=Non
         for fut in pending:
             fut.cancel()
         raise
-    outcome.records = [_record(d, geometry.get(d.name), sizing[d.name], conditions, errors.get(d.name))
-                       for d in study.designs]
-    for rec in outcome.records:  # the files each design folder holds, as written above
-        path = folder / "designs" / rec["design"] / "design.json"
-        if path.exists():
-            rec["files"] = json.loads(path.read_text(encoding="utf-8")).get("files", {})
+    outcome.records = [records[d.name] for d in study.designs]  # every design ends as a record
     outcome.seconds = time.perf_counter() - t0
     outcome.summary = {
         "name": study.name, "metrics": study.metric_names,
