@@ -132,7 +132,7 @@ class Study:
         return {k: v for k, v in (("domain", self.domain), ("surface", self.surface)) if v}
 
     def settings(self, quick: bool = False) -> dict:
-        """The settings that change results, for the report and the cache keys."""
+        """The settings that change results: the report prints them, the design tasks are built from them."""
         return {
             "start": self.start or f"medial axis of {self.example or self.domain}",
             "renumber": self.renumber, "target_length": self.quick_target_length if quick else self.target_length,
