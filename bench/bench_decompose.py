@@ -17,7 +17,7 @@ import numpy as np
 from scipy.spatial import Delaunay
 
 from topofind.geometry.decomposition import decompose
-from topofind.geometry.examples import british_museum_domain
+from topofind.examples.british_museum import british_museum_domain
 from topofind.geometry.medial_axis import delaunay_input
 
 from _timing import best_time  # noqa: E402 - bench/ is the script's folder

@@ -23,7 +23,7 @@ import time
 
 import numpy as np
 
-from topofind.geometry.examples import british_museum_grid, british_museum_surface
+from topofind.examples.british_museum import british_museum_grid, british_museum_surface
 from topofind.relaxation import PolyMesh, relax
 
 from _timing import best_of  # noqa: E402 - bench/ is the script's folder

@@ -3,6 +3,12 @@
 Public names are re-exported here; each topic lives in its own module.
 """
 
+if __name__ != "topofind.engine":  # this folder is mapped into the package by pyproject.toml
+    raise ImportError(
+        f"'engine/' is the package topofind.engine: import topofind.engine, not {__name__} "
+        "(install topofind with `pip install -e .` or `make test`; see docs/architecture.md)"
+    )
+
 from .apply import ApplyResult, apply_batch, apply_rule
 from .collapse import CollapseError, collapse_strip
 from .isomorphism import TopologySet, canonical_hash, is_isomorphic

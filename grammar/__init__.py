@@ -13,7 +13,15 @@ Examples
 ('a', 'b')
 """
 
+
 from __future__ import annotations
+
+
+if __name__ != "topofind.grammar":  # this folder is mapped into the package by pyproject.toml
+    raise ImportError(
+        f"'grammar/' is the package topofind.grammar: import topofind.grammar, not {__name__} "
+        "(install topofind with `pip install -e .` or `make test`; see docs/architecture.md)"
+    )
 
 from pathlib import Path
 from typing import Iterable
