@@ -21,6 +21,8 @@ vanish, and the caller's transaction restores the mesh.
 
 from __future__ import annotations
 
+from topofind.errors import RewriteError
+
 from .mesh import MeshError, QuadMesh
 from .strips import Strip, strip_of_edge
 from .validity import vertex_problem
@@ -28,7 +30,7 @@ from .validity import vertex_problem
 __all__ = ["CollapseError", "collapse_strip", "rung_components"]
 
 
-class CollapseError(Exception):
+class CollapseError(RewriteError):
     """The strip cannot be collapsed without breaking the mesh; the message says why."""
 
 

@@ -25,14 +25,18 @@ Examples
 
 from __future__ import annotations
 
+from topofind.errors import RewriteError
+
 from contextlib import contextmanager
 from typing import Iterable, Iterator, Mapping, Sequence
 
 __all__ = ["QuadMesh", "MeshError"]
 
 
-class MeshError(ValueError):
-    """A mesh cannot be built or changed as asked (non-manifold edge, unknown key, ...)."""
+class MeshError(RewriteError, ValueError):
+    """A mesh cannot be built or changed as asked (non-manifold edge, unknown key, ...): bad input."""
+
+    exit_code = 2
 
 
 class QuadMesh:

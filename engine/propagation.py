@@ -18,6 +18,8 @@ transaction rolls the whole rewrite back. Matching of side points is topological
 
 from __future__ import annotations
 
+from topofind.errors import RewriteError
+
 from collections import deque
 from typing import Iterable
 
@@ -26,7 +28,7 @@ from .mesh import QuadMesh
 __all__ = ["PropagationError", "propagate", "split_edge"]
 
 
-class PropagationError(Exception):
+class PropagationError(RewriteError):
     """The propagation cannot restore a valid quad mesh; the message says which face and why."""
 
 

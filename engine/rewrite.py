@@ -13,6 +13,8 @@ the transaction around both live in `apply.py`.
 
 from __future__ import annotations
 
+from topofind.errors import RewriteError
+
 from dataclasses import dataclass
 from fractions import Fraction
 from typing import Callable, Iterator
@@ -25,7 +27,7 @@ from .strips import strip_of_edge
 __all__ = ["CompiledRule", "Match", "NoMatch", "compile_rule"]
 
 
-class NoMatch(Exception):
+class NoMatch(RewriteError):
     """The rule does not match at this site; the message says why."""
 
 

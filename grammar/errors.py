@@ -15,12 +15,14 @@ Examples
 
 from __future__ import annotations
 
+from topofind.errors import InputError
+
 from .ast import SourceSpan
 
 __all__ = ["DslError", "DslSyntaxError", "DslSemanticError"]
 
 
-class DslError(Exception):
+class DslError(InputError):
     """A problem in rule text, located at ``path:line:column``.
 
     Parameters

@@ -135,7 +135,7 @@ def test_mechanism_is_a_clear_error(name, tmp_path, capsys):
     p = tmp_path / "mech.json"
     p.write_text(json.dumps(d))
     code, out, err = _run(["frame", str(p), "--json"], capsys)
-    assert code == 2 and "mechanism" in err and out == "" and "nan" not in err.lower()
+    assert code == 4 and "mechanism" in err and out == "" and "nan" not in err.lower()
 
 
 def test_mechanism_names_the_dof():

@@ -177,6 +177,6 @@ def test_cli_formfind_singular(tmp_path, capsys):
     V = np.vstack([m.vertices, [[9, 9, 0], [10, 9, 0], [10, 10, 0]]])
     F = m.face_list() + [[16, 17, 18]]
     src.write_text(json.dumps({"vertices": V.tolist(), "faces": F, "supports": [0]}))
-    assert main(["formfind", str(src), "--method", "fdm", "-o", str(out)]) == 2
+    assert main(["formfind", str(src), "--method", "fdm", "-o", str(out)]) == 4  # ComputationError: well formed, but no unique equilibrium
     assert "vertex 16 is not connected to any support" in capsys.readouterr().err
     assert not out.exists()

@@ -26,6 +26,8 @@ True
 
 from __future__ import annotations
 
+from topofind.errors import ComputationError
+
 import math
 from dataclasses import dataclass, field
 
@@ -60,7 +62,7 @@ DOF_NAMES = ("ux", "uy", "uz", "rx", "ry", "rz")
 MECHANISM_PIVOT_RATIO = 1e-10
 
 
-class MechanismError(InputError):
+class MechanismError(ComputationError):
     """The stiffness matrix is singular: the structure (or a part of it) can move freely."""
 
 

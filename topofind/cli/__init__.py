@@ -12,7 +12,7 @@ import importlib
 import sys
 
 from topofind import __version__
-from topofind.errors import TopofindError
+from topofind.errors import INTERNAL_ERROR_EXIT, TopofindError
 
 COMMAND_MODULES = [
     "rules",
@@ -71,6 +71,20 @@ def main(argv: list[str] | None = None) -> int:
 
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141
+    except Exception as exc:  # a bug, never the user's input: one line, the traceback in a file
+        report = _save_traceback()
+        print(f"topofind {args.command}: internal error ({type(exc).__name__}: {exc}); this is a bug in "
+              f"topofind, not in your input. The traceback is in {report}", file=sys.stderr)
+        return INTERNAL_ERROR_EXIT
+
+
+def _save_traceback() -> str:
+    import tempfile
+    import traceback
+
+    with tempfile.NamedTemporaryFile("w", prefix="topofind-crash-", suffix=".txt", delete=False) as f:
+        traceback.print_exc(file=f)
+    return f.name
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -21,6 +21,8 @@ Examples
 
 from __future__ import annotations
 
+from topofind.errors import ComputationError
+
 import time
 from dataclasses import dataclass
 
@@ -33,7 +35,7 @@ from topofind.errors import InputError
 __all__ = ["fdm", "FDMResult", "FormFindingError", "connectivity_matrix", "tributary_loads", "as_mask"]
 
 
-class FormFindingError(InputError):
+class FormFindingError(ComputationError):
     """The equilibrium problem has no (unique) solution for this input: the message names a vertex."""
 
 

@@ -31,6 +31,8 @@ Examples
 
 from __future__ import annotations
 
+from topofind.errors import ComputationError
+
 import os
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -47,7 +49,7 @@ from .mesh import PolyMesh
 __all__ = ["relax", "RelaxResult", "RelaxationError", "AreaSmoother", "CentroidSmoother"]
 
 
-class RelaxationError(InputError):
+class RelaxationError(ComputationError):
     """The relaxation cannot go on: a position became NaN/infinite, or the iteration diverged."""
 
 
