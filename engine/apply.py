@@ -9,8 +9,8 @@ Examples
 --------
 >>> from topofind.engine.examples import grid
 >>> from topofind.engine.library import builtin_library
->>> m = grid(3, 1)
->>> result = apply_rule(m, builtin_library()["K"], (1, 2))
+>>> m = grid(3, 1)  # three quads in a row; keys 0-3 along the bottom, 4-7 along the top
+>>> result = apply_rule(m, builtin_library()["K"], (2, 6))  # split the row: both neighbours re-gridded
 >>> m.number_of_faces(), result.regridded
 (6, 2)
 """
@@ -20,7 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Sequence
 
-from topofind.errors import RuleRefused
+from topofind.errors import Refusal, RuleRefused
 
 from .collapse import CollapseError
 from .mesh import MeshError, QuadMesh
@@ -65,13 +65,13 @@ def apply_batch(mesh: QuadMesh, steps: Sequence[tuple[CompiledRule, tuple[int, i
             if leftover:  # pragma: no cover - propagate() empties the worklist
                 raise PropagationError(f"faces {leftover} still have hanging vertices")
     except NoMatch as exc:
-        raise RuleRefused(f"{exc}", "no_match") from None
+        raise RuleRefused(f"{exc}", Refusal.NO_MATCH) from None
     except PropagationError as exc:
-        raise RuleRefused(f"{label}: propagation failed: {exc}", "propagation") from None
+        raise RuleRefused(f"{label}: propagation failed: {exc}", Refusal.PROPAGATION) from None
     except CollapseError as exc:
-        raise RuleRefused(f"{label}: {exc}", "collapse") from None
+        raise RuleRefused(f"{label}: {exc}", Refusal.COLLAPSE) from None
     except MeshError as exc:
-        raise RuleRefused(f"{label}: the result would not be a valid mesh: {exc}", "invalid_result") from None
+        raise RuleRefused(f"{label}: the result would not be a valid mesh: {exc}", Refusal.INVALID_RESULT) from None
     return ApplyResult(
         tuple((r.name, s) for r, s in steps),
         regridded,

@@ -1,11 +1,11 @@
 """Running rule sequences: a Runner with limits and stop reasons, and exhaustive enumeration.
 
 `Runner.run` applies a sequence whose every step names its site, batch by batch (each bracket
-propagated once), and stops with a reason, in the manner of egg's Runner:
+propagated once), and stops with a `StopReason`, in the manner of egg's Runner:
 
-* ``"completed"``: every step applied;
-* ``"refused"``: a step could not apply (the report says which, and why);
-* ``"step_limit"`` / ``"face_limit"``: a limit was reached before the end.
+* ``COMPLETED``: every step applied;
+* ``REFUSED``: a step could not apply (the report says which, and why: ``report.refusal``);
+* ``STEP_LIMIT`` / ``FACE_LIMIT``: a limit was reached before the end.
 
 With ``atomic=True`` (the default) a run that does not complete leaves the mesh exactly as it was.
 
@@ -14,23 +14,27 @@ its rule matches, and the results are deduplicated up to isomorphism, with a cap
 
 Examples
 --------
->>> from topofind.engine.examples import topology_0
+>>> from topofind.engine.examples import grid, topology_0
 >>> from topofind.engine.library import builtin_library
 >>> runner = Runner(builtin_library())
->>> report = runner.run(topology_0(), "J@(8,9)")
->>> report.stop_reason, report.mesh.number_of_faces()
-('completed', 8)
+>>> report = runner.run(topology_0(), "J@(5,8)")  # the ring around the opening: (5, 8) is one of its rungs
+>>> report.stop_reason is StopReason.COMPLETED, report.mesh.number_of_faces()
+(True, 8)
+>>> refused = runner.run(grid(1, 1), "J@(0,1)")  # the only strip: the boundary would pinch
+>>> refused.stop_reason.value, refused.refusal.value, refused.failed_step
+('refused', 'collapse', 0)
 >>> result = enumerate_sequence(topology_0(), "J", builtin_library())
->>> result.count  # the ring, an outer strip, a radial strip (refused: it would pinch the opening)
-2
+>>> result.count  # the ring, an outer strip, a radial strip (up to symmetry)
+3
 """
 
 from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass, field
+from enum import StrEnum
 
-from topofind.errors import InputError, RuleRefused
+from topofind.errors import InputError, Refusal, RuleRefused
 from topofind.grammar.sequence import Batch, Sequence, parse_sequence
 
 from .apply import ApplyResult, apply_batch
@@ -38,17 +42,29 @@ from .isomorphism import TopologySet
 from .mesh import QuadMesh
 from .rewrite import CompiledRule, NoMatch
 
-__all__ = ["Runner", "RunReport", "Enumeration", "enumerate_sequence", "resolve_sequence"]
+__all__ = ["Runner", "RunReport", "StopReason", "Enumeration", "enumerate_sequence", "resolve_sequence"]
+
+
+class StopReason(StrEnum):
+    """Why a `Runner` run stopped."""
+
+    COMPLETED = "completed"
+    REFUSED = "refused"
+    STEP_LIMIT = "step_limit"
+    FACE_LIMIT = "face_limit"
 
 
 @dataclass
 class RunReport:
+    """What a `Runner` run did: the batches applied, why it stopped, and where."""
+
     mesh: QuadMesh
     sequence: Sequence
     applied: list[ApplyResult] = field(default_factory=list)
-    stop_reason: str = "completed"
+    stop_reason: StopReason = StopReason.COMPLETED
     message: str = ""
     failed_step: int | None = None  # index of the batch that stopped the run
+    refusal: Refusal | None = None  # why that batch was refused (REFUSED only)
 
 
 def resolve_sequence(sequence: str | Sequence, library: dict[str, CompiledRule]) -> Sequence:
@@ -94,20 +110,20 @@ class Runner:
             with mesh.transaction():
                 for i, batch in enumerate(seq.steps):
                     if i >= self.step_limit:
-                        report.stop_reason, report.message = "step_limit", f"stopped after {i} steps (step limit)"
+                        report.stop_reason, report.message = StopReason.STEP_LIMIT, f"stopped after {i} steps (step limit)"
                         break
                     if mesh.number_of_faces() > self.face_limit:
-                        report.stop_reason = "face_limit"
+                        report.stop_reason = StopReason.FACE_LIMIT
                         report.message = f"stopped after {i} steps: {mesh.number_of_faces()} faces exceed the limit {self.face_limit}"
                         break
                     steps = [(self.library[s.rule], s.site) for s in batch.items]
                     try:
                         report.applied.append(apply_batch(mesh, steps))
                     except RuleRefused as exc:
-                        report.stop_reason, report.failed_step = "refused", i
+                        report.stop_reason, report.failed_step, report.refusal = StopReason.REFUSED, i, exc.kind
                         report.message = f"step {i + 1} ({batch}) refused: {exc}"
                         break
-                if atomic and report.stop_reason != "completed":
+                if atomic and report.stop_reason is not StopReason.COMPLETED:
                     raise _Abort()
         except _Abort:
             pass

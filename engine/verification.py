@@ -125,7 +125,7 @@ def _check(rule: CompiledRule, mesh: QuadMesh, site: tuple[int, int], context: t
     except RuleRefused as exc:
         if work.state() != before:
             return "the rule was refused but the mesh changed", False
-        if exc.kind == "invalid_result":
+        if exc.kind is Refusal.INVALID_RESULT:
             # the engine's safety net stopped a rewrite that would have broken the mesh: the
             # rule matched where its replacement is not valid, so it lacks a condition
             return f"the rewrite would break the mesh: {exc}", False

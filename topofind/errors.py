@@ -30,7 +30,11 @@ True
 
 from __future__ import annotations
 
-__all__ = ["TopofindError", "InputError", "RuleRefused", "RewriteError", "ComputationError", "INTERNAL_ERROR_EXIT"]
+from enum import StrEnum
+
+__all__ = [
+    "TopofindError", "InputError", "RuleRefused", "Refusal", "RewriteError", "ComputationError", "INTERNAL_ERROR_EXIT",
+]
 
 INTERNAL_ERROR_EXIT = 3
 """The exit code of an unexpected exception: a bug, never the user's input."""
@@ -46,21 +50,31 @@ class InputError(TopofindError, ValueError):
     """A file, argument or value given by the user is malformed."""
 
 
+class Refusal(StrEnum):
+    """Why a rule could not apply (the ``kind`` of a `RuleRefused`)."""
+
+    NO_MATCH = "no_match"
+    """The pattern or a condition does not hold at the site."""
+    PROPAGATION = "propagation"
+    """The strips cannot absorb the change."""
+    COLLAPSE = "collapse"
+    """A strip collapse would pinch or delete a boundary."""
+    INVALID_RESULT = "invalid_result"
+    """The rewrite itself would have broken the mesh (a non-manifold edge, an edge drawn twice):
+    the rule lacks a condition, and `topofind verify` reports it as a counterexample."""
+
+
 class RuleRefused(TopofindError):
     """A rule (or batch, or sequence) cannot apply here; the mesh is left as it was.
 
-    ``kind`` says why: ``"no_match"`` (the pattern or a condition does not hold there),
-    ``"propagation"`` (the strips cannot absorb the change), ``"collapse"`` (a strip collapse would
-    pinch or delete a boundary), or ``"invalid_result"``: the rewrite itself would have broken the
-    mesh (a non-manifold edge, an edge drawn twice). The last one means the rule lacks a condition:
-    `topofind verify` reports it as a counterexample.
+    ``kind`` (a `Refusal`) says why.
     """
 
     exit_code = 1
 
-    def __init__(self, message: str, kind: str = "no_match"):
+    def __init__(self, message: str, kind: Refusal | str = Refusal.NO_MATCH):
         super().__init__(message)
-        self.kind = kind
+        self.kind = Refusal(kind)
 
     def __reduce__(self):  # picklable across worker processes
         return (type(self), (str(self), self.kind))
