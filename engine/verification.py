@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from hypothesis import HealthCheck, Phase, given, settings, strategies as st
 from hypothesis import seed as hypothesis_seed
 
-from topofind.errors import RuleRefused
+from topofind.errors import Refusal, RuleRefused
 
 from .apply import apply_rule
 from .examples import annulus, grid, topology_0
