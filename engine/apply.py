@@ -2,7 +2,7 @@
 
 A batch is several local rules applied one after the other and then propagated once (the paper's
 editing loop: E or F on the top and bottom quads of a ring are only valid together,
-grammar.md §2.5). Whatever goes wrong (no match, a failed propagation, a refused collapse, a
+docs/algorithms.md §2.5). Whatever goes wrong (no match, a failed propagation, a refused collapse, a
 non-manifold result) the mesh is restored exactly and `RuleRefused` carries the reason.
 
 Examples

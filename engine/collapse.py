@@ -1,4 +1,4 @@
-"""Strip collapse (rule J), component-based, with the boundary-preservation guard (grammar.md §3).
+"""Strip collapse (rule J), component-based, with the boundary-preservation guard (docs/algorithms.md §3).
 
 Collapsing the strip through an edge deletes the strip's faces and merges each connected group of
 its rung vertices into one vertex:

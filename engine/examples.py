@@ -52,7 +52,7 @@ def annulus(n_around: int, n_radial: int = 1, r_inner: float = 1.0, r_outer: flo
     return QuadMesh.from_vertices_and_faces(verts, faces)
 
 
-# Topology 0 of the British Museum (grammar.md §10): a schematic 6 x 8 rectangle (x 2..8, y 1..9)
+# Topology 0 of the British Museum (docs/algorithms.md §10): a schematic 6 x 8 rectangle (x 2..8, y 1..9)
 # with a square opening (4..6 x 4..6). Corners 0, 3, 16, 19; interior 5-valent vertices 5, 6, 13, 14
 # (the S points of the medial axis); 1-5, 4-5, 8-5 are the grafts of S point 5, and so on.
 _T0_VERTICES = {

@@ -1,4 +1,4 @@
-"""Global propagation: restore quad validity after local rewrites (grammar.md §2).
+"""Global propagation: restore quad validity after local rewrites (docs/algorithms.md §2).
 
 A local rule puts vertices on the sides of the faces it rewrites and inserts them into the
 neighbouring faces, which become n-gons whose extra vertices are *hanging* (`QuadMesh.hanging`).

@@ -1,7 +1,7 @@
 """Strips (dual chords) and polyedges of a coarse quad mesh.
 
 A *strip* is the chain of faces crossed by walking from an edge to the opposite edge of each face
-(grammar.md §3.1). Its *rungs* are the edges it crosses, in order. A strip is open (both ends on
+(docs/algorithms.md §3.1). Its *rungs* are the edges it crosses, in order. A strip is open (both ends on
 the boundary or at a pole) or closed, and may cross itself (a face then appears twice, once per
 pair of opposite sides). In a pseudo-quad (a triangle with pole p), the two edges touching p are
 opposite each other (the strip turns around the pole) and the edge away from p is opposite the

@@ -104,7 +104,7 @@ def singularity_census(mesh: QuadMesh) -> dict[str, dict[int, int]]:
 
 
 def vertex_index(mesh: QuadMesh, v: int) -> Fraction:
-    """The topological index of a vertex (grammar.md §0.2, pole-aware).
+    """The topological index of a vertex (docs/algorithms.md §0.2, pole-aware).
 
     Interior: (4 - k)/4; boundary: (3 - k)/4, with k the valence. Each pseudo-quad whose pole is
     ``v`` adds 1/4: a full pole then has index 1 inside and 1/2 on the boundary, and a partial

@@ -1,4 +1,4 @@
-"""Densification (grammar.md §5): densities, the Coons lattice, topological welding, poles."""
+"""Densification (docs/algorithms.md §5): densities, the Coons lattice, topological welding, poles."""
 
 from pathlib import Path
 

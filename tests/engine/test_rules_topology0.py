@@ -1,4 +1,4 @@
-"""Every rule of the library on topology 0 and on small inline meshes (grammar.md §1.5).
+"""Every rule of the library on topology 0 and on small inline meshes (docs/algorithms.md §1.5).
 
 Vertex keys follow the built-in topology 0: corners 0, 3, 16, 19; 5-valent vertices 5, 6, 13, 14;
 opening 8, 9, 11, 10; vertex 1 is the bottom-side point grafted to 5, and 0-4 a boundary edge.
@@ -22,7 +22,7 @@ def summary(m):
     return (m.number_of_vertices(), m.number_of_edges(), m.number_of_faces())
 
 
-# rule, site, V/E/F, census after, poles, strips  (grammar.md §1.5, first table)
+# rule, site, V/E/F, census after, poles, strips  (docs/algorithms.md §1.5, first table)
 EXPECTED = [
     ("A", (0, 1), (21, 34, 13), {"interior": {2: 1, 5: 3, 6: 1}, "boundary": {2: 3}}, 0, 9),
     ("B", (0, 1), (27, 45, 18), {"interior": {3: 1, 5: 4}, "boundary": {2: 3}}, 0, 10),
@@ -104,7 +104,7 @@ class TestPropagationFailures:
         assert m.state() == before
 
     def test_e_on_two_ring_quads_together_is_valid(self):
-        # on the 4-quad ring (topology 2) the two E compensate each other (grammar.md §2.5)
+        # on the 4-quad ring (topology 2) the two E compensate each other (docs/algorithms.md §2.5)
         from topofind.engine.runner import Runner
         m = topology_0()
         Runner(LIB).run(m, "J@(0,4)-J@(14,15)-J@(12,16)-J@(12,13)")

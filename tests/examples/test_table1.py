@@ -1,6 +1,6 @@
-"""The paper's Table 1 from topology 0, with the censuses of grammar.md §1.5 (second table).
+"""The paper's Table 1 from topology 0, with the censuses of docs/algorithms.md §1.5 (second table).
 
-Where our result differs from grammar.md's reconstruction the test says so and asserts what is
+Where our result differs from the authors' reconstruction listed there, the test says so and asserts what is
 certain (see topologies 11 and 14).
 """
 
@@ -15,7 +15,7 @@ from topofind.examples.table1 import TABLE_1, d_choices_on_topology_3, run_table
 LIB = builtin_library()
 RESULTS = {number: report for number, _, report in run_table_1(LIB)}
 
-# topology: faces, census (grammar.md §1.5, second table), poles
+# topology: faces, census (docs/algorithms.md §1.5, second table), poles
 EXPECTED = {
     1: (12, {"interior": {6: 2}, "boundary": {2: 4}}, 0),
     2: (4, {"interior": {}, "boundary": {}}, 0),
@@ -48,7 +48,7 @@ def test_census_matches_the_reference(number):
 
 
 def test_topology_11_puts_four_concave_singularities_on_the_boundary():
-    # grammar.md lists 38 faces with 3 I3 + 3 I5; none of the 1680 orders of I at the eight
+    # the reconstruction (docs/algorithms.md §1.5) lists 38 faces with 3 I3 + 3 I5; none of the 1680 orders of I at the eight
     # boundary B points reproduces that count here, so only the certain part is asserted:
     # 4 concave boundary vertices, the corners kept, and the interior ones in 3-5 pairs.
     c = singularity_census(RESULTS[11].mesh)
@@ -70,7 +70,7 @@ def test_topologies_12_to_15_have_the_expected_poles():
 
 
 def test_g_prime_then_h_gives_the_reference_face_count():
-    # grammar.md: G x 4 then H x 4 with G' (our Gd) gives 60 faces and 8 poles
+    # docs/algorithms.md §1.5: G x 4 then H x 4 with G' (our Gd) gives 60 faces and 8 poles
     m = topology_0()
     corners = "[" + "+".join(f"Gd@{s}".replace(" ", "") for s in ["(0,1)", "(3,7)", "(19,18)", "(16,12)"]) + "]"
     report = Runner(LIB).run(m, corners + "-H@(1,2)-H@(7,15)-H@(18,17)-H@(12,4)")
@@ -80,7 +80,7 @@ def test_g_prime_then_h_gives_the_reference_face_count():
 
 def test_topologies_7_and_8_are_the_valid_d_choices_on_topology_3():
     valid, distinct = d_choices_on_topology_3(LIB)
-    assert valid == 8  # of 256 edge choices (grammar.md §2.5)
+    assert valid == 8  # of 256 edge choices (docs/algorithms.md §2.5)
     faces = sorted(m.number_of_faces() for m in distinct)
     assert faces[0] >= 46 and faces[-1] <= 50
     for m in distinct:

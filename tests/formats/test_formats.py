@@ -28,7 +28,7 @@ from topofind.formats.readers import load_json
 
 DATA = Path(__file__).parents[1] / "data"
 
-# Topology 0 with G' at the 4 corners, keyed as the authors' face_pole (grammar.md §10).
+# Topology 0 with G' at the 4 corners, keyed as the authors' face_pole (docs/algorithms.md §10).
 POLE_FACES = {
     0: [1, 2, 6, 5], 1: [4, 5, 13, 12], 2: [6, 7, 15, 14], 3: [13, 14, 18, 17],
     4: [3, 7, 6], 5: [3, 6, 2], 6: [0, 1, 5], 7: [0, 5, 4],

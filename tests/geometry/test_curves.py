@@ -1,4 +1,4 @@
-"""Curve features (grammar.md §4.2 "Curve features", §4.4-4.7): a curve is an internal slit for
+"""Curve features (docs/algorithms.md §4.2 "Curve features", §4.4-4.7): a curve is an internal slit for
 the medial axis, then welded back, so the coarse mesh has a polyedge along it (interior edges,
 its vertices fixed features marked ``feature_curve``) and keeps the domain's chi and boundaries."""
 

@@ -1,4 +1,4 @@
-"""The medial-axis decomposition (grammar.md §4): topology 0 on the British Museum, and the census
+"""The medial-axis decomposition (docs/algorithms.md §4): topology 0 on the British Museum, and the census
 a designer would expect on simple domains (each case says why)."""
 
 from __future__ import annotations
@@ -63,7 +63,7 @@ def test_british_museum_is_topology_0(bm):
 
 
 def test_british_museum_stages_match_grammar_table(bm):
-    # grammar.md §4.8: 4 S and 4 C faces, 4 S-S kept and 4 S-C pruned, 12 grafts
+    # docs/algorithms.md §4.8: 4 S and 4 C faces, 4 S-S kept and 4 S-C pruned, 12 grafts
     sk = bm.skeleton
     assert len(sk.s_nodes) == 4 and len(sk.c_points) == 4
     kinds = sorted(b.kind for b in sk.branches)

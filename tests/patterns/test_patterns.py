@@ -1,4 +1,4 @@
-"""Conway operators (grammar.md §7): counts, orientation, boundary preservation, singular elements."""
+"""Conway operators (docs/algorithms.md §7): counts, orientation, boundary preservation, singular elements."""
 
 from pathlib import Path
 
@@ -162,7 +162,7 @@ def test_dual_of_topology0_dense_has_4_pentagons_and_the_boundary_ones(t0_dense)
     # each singular face surrounds one singular vertex of the dense mesh
     cen = centroids(p.vertices, p.faces)[p.face_singular]
     assert sorted(sing[nearest(cen, base.vertices[sing])].tolist()) == sorted(sing.tolist())
-    # modal-degree test (grammar.md §7.3) on the interior faces
+    # modal-degree test (docs/algorithms.md §7.3) on the interior faces
     assert ((deg[interior_face] != 4) == p.face_singular[interior_face]).all()
 
 

@@ -1,10 +1,12 @@
-"""The built-in rule library (rules/*.rule) against grammar.md section 1.4.
+"""The built-in rule library (rules/*.rule) against the rule specification it implements.
 
-The tables below are copied from grammar.md: for each rule, the number of new vertices and faces,
+The tables below are that specification (the authors' paper-era rule geometry, as reconstructed
+in the project's reference notes; docs/algorithms.md §1.4 says how to read them): for each rule, the
+number of new vertices and faces,
 the per-side insertion counts ("Sides: ab:3 bc:2 ..."), the sketch coordinates of the new vertices
 ("new vertices in creation order: 1=(0.33,0.00), ...") and the face list ("faces: (a,1,8,7) ...",
-a 2018 pseudo-quad written [p,p,x,y]). New vertex k of grammar.md is ``nk`` in the rule files
-(PQS keeps grammar.md's letters d, e, f, g).
+a 2018 pseudo-quad written [p,p,x,y]). New vertex k of the specification is ``nk`` in the rule files
+(PQS keeps the specification's letters d, e, f, g).
 """
 
 from __future__ import annotations
@@ -47,7 +49,7 @@ EXPECTED = {
     "Im1": (2, 4, 0, "fc:1 cg:1", PATCH_M1),
 }
 
-# grammar.md's "new vertices in creation order"
+# the specification's "new vertices in creation order"
 POSITIONS = {
     "A": "1=(0.50,0.50)",
     "B": "1=(1.00,0.50), 2=(0.50,1.00), 3=(0.50,0.50)",
@@ -67,7 +69,7 @@ POSITIONS = {
     "Im1": "1=(1.50,1.00), 2=(1.00,1.67)",
 }
 
-# grammar.md's "faces:" lists
+# docs/algorithms.md's "faces:" lists
 FACES = {
     "A": "(a,b,c,1) (a,1,c,d)",
     "B": "(a,b,1,3) (1,c,2,3) (d,a,3,2)",
@@ -86,7 +88,7 @@ FACES = {
     "Im1": "(a,c,2,d) (a,b,1,c) (d,2,g,h) (b,e,f,1)",
 }
 
-# the matched faces and the anchor of every rule (grammar.md 0.2 and the brief)
+# the matched faces and the anchor of every rule (docs/algorithms.md 0.2 and the brief)
 MATCHES = {
     "I": ["(b,e,f,a)", "(e,b,c,d)"],
     "I2": ["(b,e,f,a)", "(e,b,c,d)"],

@@ -1,5 +1,5 @@
 """``topofind densify COARSE (--target-length L | --density N | --faces N) -o DENSE``: strip
-densities and the dense quad mesh (paper §3.3, grammar.md §5).
+densities and the dense quad mesh (paper §3.3, docs/algorithms.md §5).
 
 ``--strip-density K=N`` (repeatable) sets the density of one strip: K is a strip index (the order
 `topofind info` lists) or an edge ``u-v`` of the strip. ``--curved`` follows the decomposition's

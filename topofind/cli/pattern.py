@@ -1,5 +1,5 @@
 """``topofind pattern MESH --op OP -o PATTERN [--draw FILE]``: a structural pattern from a dense
-mesh by a Conway operator (paper §3.4, grammar.md §7).
+mesh by a Conway operator (paper §3.4, docs/algorithms.md §7).
 
 MESH is a dense mesh JSON (`topofind densify`), a pattern JSON (to chain operators) or a coarse
 mesh (topofind JSON, COMPAS JSON, OBJ). OP is one of dual, join, ambo, kis, needle, gyro,

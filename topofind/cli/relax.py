@@ -1,4 +1,4 @@
-"""``topofind relax MESH``: constrained smoothing of a dense mesh on a surface (paper §3.4, grammar.md §6).
+"""``topofind relax MESH``: constrained smoothing of a dense mesh on a surface (paper §3.4, docs/algorithms.md §6).
 
 MESH is any JSON file with top-level ``vertices`` ([x, y, z] lists) and ``faces`` (index lists):
 a dense mesh, a pattern. Vertices listed under ``fixed``, ``poles``, ``corners`` or ``features``

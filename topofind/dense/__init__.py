@@ -1,4 +1,4 @@
-"""Densification: coarse quad mesh + strip densities -> dense quad mesh (grammar.md §5).
+"""Densification: coarse quad mesh + strip densities -> dense quad mesh (docs/algorithms.md §5).
 
 * `strip_densities`: one integer per strip (target length, uniform, target face count,
   per-strip overrides);

@@ -1,4 +1,4 @@
-"""Densification: strip densities -> a dense quad mesh (grammar.md §5).
+"""Densification: strip densities -> a dense quad mesh (docs/algorithms.md §5).
 
 Every strip of the coarse mesh gets one integer density (`strip_densities`). Each coarse face is
 then subdivided as a discrete Coons patch over the points of its four sides (`densify`): a quad
@@ -225,7 +225,7 @@ def strip_densities(
     ----------
     mesh : QuadMesh
     target_length : float, optional
-        n = ceil(mean edge length of the strip / target_length) (grammar.md §5.1).
+        n = ceil(mean edge length of the strip / target_length) (docs/algorithms.md §5.1).
     density : int, optional
         The same n for every strip.
     faces : int, optional

@@ -4,7 +4,7 @@
 with the reference's, and the Spearman rank correlation between the two over the designs they
 share (matched by label). Ranks, not values, are the fair comparison: the paper's numbers come
 from Karamba/Goat with the authors' densities and relaxation, so a faithful re-implementation
-should rank the designs alike, not reproduce the digits (shared/reference/british-museum.md).
+should rank the designs alike, not reproduce the digits (docs/british-museum.md).
 
 The paper's ``L`` column is dimensionless (0.15-0.47: the edge lengths' standard deviation over
 their mean, presumably), while our ``L`` is in metres; both our ``L`` and our ``L_relative``

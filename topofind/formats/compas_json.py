@@ -1,6 +1,6 @@
 """COMPAS mesh JSON: reading the 0.x, 1.x and 2.x forms, writing the 2.x form.
 
-Read (keys normalised to int, grammar.md §10):
+Read (keys normalised to int, docs/algorithms.md §10):
 
 * compas 0.x/1.x bare form: top-level ``vertex`` {key: {x, y, z, ...}}, ``face`` {key: [keys as
   str or int]}, ``facedata``, ``edgedata`` (older: ``edge``), ``dva``/``dfa``/``dea``,

@@ -1,4 +1,4 @@
-"""The force density method (Schek 1974) with scipy.sparse (structural.md §6.1).
+"""The force density method (Schek 1974) with scipy.sparse (docs/structural.md §6.1).
 
 With the branch-node matrix C (m x n; C[k, i] = -1, C[k, j] = +1 for edge k = (i, j)) split into
 free and fixed columns, C = [C_n | C_f], and Q = diag(q), the free positions solve

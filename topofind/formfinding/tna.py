@@ -1,4 +1,4 @@
-"""A fixed-plan thrust network (RhinoVAULT-like, compression only; structural.md §6.2).
+"""A fixed-plan thrust network (RhinoVAULT-like, compression only; docs/structural.md §6.2).
 
 1. **Horizontal equilibrium** of the plan (the form diagram, kept fixed): at every free vertex
    Σ_j t_ij (x_j - x_i) = 0 (and y), linear in the compression force densities t = -q > 0:

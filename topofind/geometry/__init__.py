@@ -1,4 +1,4 @@
-"""Domains, surfaces and the medial-axis decomposition (grammar.md §4, paper §3.1).
+"""Domains, surfaces and the medial-axis decomposition (docs/algorithms.md §4, paper §3.1).
 
 Main entry points: `topofind.geometry.domain.Domain` / `load_domain`,
 `topofind.geometry.decomposition.decompose`, `topofind.geometry.surfaces.load_surface`,

@@ -1,4 +1,4 @@
-"""The medial-axis decomposition: domain -> coarse quad mesh (grammar.md §4, paper §3.1).
+"""The medial-axis decomposition: domain -> coarse quad mesh (docs/algorithms.md §4, paper §3.1).
 
 >>> from topofind.examples.british_museum import british_museum_domain
 >>> dec = decompose(british_museum_domain())

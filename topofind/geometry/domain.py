@@ -1,6 +1,6 @@
 """Planar design domains: an outer loop, holes, point features and curve features.
 
-A `Domain` is the input of the medial-axis decomposition (grammar.md §4): coordinates in metres
+A `Domain` is the input of the medial-axis decomposition (docs/algorithms.md §4): coordinates in metres
 (or the surface's parameter units), loops normalised on load (outer counter-clockwise, holes
 clockwise, so the domain is always on the left of a loop's direction), validated with shapely.
 The JSON contract is documented in docs/domain-format.md::

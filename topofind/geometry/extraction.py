@@ -1,4 +1,4 @@
-"""Extraction of the coarse quad mesh from the skeleton (grammar.md §4.5, §4.6).
+"""Extraction of the coarse quad mesh from the skeleton (docs/algorithms.md §4.5, §4.6).
 
 The decomposition polylines (kept branches, grafts, boundary pieces) form a planar graph whose
 rotation system (the counter-clockwise order of the edges around every vertex) is read from the
@@ -432,7 +432,7 @@ def extract_mesh(g: CoarseGraph, spacing: float, max_fixes: int = 200) -> QuadMe
 
 
 def _poles_at_curve_ends(g: CoarseGraph, cycles: list, poles: list, extra: list) -> None:
-    """A free curve end is a pole (grammar.md §4.6: "feature polyline extremities are poles too").
+    """A free curve end is a pole (docs/algorithms.md §4.6: "feature polyline extremities are poles too").
 
     The triangles at it are already pseudo-quads with their pole there (the paper-era
     convention). An end that no triangle reaches (a rung grafted it: two quads around a 2-valent

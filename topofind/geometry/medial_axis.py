@@ -1,4 +1,4 @@
-"""Delaunay triangulation of the boundary samples and the topological skeleton (grammar.md §4.2-4.4, §4.6).
+"""Delaunay triangulation of the boundary samples and the topological skeleton (docs/algorithms.md §4.2-4.4, §4.6).
 
 Stages, each kept in arrays so that `topofind.geometry.draw` can show them:
 
@@ -195,7 +195,7 @@ def triangulate(
 
 
 def _unweld(samples: Samples, tri: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Cut the triangulation along the curve slits (grammar.md §4.2, "Curve features").
+    """Cut the triangulation along the curve slits (docs/algorithms.md §4.2, "Curve features").
 
     Every triangle at a curve point takes the copy of the point whose side it lies on: the copy
     whose wedge (from its next loop sample counter-clockwise to its previous one, the domain on

@@ -1,4 +1,4 @@
-"""Boundary sampling of a domain (grammar.md §4.1 step 2, §4.2).
+"""Boundary sampling of a domain (docs/algorithms.md §4.1 step 2, §4.2).
 
 Every loop vertex is a sample (so kinks are always sampled), and each loop edge is divided into
 ``ceil(length / spacing)`` equal pieces. Point features are appended after the loop samples.

@@ -2,7 +2,7 @@
 
 * `HeightField`: z = f(x, y) from any vectorised callable;
 * `WilliamsSurface`: the British Museum Great Court roof (Williams 2001), see
-  shared/reference/british-museum.md;
+  docs/british-museum.md;
 * `GriddedHeight`: heights on a regular grid, interpolated with scipy's RegularGridInterpolator;
 * `NurbsSurface`: a rational B-spline surface evaluated with scipy.interpolate.NdBSpline on
   homogeneous coordinates; its decomposition domain is its parameter rectangle (u, v).

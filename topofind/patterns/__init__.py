@@ -1,5 +1,5 @@
 """Structural patterns: Conway operators on the dense mesh, with their singular elements
-(grammar.md §7).
+(docs/algorithms.md §7).
 
 * `Pattern`: vertices, faces of any degree (`FaceList`), per-face and per-vertex singular flags;
 * `as_pattern`: the base pattern of a dense mesh, a coarse mesh or plain arrays;

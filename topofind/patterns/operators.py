@@ -1,4 +1,4 @@
-"""Conway operators on polygon meshes, boundary-preserving (grammar.md §7.1, §7.2).
+"""Conway operators on polygon meshes, boundary-preserving (docs/algorithms.md §7.1, §7.2).
 
 Basic operators, in the in-place versions of the paper era that keep the boundary:
 
@@ -21,7 +21,7 @@ Composites, composed from the basic ones (``f∘g`` applies g first): truncate =
 ortho = join∘join, expand = ambo∘ambo, snub = dual∘gyro∘dual, meta = kis∘join,
 bevel = truncate∘ambo, zip = dual∘kis.
 
-Singular elements (grammar.md §7.3): every new element comes from one element of the input (a
+Singular elements (docs/algorithms.md §7.3): every new element comes from one element of the input (a
 vertex, an edge, a face, or a face corner, which counts as its vertex); it is singular iff that
 element is. Elements from edges are regular. Starting from a quad mesh whose singular vertices
 are those of irregular valence and the poles, the dual's singular faces are the k-gons of the

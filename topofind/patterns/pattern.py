@@ -1,7 +1,7 @@
 """`Pattern`: a polygon mesh with per-element singularity flags, and conversions into it.
 
 A pattern element is *singular* when it comes from a singular element of the quad mesh it was
-made from (grammar.md §7.3): a vertex of valence other than 4 inside or 3 on the boundary, or a
+made from (docs/algorithms.md §7.3): a vertex of valence other than 4 inside or 3 on the boundary, or a
 pole. `as_pattern` turns a dense mesh, a coarse mesh or plain arrays into the base `Pattern`
 the operators start from: there the singular vertices are found by that valence rule (and the
 poles), and the singular faces are the pole triangles.

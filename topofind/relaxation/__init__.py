@@ -1,4 +1,4 @@
-"""Relaxation: constrained, area-weighted smoothing of dense meshes on a surface (grammar.md §6).
+"""Relaxation: constrained, area-weighted smoothing of dense meshes on a surface (docs/algorithms.md §6).
 
 Functions work on plain arrays (``vertices (n, 3)``, ``faces`` as index lists or a padded array);
 `PolyMesh` is the small adapter that derives edges, boundary loops and incidence matrices.

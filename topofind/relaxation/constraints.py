@@ -1,4 +1,4 @@
-"""Constraints of the relaxation (grammar.md §6.1): points fixed, boundaries sliding, the rest on the surface.
+"""Constraints of the relaxation (docs/algorithms.md §6.1): points fixed, boundaries sliding, the rest on the surface.
 
 Every constraint works in a *constraint space* (`ConstraintSpace`): the plan (x, y) for a height
 field, the parameter plane (u, v) for a NURBS surface, 3-D space when there is no surface.

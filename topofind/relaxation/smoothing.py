@@ -1,4 +1,4 @@
-"""Constrained smoothing on a surface (grammar.md §6.2): Jacobi updates, vectorised with scipy.sparse.
+"""Constrained smoothing on a surface (docs/algorithms.md §6.2): Jacobi updates, vectorised with scipy.sparse.
 
 Each iteration snapshots the positions, computes for every vertex a target
 
@@ -317,7 +317,7 @@ def relax(
     callback=None,
     threads: int | None = None,
 ) -> RelaxResult:
-    """Relax a mesh on a surface with the paper's constraints (grammar.md §6).
+    """Relax a mesh on a surface with the paper's constraints (docs/algorithms.md §6).
 
     Parameters
     ----------
