@@ -17,6 +17,7 @@ demo: $(STAMP)
 	$(BIN)/topofind explore --example british-museum -o out/british-museum
 
 test: $(STAMP)
+	$(BIN)/ruff check .
 	HYPOTHESIS_PROFILE=ci $(BIN)/python -m pytest
 
 bench: $(STAMP)
