@@ -185,14 +185,67 @@ def combination_buckling(factor, K: sp.spmatrix, KGs, tol: float = 1e-6, starts=
             l, v = buckling_factors(factor, KGs[c], k=1)
             lam[c], modes[:, c] = l[0], v[:, 0]
         return lam, modes
-    max_dim = min(max_dim, n)
-    V = np.empty((max_dim, n))  # rows: a K-orthonormal basis
-    KV = np.empty((max_dim, n))
-    p = 0
+    space = _KSubspace(K, min(max_dim, n), {c: KGs[c].T for c in live})  # CSR view of the symmetric K_G
+    # Lanczos from a random vector first: a structured start (a symmetric design's static shape or
+    # earlier modes) can stop the iteration on a converged second mode before the first appears
+    v0 = np.random.default_rng(seed).standard_normal(n)
+    space.add(v0, K @ v0)
+    # first the first loading alone (Lanczos), then all the others together, one block solve per round
+    for phase, group in enumerate(([live[0]], live[1:])):
+        if phase == 1 and starts is not None:  # warm starts only enrich the space after a
+            S = np.asarray(starts, dtype=float).reshape(n, -1)  # Lanczos run from a random vector
+            q0 = space.p
+            for j in range(S.shape[1]):
+                if np.any(S[:, j]):
+                    space.add(S[:, j], K @ S[:, j])
+            space.grow(q0)
+        pending = list(group)
+        for c in pending:
+            space.track(c)
+        while pending:
+            q = space.p
+            ritz, R = space.ritz_residuals(pending)
+            T = factor.solve(R).reshape(n, -1)
+            for k, c in enumerate(list(pending)):
+                th, sv = ritz[c]
+                mu, r, t = th[-1], R[:, k], T[:, k]
+                res = math.sqrt(abs(r @ t))
+                done = (mu > 0 and res <= tol * mu) or (mu <= 0 and q > 20 and res <= tol * abs(th).max())
+                if not done and not space.add(t, r):
+                    if space.p >= space.max_dim:  # subspace full: ARPACK for this loading
+                        l, v = buckling_factors(factor, KGs[c], k=2, tol=tol, v0=sv @ space.V[:q])
+                        lam[c], modes[:, c] = l[0], v[:, 0]
+                        pending.remove(c)
+                        space.untrack(c)
+                        continue
+                    done = True  # no new direction: the Ritz pair is as good as it gets
+                if done:
+                    if mu > 0:
+                        lam[c] = 1.0 / mu
+                        modes[:, c] = sv @ space.V[:q]
+                    pending.remove(c)
+                    space.untrack(c)
+            space.grow(q)
+    return lam, modes
 
-    def add(t, Kt):
-        nonlocal p
-        if p >= max_dim:
+
+class _KSubspace:
+    """A K-orthonormal basis (rows of ``V``, with ``KV = V K``) and, per tracked loading c, the
+    projections ``MV[c] = V M_c`` and ``H[c] = V M_c Vᵀ`` of ``M_c = −K_G,c``."""
+
+    def __init__(self, K, max_dim: int, Ms: dict):
+        n = K.shape[0]
+        self.max_dim, self.n, self.Ms = max_dim, n, Ms
+        self.V = np.empty((max_dim, n))
+        self.KV = np.empty((max_dim, n))
+        self.p = 0
+        self.MV: dict = {}
+        self.H: dict = {}
+
+    def add(self, t, Kt) -> bool:
+        """Append ``t`` (with ``K t``), K-orthogonalised; False when full or nothing new."""
+        V, KV, p = self.V, self.KV, self.p
+        if p >= self.max_dim:
             return False
         nrm0 = math.sqrt(max(t @ Kt, 0.0))
         if nrm0 == 0:
@@ -210,72 +263,40 @@ def combination_buckling(factor, K: sp.spmatrix, KGs, tol: float = 1e-6, starts=
             return False
         V[p] = t / nrm
         KV[p] = Kt / nrm
-        p += 1
+        self.p = p + 1
         return True
 
-    # Lanczos from a random vector first: a structured start (a symmetric design's static shape or
-    # earlier modes) can stop the iteration on a converged second mode before the first appears
-    v0 = np.random.default_rng(seed).standard_normal(n)
-    add(v0, K @ v0)
+    def track(self, c) -> None:
+        """Start projecting loading c on the current space."""
+        p, V = self.p, self.V
+        self.MV[c] = np.empty((self.max_dim, self.n))
+        self.MV[c][:p] = -(self.Ms[c] @ V[:p].T).T
+        self.H[c] = np.zeros((self.max_dim, self.max_dim))
+        self.H[c][:p, :p] = V[:p] @ self.MV[c][:p].T
 
-    Ms = {c: KGs[c].T for c in live}  # CSR view of the symmetric K_G (M = −K_G)
-    MV = {}
-    H = {}
+    def untrack(self, c) -> None:
+        del self.MV[c], self.H[c]
 
-    def track(c):  # start projecting loading c on the current space
-        MV[c] = np.empty((max_dim, n))
-        MV[c][:p] = -(Ms[c] @ V[:p].T).T
-        H[c] = np.zeros((max_dim, max_dim))
-        H[c][:p, :p] = V[:p] @ MV[c][:p].T
-
-    def grow(q):  # project the tracked loadings on the new basis vectors q..p-1
+    def grow(self, q: int) -> None:
+        """Project the tracked loadings on the new basis vectors q..p-1."""
+        p, V = self.p, self.V
         if p == q:
             return
-        for c in MV:
-            MV[c][q:p] = -(Ms[c] @ V[q:p].T).T
-            H[c][q:p, :p] = MV[c][q:p] @ V[:p].T
-            H[c][:p, q:p] = H[c][q:p, :p].T
+        for c in self.MV:
+            MV, H = self.MV[c], self.H[c]
+            MV[q:p] = -(self.Ms[c] @ V[q:p].T).T
+            H[q:p, :p] = MV[q:p] @ V[:p].T
+            H[:p, q:p] = H[q:p, :p].T
 
-    # first the first loading alone (Lanczos), then all the others together, one block solve per round
-    for phase, group in enumerate(([live[0]], live[1:])):
-        if phase == 1 and starts is not None:  # warm starts only enrich the space after a
-            S = np.asarray(starts, dtype=float).reshape(n, -1)  # Lanczos run from a random vector
-            q0 = p
-            for j in range(S.shape[1]):
-                if np.any(S[:, j]):
-                    add(S[:, j], K @ S[:, j])
-            grow(q0)
-        pending = list(group)
-        for c in pending:
-            track(c)
-        while pending:
-            q = p
-            ritz = {}
-            R = np.empty((n, len(pending)))
-            for k, c in enumerate(pending):
-                Hp = H[c][:q, :q]
-                th, Sv = np.linalg.eigh(0.5 * (Hp + Hp.T))
-                ritz[c] = (th, Sv[:, -1])
-                R[:, k] = Sv[:, -1] @ MV[c][:q] - th[-1] * (Sv[:, -1] @ KV[:q])
-            T = factor.solve(R).reshape(n, -1)
-            for k, c in enumerate(list(pending)):
-                th, sv = ritz[c]
-                mu, r, t = th[-1], R[:, k], T[:, k]
-                res = math.sqrt(abs(r @ t))
-                done = (mu > 0 and res <= tol * mu) or (mu <= 0 and q > 20 and res <= tol * abs(th).max())
-                if not done and not add(t, r):
-                    if p >= max_dim:  # subspace full: ARPACK for this loading
-                        l, v = buckling_factors(factor, KGs[c], k=2, tol=tol, v0=sv @ V[:q])
-                        lam[c], modes[:, c] = l[0], v[:, 0]
-                        pending.remove(c)
-                        del MV[c], H[c]
-                        continue
-                    done = True  # no new direction: the Ritz pair is as good as it gets
-                if done:
-                    if mu > 0:
-                        lam[c] = 1.0 / mu
-                        modes[:, c] = sv @ V[:q]
-                    pending.remove(c)
-                    del MV[c], H[c]
-            grow(q)
-    return lam, modes
+    def ritz_residuals(self, pending):
+        """The Ritz values and largest Ritz vector of each pending loading, and the residuals
+        ``M y − μ K y`` as the columns of R."""
+        q = self.p
+        ritz = {}
+        R = np.empty((self.n, len(pending)))
+        for k, c in enumerate(pending):
+            Hp = self.H[c][:q, :q]
+            th, Sv = np.linalg.eigh(0.5 * (Hp + Hp.T))
+            ritz[c] = (th, Sv[:, -1])
+            R[:, k] = Sv[:, -1] @ self.MV[c][:q] - th[-1] * (Sv[:, -1] @ self.KV[:q])
+        return ritz, R
