@@ -1,5 +1,7 @@
 """One design through the stages: thrust points, geometry, sizing and how each stage refuses."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -8,6 +10,7 @@ from topofind.errors import InputError, RuleRefused
 from topofind.exploration.pipeline import (
     geometry_task_for_tests, run_geometry, run_sizing, sizing_task, thrust_point_indices,
 )
+from topofind.exploration.records import Status
 from topofind.formats.topofind_json import mesh_to_dict
 
 # a 4 x 2 rectangle of boundary vertices, counter-clockwise: corners 0, 4, 6, 10 (plan)
@@ -54,22 +57,22 @@ def small_task(**overrides):
 
 def test_geometry_of_a_flat_grid():
     geo = run_geometry(small_task())
-    n = geo["counts"]
+    n = geo.counts
     # 12 x 8 m at 2 m: 6 x 4 quads, 7 x 5 vertices
     assert (n["dense_faces"], n["dense_vertices"], n["beams"]) == (24, 35, 58)
-    assert geo["metrics"]["C"] == pytest.approx(0.0, abs=1e-12)
-    assert geo["metrics"]["S"] == pytest.approx(0.0, abs=1e-9)
-    corners = thrust_point_indices(geo["vertices"], geo["loops"], "corners", geo["outline"])
-    X = geo["vertices"]
+    assert geo.metrics["C"] == pytest.approx(0.0, abs=1e-12)
+    assert geo.metrics["S"] == pytest.approx(0.0, abs=1e-9)
+    corners = thrust_point_indices(geo.vertices, geo.loops, "corners", geo.outline)
+    X = geo.vertices
     assert {tuple(X[i, :2]) for i in corners} == {(0, 0), (12, 0), (0, 8), (12, 8)}
-    assert len(geo["boundary"]) == 20
+    assert len(geo.boundary) == 20
 
 
 def test_a_sequence_changes_the_design():
     plain = run_geometry(small_task())
     with_pole = run_geometry(small_task(sequence="G@(0,1)"))
-    assert with_pole["counts"]["poles"] == 1 and plain["counts"]["poles"] == 0
-    assert with_pole["drawing"]["coarse"]["poles"]
+    assert with_pole.counts["poles"] == 1 and plain.counts["poles"] == 0
+    assert with_pole.drawing["coarse"]["poles"]
 
 
 def test_a_sequence_that_cannot_apply_is_refused_with_its_reason():
@@ -81,23 +84,23 @@ def test_sizing_finds_the_thrust_points_of_its_condition():
     task = small_task()
     geo = run_geometry(task)
     out = run_sizing(sizing_task(geo, "M3", task))
-    X = geo["vertices"]
-    assert {tuple(X[i, :2]) for i in out["thrust_points"]} == {(0, 0), (12, 0), (0, 8), (12, 8)}
-    fixed = {row[0]: row[1:4] for row in out["model"]["supports"]}
-    assert all(fixed[i] == [1, 1, 1] for i in out["thrust_points"])
-    assert sum(v == [0, 0, 1] for v in fixed.values()) == len(geo["boundary"]) - 4
+    X = geo.vertices
+    assert {tuple(X[i, :2]) for i in out.thrust_points} == {(0, 0), (12, 0), (0, 8), (12, 8)}
+    fixed = {row[0]: row[1:4] for row in out.model["supports"]}
+    assert all(fixed[i] == [1, 1, 1] for i in out.thrust_points)
+    assert sum(v == [0, 0, 1] for v in fixed.values()) == len(geo.boundary) - 4
 
 
 def test_sizing_reports_the_governing_constraint_and_the_mass():
     task = small_task()
     geo = run_geometry(task)
     out = run_sizing(sizing_task(geo, "M1", task))
-    assert out["status"] == "ok" and out["mass"] > 0
-    assert out["deflection"] <= 0.06 + 1e-9 and out["utilisation"] <= 1 + 1e-9
-    assert out["model"]["section"]["D"] == pytest.approx(out["D"])
+    assert out.status is Status.OK and out.mass > 0
+    assert out.deflection <= 0.06 + 1e-9 and out.utilisation <= 1 + 1e-9
+    assert out.model["section"]["D"] == pytest.approx(out.D)
     # the frame model written for the design holds its supports and ULS0 loads
-    assert len(out["model"]["supports"]) == len(geo["boundary"])
-    total = sum(row[3] for row in out["model"]["loads"])
+    assert len(out.model["supports"]) == len(geo.boundary)
+    total = sum(row[3] for row in out.model["loads"])
     assert total < 0
 
 
@@ -105,17 +108,17 @@ def test_no_feasible_diameter_is_reported_infeasible():
     task = small_task(structure={"thickness": 0.01, "deflection_limit": 1e-7, "utilisation": "linear", "D_max": 0.2})
     geo = run_geometry(task)
     out = run_sizing(sizing_task(geo, "M1", task))
-    assert out["status"].startswith("infeasible: deflection still fails at D_max = 0.2 m")
-    assert out["mass"] is None and out["model"] is None
+    assert out.status_text.startswith("infeasible: deflection still fails at D_max = 0.2 m")
+    assert out.mass is None and out.model is None
 
 
 def test_a_mechanism_is_reported_not_a_nan_mass():
     task = small_task(conditions={"M1": "boundary", "one": [[0.0, 0.0]]})
     geo = run_geometry(task)
-    st = sizing_task(geo, "one", task)
-    st["boundary"] = thrust_point_indices(geo["vertices"], geo["loops"], [[0.0, 0.0]])  # one support point only
+    one = thrust_point_indices(geo.vertices, geo.loops, [[0.0, 0.0]])  # one support point only
+    st = sizing_task(dataclasses.replace(geo, boundary=one), "one", task)
     out = run_sizing(st)
-    assert out["status"].startswith("mechanism:") and out["mass"] is None
+    assert out.status is Status.MECHANISM and out.mass is None and out.message
 
 
 def test_inverted_faces_are_counted():

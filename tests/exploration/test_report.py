@@ -24,6 +24,7 @@ from topofind.exploration.report import (
     write_table_csv,
     write_table_md,
 )
+from topofind.exploration.records import DesignRecord, SizingResult, Status
 from topofind.som import paper_table2
 
 METRICS = ["C", "S", "L", "M1", "M2", "M3"]
@@ -46,32 +47,36 @@ def grid(nx: int, ny: int, width: float = 73.25, height: float = 97.15, wobble: 
     return vertices.tolist(), edges.tolist()
 
 
+def _status(text):
+    kind, _, message = text.partition(": ")
+    return Status(kind), message
+
+
 def record(label, *, C=0.01, S=0.1, L=8.0, L_relative=0.27, M1=700.0, M2=1500.0, M3=2400.0,
            status="ok", sequence="G@(0,1)", pattern_n=6, geometry=True):
     """One design record in the study's format."""
-    rec = {"design": str(label), "sequence": sequence, "status": status, "C": C, "S": S, "L": L,
-           "L_relative": L_relative, "M1": M1, "M2": M2, "M3": M3,
-           "conditions": {m: {"status": "ok" if v is not None else "infeasible: too slender", "D": 0.3,
-                              "governing": "deflection", "deflection": 0.06, "utilisation": 0.5,
-                              "buckling_factor": 4.2, "evaluations": 8}
-                          for m, v in (("M1", M1), ("M2", M2), ("M3", M3))},
-           "counts": {"coarse_vertices": 20, "coarse_faces": 12},
-           "files": {"coarse": f"designs/{label:0>2}/coarse.json", "pattern": f"designs/{label:0>2}/pattern.json"},
-           "seconds": {"geometry": 0.4, "M1": 3.1}}
+    kind, message = _status(status)
+    conditions = {m: SizingResult(m, Status.OK if v is not None else Status.INFEASIBLE,
+                                  "" if v is not None else "too slender", mass=v, D=0.3, governing="deflection",
+                                  deflection=0.06, utilisation=0.5, buckling_factor=4.2, evaluations=8)
+                  for m, v in (("M1", M1), ("M2", M2), ("M3", M3))}
+    rec = DesignRecord(str(label), sequence, kind, message, metrics={"C": C, "S": S, "L": L, "L_relative": L_relative},
+                       conditions=conditions, counts={"coarse_vertices": 20, "coarse_faces": 12},
+                       files={"coarse": f"designs/{label:0>2}/coarse.json",
+                              "pattern": f"designs/{label:0>2}/pattern.json"},
+                       seconds={"geometry": 0.4, "M1": 3.1})
     if geometry:
         cv, ce = grid(4, 5)
         pv, pe = grid(pattern_n, pattern_n, wobble=0.1)
         corners = [0, pattern_n - 1, pattern_n * (pattern_n - 1), pattern_n * pattern_n - 1]
-        rec["coarse"] = {"vertices": cv, "edges": ce, "singular": [5, 6], "poles": [0]}
-        rec["pattern"] = {"vertices": pv, "edges": pe, "singular": [7],
-                          "thrust_points": {"M2": corners + [1, 2, 3, 4], "M3": corners}}
+        rec.coarse = {"vertices": cv, "edges": ce, "singular": [5, 6], "poles": [0]}
+        rec.pattern = {"vertices": pv, "edges": pe, "singular": [7],
+                       "thrust_points": {"M2": corners + [1, 2, 3, 4], "M3": corners}}
     return rec
 
 
 def failed(label, reason="relaxation diverged"):
-    return {"design": str(label), "sequence": "J@(3,4)", "status": f"failed: {reason}",
-            "C": None, "S": None, "L": None, "L_relative": None, "M1": None, "M2": None, "M3": None,
-            "conditions": {}, "coarse": None, "files": {}, "seconds": {"geometry": 0.1}}
+    return DesignRecord(str(label), "J@(3,4)", Status.FAILED, reason, seconds={"geometry": 0.1})
 
 
 def paper_records(scale=(1.0,) * 6):
@@ -244,8 +249,8 @@ def test_fidelity_with_too_few_pairs_has_no_correlation():
 
 def test_gallery_is_a_valid_png_with_failed_and_partial_designs(tmp_path):
     recs = [record(0, sequence=""), failed(1, "relaxation diverged: $x$ <b>" + " long" * 40),
-            record(2, status="partial: M3 mechanism", M3=None), {"design": "3", "status": "ok"}]
-    recs[1]["coarse"] = record(9)["coarse"]  # a failed design with a coarse mesh still shows it
+            record(2, status="partial: M3 mechanism", M3=None), DesignRecord("3", "", Status.OK)]
+    recs[1].coarse = record(9).coarse  # a failed design with a coarse mesh still shows it
     path = draw_gallery(recs, tmp_path / "gallery.png", columns=3)
     assert is_png(path)
     assert [p.name for p in tmp_path.iterdir()] == ["gallery.png"]
@@ -253,7 +258,7 @@ def test_gallery_is_a_valid_png_with_failed_and_partial_designs(tmp_path):
 
 def test_gallery_of_16_designs_with_8000_edge_patterns(tmp_path):
     recs = [record(i, pattern_n=64, sequence="-".join(f"G@({i},{k})" for k in range(i))) for i in range(16)]
-    assert len(recs[0]["pattern"]["edges"]) == 8064
+    assert len(recs[0].pattern["edges"]) == 8064
     path = draw_gallery(recs, tmp_path / "gallery.png")
     assert is_png(path)
 
@@ -285,7 +290,7 @@ def test_som_with_two_complete_designs_is_a_placeholder(tmp_path, monkeypatch):
 def test_html_is_self_contained_and_escaped(tmp_path):
     recs = [record(0), record(1, M1=650.0), failed(2, "<script>alert('x')</script> & more"),
             record(3, status="partial: M2 <mechanism>", M2=None)]
-    recs[0]["files"]["frame M1"] = "designs/00/frame M1.json"
+    recs[0].files["frame M1"] = "designs/00/frame M1.json"
     draw_gallery(recs, tmp_path / "gallery.png")
     draw_study_som(recs, tmp_path / "som.png", METRICS)  # 2 complete designs: the placeholder
     page = write_report_html(tmp_path, recs, summary(reference="paper-table-2", name="a <b>study</b>"))

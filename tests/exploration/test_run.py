@@ -10,6 +10,7 @@ import pytest
 from topofind.engine.examples import grid
 from topofind.errors import InputError
 from topofind.exploration.executors import SerialExecutor, open_executor
+from topofind.exploration.records import DesignRecord, Status
 from topofind.exploration.run import explore
 from topofind.exploration.study import load_study
 from topofind.formats import write_mesh
@@ -22,18 +23,18 @@ def run(study, out, **kw):
 
 def test_every_design_gets_its_metrics_masses_and_files(tmp_path):
     outcome = run(write_study(tmp_path), tmp_path / "out")
-    assert [r["design"] for r in outcome.records] == ["plain", "pole", "collapsed"]
+    assert [r.design for r in outcome.records] == ["plain", "pole", "collapsed"]
     for rec in outcome.records:
-        assert rec["status"] == "ok", rec["status"]
-        assert all(rec[k] is not None and rec[k] >= 0 for k in ("C", "S", "L", "M1", "M3"))
+        assert rec.status is Status.OK, rec.status_text
+        assert all(rec.value(k) is not None and rec.value(k) >= 0 for k in ("C", "S", "L", "M1", "M3"))
         # thrust at 4 corners never needs less steel than all along the boundary (up to the 0.1 mm bracket)
-        assert rec["M3"] >= rec["M1"] * (1 - 1e-3)
-        folder = tmp_path / "out" / "designs" / rec["design"]
+        assert rec.value("M3") >= rec.value("M1") * (1 - 1e-3)
+        folder = tmp_path / "out" / "designs" / rec.design
         assert {p.name for p in folder.iterdir()} == {"coarse.json", "pattern.json", "metrics.json", "frame-M1.json",
                                                       "frame-M3.json", "design.json"}
         model = json.loads((folder / "frame-M1.json").read_text())
-        assert model["section"]["D"] == pytest.approx(rec["conditions"]["M1"]["D"])
-    assert outcome.records[1]["counts"]["poles"] == 1
+        assert model["section"]["D"] == pytest.approx(rec.conditions["M1"].D)
+    assert outcome.records[1].counts["poles"] == 1
     assert outcome.computed == 3 * 3 and outcome.cached == 0
 
 
@@ -49,24 +50,25 @@ def test_user_rules_and_a_uniform_density(tmp_path):
     (tmp_path / "study.toml").write_text(text)
     outcome = run(load_study(tmp_path / "study.toml"), tmp_path / "out")
     plain, split = outcome.records
-    assert plain["status"] == split["status"] == "ok"
+    assert plain.status is split.status is Status.OK
     # density 3: every coarse quad gives 3 x 3 dense quads; Lz (known only through rules_dirs)
     # adds coarse quads
-    assert plain["counts"]["dense_faces"] == 6 * 9
-    assert split["counts"]["dense_faces"] == split["counts"]["coarse_faces"] * 9
-    assert split["counts"]["coarse_faces"] > plain["counts"]["coarse_faces"]
-    assert split["counts"]["dense_faces"] > plain["counts"]["dense_faces"]
+    assert plain.counts["dense_faces"] == 6 * 9
+    assert split.counts["dense_faces"] == split.counts["coarse_faces"] * 9
+    assert split.counts["coarse_faces"] > plain.counts["coarse_faces"]
+    assert split.counts["dense_faces"] > plain.counts["dense_faces"]
 
 
 def test_a_design_whose_sequence_cannot_apply_fails_alone(tmp_path):
     study = write_study(tmp_path, designs=[("plain", ""), ("wrong", "J@(0,99)")])
     outcome = run(study, tmp_path / "out")
     ok, wrong = outcome.records
-    assert ok["status"] == "ok" and ok["M1"] > 0
-    assert wrong["status"].startswith("failed: ") and "not a half-edge" in wrong["status"]
-    assert wrong["M1"] is None and wrong["C"] is None
+    assert ok.status is Status.OK and ok.value("M1") > 0
+    assert wrong.status is Status.FAILED and "not a half-edge" in wrong.message
+    assert wrong.value("M1") is None and wrong.value("C") is None
     saved = json.loads((tmp_path / "out" / "designs" / "wrong" / "design.json").read_text())
-    assert saved["status"] == wrong["status"]
+    assert (saved["status"], saved["message"]) == ("failed", wrong.message)
+    assert DesignRecord.from_dict(saved) == wrong
 
 
 def test_a_second_run_recomputes_only_what_changed(tmp_path):
@@ -74,13 +76,13 @@ def test_a_second_run_recomputes_only_what_changed(tmp_path):
     first = run(write_study(tmp_path), out)
     again = run(write_study(tmp_path), out)
     assert (again.computed, again.cached) == (0, 9)
-    assert [r["M1"] for r in again.records] == [r["M1"] for r in first.records]
+    assert [r.value("M1") for r in again.records] == [r.value("M1") for r in first.records]
     # a support condition: only its sizing stages run again (the geometry does not depend on it)
     moved = run(write_study(tmp_path, conditions='M1 = "boundary"\nM3 = [[0.0, 4.0], [12.0, 4.0]]'), out)
     assert (moved.computed, moved.cached) == (3, 6)
     stricter = run(write_study(tmp_path, structure="deflection_limit = 0.03"), out)
     assert (stricter.computed, stricter.cached) == (6, 3)
-    assert all(s["M1"] > f["M1"] for s, f in zip(stricter.records, first.records))
+    assert all(s.value("M1") > f.value("M1") for s, f in zip(stricter.records, first.records))
     # a geometry setting: everything
     denser = run(write_study(tmp_path, densify="target_length = 1.0"), out)
     assert (denser.computed, denser.cached) == (9, 0)
@@ -104,7 +106,7 @@ def test_an_interrupted_run_resumes_and_leaves_nothing_half_written(tmp_path):
     assert not (out / "table.csv").exists()
     resumed = run(write_study(tmp_path), out)
     assert resumed.cached == 4 and resumed.computed == 5
-    assert all(r["status"] == "ok" for r in resumed.records)
+    assert all(r.status is Status.OK for r in resumed.records)
 
 
 def test_the_study_runs_the_same_on_a_process_pool(tmp_path):
@@ -112,7 +114,7 @@ def test_the_study_runs_the_same_on_a_process_pool(tmp_path):
     with open_executor("process", workers=2) as (pool, where):
         pooled = explore(write_study(tmp_path), tmp_path / "pool", pool, report=False)
     assert where == "2 worker processes"
-    assert [r["M3"] for r in pooled.records] == pytest.approx([r["M3"] for r in serial.records], rel=1e-12)
+    assert [r.value("M3") for r in pooled.records] == pytest.approx([r.value("M3") for r in serial.records], rel=1e-12)
 
 
 # Dask runs in a child process: importing `distributed` installs tblib's exception pickling for
@@ -124,20 +126,21 @@ from pathlib import Path
 from distributed import LocalCluster
 from topofind.errors import InputError
 from topofind.exploration.executors import SerialExecutor, open_executor
+from topofind.exploration.records import DesignRecord, Status
 from topofind.exploration.run import explore
 from support import write_study
 
 folder = Path({folder!r})
 out = {{}}
 serial = explore(write_study(folder), folder / "serial", SerialExecutor(), report=False)
-out["serial"] = [r["M1"] for r in serial.records]
+out["serial"] = [r.value("M1") for r in serial.records]
 with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
     with open_executor("dask", scheduler=cluster.scheduler_address) as (ex, where):
         out["where"] = where
         study = write_study(folder, designs=[("plain", ""), ("pole", "G@(0,1)"), ("wrong", "J@(0,99)")])
         run = explore(study, folder / "dask", ex, report=False)
-        out["status"] = [r["status"] for r in run.records]
-        out["dask"] = [r["M1"] for r in run.records]
+        out["status"] = [r.status_text for r in run.records]
+        out["dask"] = [r.value("M1") for r in run.records]
 t0 = time.perf_counter()
 try:
     with open_executor("dask", scheduler="tcp://127.0.0.1:9", timeout=1):
@@ -188,7 +191,7 @@ def test_written_files_get_the_usual_permissions(tmp_path):
     run(write_study(tmp_path, designs=[("plain", "")]), tmp_path / "out")
     folder = tmp_path / "out" / "designs" / "plain"
     assert stat.S_IMODE(os.stat(folder).st_mode) == 0o777 & ~UMASK
-    entry = next((tmp_path / "out" / ".cache").rglob("*.pkl"))  # written through atomic_write (mkstemp: 0600)
+    entry = next((tmp_path / "out" / ".cache").rglob("*.entry"))  # written through atomic_write (mkstemp: 0600)
     assert stat.S_IMODE(os.stat(entry).st_mode) == 0o666 & ~UMASK
 
 
@@ -203,9 +206,9 @@ def test_a_domain_without_a_surface(tmp_path):
                                      '[structure.conditions]\nM1 = "boundary"\nM3 = "corners"\n'
                                      '[[design]]\nname = "l"\n')
     [rec] = run(load_study(tmp_path / "s.toml"), tmp_path / "out").records
-    assert rec["status"] == "ok", rec["status"]
-    assert rec["C"] == pytest.approx(0.0, abs=1e-9)  # flat quads
-    assert len(rec["conditions"]["M3"]) and len(rec["pattern"]["thrust_points"]["M3"]) == 6  # an L has 6 corners
+    assert rec.status is Status.OK, rec.status_text
+    assert rec.value("C") == pytest.approx(0.0, abs=1e-9)  # flat quads
+    assert rec.conditions["M3"].ok and len(rec.pattern["thrust_points"]["M3"]) == 6  # an L has 6 corners
 
 
 def test_thrust_points_on_a_nurbs_surface_are_where_the_pattern_is(tmp_path):
@@ -219,17 +222,23 @@ def test_thrust_points_on_a_nurbs_surface_are_where_the_pattern_is(tmp_path):
                                      '[structure]\nthickness = 0.01\nD_max = 1.0\n'
                                      '[structure.conditions]\nM3 = "corners"\n[[design]]\nname = "patch"\n')
     [rec] = run(load_study(tmp_path / "s.toml"), tmp_path / "out").records
-    assert rec["status"] == "ok", rec["status"]
+    assert rec.status is Status.OK, rec.status_text
     X = np.array(json.loads((tmp_path / "out" / "designs" / "patch" / "pattern.json").read_text())["vertices"])
-    corners = {tuple(np.round(X[i, :2], 6)) for i in rec["pattern"]["thrust_points"]["M3"]}
+    corners = {tuple(np.round(X[i, :2], 6)) for i in rec.pattern["thrust_points"]["M3"]}
     assert corners == {(0, 0), (12, 0), (0, 8), (12, 8)}
 
 
+def test_an_unknown_rule_fails_its_own_design_only(tmp_path):
+    """As the README says: the design's row gives the reason, the other designs run."""
+    study = write_study(tmp_path, designs=[("plain", ""), ("typo", "G@(0,1)-Q@(0,1)")])
+    plain, typo = run(study, tmp_path / "out").records
+    assert plain.status is Status.OK and plain.value("M1") > 0
+    assert typo.status is Status.FAILED and typo.message.startswith("unknown rule 'Q' in 'G@(0,1)-Q@(0,1)'")
+    assert json.loads((tmp_path / "out" / "designs" / "typo" / "design.json").read_text())["status"] == "failed"
+
+
 def test_shared_inputs_are_refused_before_any_design_runs(tmp_path):
-    study = write_study(tmp_path, designs=[("plain", ""), ("typo", "Q@(0,1)")])
-    with pytest.raises(InputError, match=r"study.toml: design typo: unknown rule 'Q'"):
-        run(study, tmp_path / "out")
-    assert not (tmp_path / "out" / "designs").exists()
+    write_study(tmp_path, designs=[("plain", "")])
     (tmp_path / "broken").mkdir()
     (tmp_path / "broken" / "X.rule").write_text('rule X "broken" { match { face (a b c d) } }')
     text = (tmp_path / "study.toml").read_text().replace("[study]\n", '[study]\nrules_dirs = ["broken"]\n', 1)

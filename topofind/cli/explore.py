@@ -111,15 +111,17 @@ def run(args) -> int:
     s = outcome.summary
     print(f"{len(outcome.records) - len(outcome.failed)} of {len(outcome.records)} designs complete "
           f"({outcome.computed} stages computed, {outcome.cached} from the cache) in {outcome.seconds:.1f} s")
+    if outcome.damaged:
+        print(f"{outcome.damaged} cache entr{'y was' if outcome.damaged == 1 else 'ies were'} damaged and recomputed")
     for rec in outcome.failed:
-        print(f"  design {rec['design']}: {rec['status']}")
+        print(f"  design {rec.design}: {rec.status_text}")
     cols = s["metrics"]
-    width = max(8, *(len(r["design"]) for r in outcome.records))
+    width = max(8, *(len(r.design) for r in outcome.records))
     print("  " + "  ".join([f"{'design':>{width}}", *(f"{c:>8}" for c in cols)]))
     for rec in outcome.records:
-        cells = [f"{rec['design']:>{width}}"]
+        cells = [f"{rec.design:>{width}}"]
         for c in cols:
-            v = rec.get(c)
+            v = rec.value(c)
             if v is None:
                 cells.append(f"{'-':>8}")
             elif c in ("C", "S", "L"):
@@ -127,6 +129,8 @@ def run(args) -> int:
             else:  # a mass in tonnes
                 cells.append(f"{v:8.0f}" if v >= 100 else f"{v:8.2f}")
         print("  " + "  ".join(cells))
+    if outcome.files and not outcome.report_rebuilt:
+        print("report unchanged (its inputs are those of the last run)")
     report = outcome.files.get("report.html") or output / "report.html"
     print(f"report: {report}")
     return 0

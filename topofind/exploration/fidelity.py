@@ -108,13 +108,21 @@ def _spearman(ours: Sequence[float], theirs: Sequence[float]) -> tuple[float | N
     return (None, None) if not math.isfinite(rho) else (rho, p if math.isfinite(p) else None)
 
 
+def _flat(record) -> dict:
+    """A record as ``{"design": label, metric: value}`` (a `DesignRecord`'s columns, or a dict)."""
+    if isinstance(record, dict):
+        return record
+    return {"design": record.design, **{m: record.value(m) for m in (*record.metrics, *record.conditions)}}
+
+
 def fidelity(records: Sequence[dict], reference: str = "paper-table-2") -> dict[str, Any]:
     """Compare a study's designs with a reference, metric by metric.
 
     Parameters
     ----------
-    records : sequence of dict
-        Design records (``"design"`` label and metric values; None or missing when failed).
+    records : sequence of DesignRecord or dict
+        Design records (or dicts of a ``"design"`` label and metric values; None or missing when
+        failed).
     reference : str
         ``"paper-table-2"``: Oval et al. (2018), Table 2, designs ``"0"`` .. ``"15"``.
 
@@ -143,6 +151,7 @@ def fidelity(records: Sequence[dict], reference: str = "paper-table-2") -> dict[
     (1.0, 3, [1.0, 9.0], [610.0, 968.0])
     """
     table = reference_table(reference)
+    records = [_flat(r) for r in records]
     labels = [_label(r.get("design")) for r in records]
     metrics: dict[str, Any] = {}
     for name, column in _PAPER_COLUMNS.items():

@@ -1,16 +1,19 @@
-"""One design of a study, stage by stage: pure functions from plain data to plain data.
+"""One design, stage by stage: the pipeline `design`, `explore` and `search` share.
 
-Two kinds of task, so that any `concurrent.futures.Executor` (a process pool, a Dask cluster) can
-run them and the progress shows every stage:
+The stages are typed functions, each taking the previous one's output:
 
-* `run_geometry` — rules on the start topology -> dense quad mesh (one density per strip) ->
-  relaxed on the surface -> pattern (the quad mesh itself, or a Conway operator, relaxed again)
-  -> fabrication metrics;
-* `run_sizing` — one support condition of one design: its thrust points, the paper's seven load cases, the smallest
-  CHS diameter meeting deflection, utilisation and buckling, the mass, and the frame model file.
+* `edit_coarse` — the rule sequence on the start topology (refused: `RuleRefused`);
+* `place_on_source` — the edited boundary refitted on the design boundary (`fit_boundary`), the
+  mesh mapped onto the surface;
+* `densify_coarse` — the dense quad mesh, one density per strip;
+* `relax_on_source` — relaxed on the surface, the boundary sliding on the source's curves;
+* `pattern_of` — a Conway operator on the relaxed dense mesh, relaxed again.
 
-Tasks and results are dicts of JSON-able values and numpy arrays (they travel by pickle), built
-from a `topofind.exploration.study.Study`; nothing here knows of files, caches or the CLI.
+`design_geometry` composes them into a `DesignGeometry` (`topofind design` writes each stage's
+file and picture from it); `run_geometry` measures the fabrication metrics on top, for a study
+(a `GeometryResult`); `run_sizing` sizes one support condition (a `SizingResult`). Tasks and
+results are dataclasses of JSON-able values and numpy arrays: any `concurrent.futures.Executor`
+(a process pool, a Dask cluster) can run them. Nothing here knows of files, caches or the CLI.
 
 Examples
 --------
@@ -18,31 +21,89 @@ Examples
 >>> from topofind.formats.topofind_json import mesh_to_dict
 >>> task = geometry_task_for_tests(mesh_to_dict(grid(2, 2, size=8.0)))
 >>> geo = run_geometry(task)
->>> geo["counts"]["dense_faces"], round(geo["metrics"]["C"], 6)
+>>> geo.counts["dense_faces"], round(geo.metrics["C"], 6)
 (64, 0.0)
 >>> out = run_sizing(sizing_task(geo, "M1", task))
->>> out["status"], out["governing"] in ("deflection", "utilisation", "buckling", "minimum diameter")
+>>> out.status.value, out.governing in ("deflection", "utilisation", "buckling", "minimum diameter")
 ('ok', True)
 """
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 import time
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from topofind.errors import InputError, RuleRefused, TopofindError
 from topofind.geometry.domain import signed_area
 
-__all__ = ["geometry_stage", "sizing_stage", "run_geometry", "run_sizing", "sizing_task", "thrust_locations", "thrust_point_indices", "geometry_task_for_tests"]
+from .records import GeometryResult, SizingResult, Status
+from .source import Source, resolve_source
+
+__all__ = ["GeometryTask", "Structure", "SizingTask", "DesignGeometry", "edit_coarse", "place_on_source",
+           "densify_coarse", "relax_on_source", "pattern_of", "design_geometry", "geometry_stage", "sizing_stage",
+           "run_geometry", "run_sizing", "sizing_task", "thrust_locations", "thrust_point_indices",
+           "geometry_task_for_tests", "rule_library"]
 
 #: turning angle [degrees] above which an outer-boundary vertex is a corner (for "corners" thrust)
 CORNER_ANGLE = 30.0
 
 
-# ------------------------------------------------------------------------------------ geometry
+# --------------------------------------------------------------------------------------- tasks
+
+
+@dataclass(frozen=True)
+class GeometryTask:
+    """The geometry of one design: the start topology (topofind mesh JSON dict), the rule
+    ``sequence`` (with the extra ``rules_dirs`` and the digest of every rule file), the
+    ``source`` (``{"example": ...}`` or ``{"domain": path, "surface": path}``), the density
+    (``target_length``, or ``density``: one subdivision count for every strip), the ``pattern``
+    (``"quad"`` or Conway operators), the relaxation and the planarity measure."""
+
+    start: dict
+    sequence: str = ""
+    rules_dirs: tuple = ()
+    rules_digest: str = ""
+    source: dict = field(default_factory=dict)
+    target_length: float = 2.0
+    density: int | None = None
+    pattern: str = "quad"
+    relax_iterations: int = 100
+    damping: float = 0.5
+    planarity: str = "segments"
+
+    def key_fields(self) -> dict:
+        """What the geometry's result depends on (the cache key), the rule folders' paths aside
+        (their files' digest is in it)."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "rules_dirs"}
+
+
+@dataclass(frozen=True)
+class Structure:
+    """The sizing settings a study shares: wall ``thickness`` [m], SLS ``deflection_limit`` [m],
+    ULS ``utilisation`` check (``"linear"`` or ``"ec3"``), largest diameter ``D_max`` [m]."""
+
+    thickness: float = 0.04
+    deflection_limit: float = 0.06
+    utilisation: str = "linear"
+    D_max: float = 2.0
+
+
+@dataclass(frozen=True)
+class SizingTask:
+    """One support condition (``condition`` named, thrust ``where``) of a design whose geometry is done."""
+
+    condition: str
+    where: object
+    geometry: GeometryResult
+    structure: Structure
+
+
+# ------------------------------------------------------------------------------------- stages
 
 
 @functools.lru_cache(maxsize=8)
@@ -65,25 +126,96 @@ def rule_library(rules_dirs=(), digest: str = ""):
         raise InputError(f"cannot read rules: {exc}") from None
 
 
-def surface_and_curves(source: dict):
-    """The surface and the boundary curves the relaxation slides on (plan (x, y) on a height field,
-    (x, y, 0) without a surface; none on a NURBS surface, whose domain is in (u, v))."""
-    if source.get("example") == "british-museum":
-        from topofind.examples.british_museum import british_museum_domain, british_museum_surface
+def edit_coarse(start, sequence: str, library):
+    """The start topology (a `QuadMesh`, edited in place) after ``sequence``; a valid quad mesh.
 
-        return british_museum_surface(), [np.asarray(loop, float) for loop in british_museum_domain().loops()]
-    surface = curves = None
-    if source.get("surface"):
-        from topofind.geometry.surfaces import load_surface
+    Raises
+    ------
+    RuleRefused
+        The sequence does not apply (the refusal names the step).
+    """
+    from topofind.engine.runner import Runner
+    from topofind.engine.validity import problems
 
-        surface = load_surface(source["surface"])
-    if source.get("domain") and getattr(surface, "kind", None) != "nurbs":
-        from topofind.geometry.domain import load_domain
+    if sequence:
+        report = Runner(library).run(start, sequence)
+        if report.stop_reason != "completed":
+            raise RuleRefused(f"sequence {sequence!r}: {report.message}", kind="no_match")
+    bad = problems(start)
+    if bad:
+        raise InputError(f"the coarse mesh is not a valid quad mesh: {bad[0]}")
+    return start
 
-        curves = [np.asarray(loop, float) for loop in load_domain(source["domain"]).loops()]
-        if surface is None:  # relaxed in 3-D: the curves too
-            curves = [np.column_stack([c[:, :2], np.zeros(len(c))]) for c in curves]
-    return surface, curves
+
+def place_on_source(mesh, source: Source):
+    """The edited coarse mesh on the design: its boundary refitted on the source's curves (the
+    rules move boundary vertices), then mapped onto the surface."""
+    curves = source.curves()
+    if curves:
+        from topofind.geometry.remap import fit_boundary
+
+        mesh = fit_boundary(mesh, curves)
+    if source.surface is not None:
+        from topofind.geometry.surfaces import apply_surface
+
+        apply_surface(mesh, source.surface)
+    return mesh
+
+
+def densify_coarse(mesh, target_length: float | None = None, density: int | None = None):
+    """The dense quad mesh (curved edges followed), at ``density`` for every strip or by ``target_length``."""
+    from topofind.dense.densify import densify
+
+    if density:
+        return densify(mesh, density=int(density), curved=True)
+    return densify(mesh, float(target_length), curved=True)
+
+
+def relax_on_source(vertices, faces, source: Source, fixed, iterations: int, damping: float):
+    """Relaxed on the source's surface, the boundary sliding on its curves (a `RelaxResult`)."""
+    from topofind.relaxation.smoothing import relax
+
+    return relax(np.asarray(vertices, float), faces, source.surface, fixed=fixed, curves=source.curves(),
+                 iterations=iterations, damping=damping)
+
+
+def pattern_of(dense, X: np.ndarray, op: str, source: Source, iterations: int, damping: float):
+    """The pattern of operator(s) ``op`` on the dense mesh at the relaxed positions ``X``, and its
+    own relaxation: ``(Pattern, RelaxResult)``."""
+    from topofind.patterns import apply_operator
+    from topofind.patterns.pattern import as_pattern
+
+    base = as_pattern(dense)
+    base.vertices = X
+    pattern = apply_operator(op, base)
+    return pattern, relax_on_source(pattern.vertices, pattern.faces.tolist(), source, None, iterations, damping)
+
+
+@dataclass
+class DesignGeometry:
+    """The stages of one design: the edited coarse mesh on the design (``coarse``), the ``dense``
+    mesh, its relaxation ``relaxed`` and per operator the ``patterns`` ``(Pattern, RelaxResult)``."""
+
+    coarse: object
+    dense: object
+    relaxed: object
+    patterns: dict
+
+
+def design_geometry(start, source: Source, *, sequence: str = "", library=None, target_length=None,
+                    density=None, patterns=(), relax_iterations: int = 20, damping: float = 0.5) -> DesignGeometry:
+    """One design through the geometry stages (see the module docstring); ``start`` is edited in place."""
+    if library is None:
+        library = rule_library()
+    mesh = place_on_source(edit_coarse(start, sequence, library), source)
+    dense = densify_coarse(mesh, target_length, density)
+    relaxed = relax_on_source(dense.vertices, dense.faces, source, np.flatnonzero(dense.fixed), relax_iterations,
+                              damping)
+    out = {op: pattern_of(dense, relaxed.vertices, op, source, relax_iterations, damping) for op in patterns}
+    return DesignGeometry(mesh, dense, relaxed, out)
+
+
+# ------------------------------------------------------------------------------------ geometry
 
 
 def _edges(faces) -> np.ndarray:
@@ -171,25 +303,8 @@ def thrust_point_indices(vertices: np.ndarray, loops: list[np.ndarray], where, o
     return np.unique(candidates[d.argmin(axis=0)]).astype(np.int64)
 
 
-def _relax(vertices, faces, surface, curves, fixed, iterations: int, damping: float):
-    from topofind.relaxation.smoothing import relax
-
-    return relax(np.asarray(vertices, float), faces, surface, fixed=fixed, curves=curves,
-                 iterations=iterations, damping=damping).vertices
-
-
-def run_geometry(task: dict) -> dict:
-    """Rules, dense mesh, relaxation, pattern and fabrication metrics of one design.
-
-    ``task`` keys: ``start`` (topofind mesh JSON dict), ``sequence``, ``rules_dirs``, ``source``
-    (``example`` or ``domain``/``surface`` paths), ``target_length`` (or ``density``: one
-    subdivision count for every strip), ``pattern`` (``"quad"`` or an
-    operator), ``relax_iterations``, ``damping``, ``planarity``.
-
-    Returns a dict with ``coarse`` (the edited coarse mesh JSON), ``vertices``, ``faces`` (the
-    relaxed pattern), ``quads``/``triangles`` (the dense mesh), ``metrics``, ``per_face``,
-    ``boundary`` (vertex indices), ``loops`` (boundary loops) and ``outline`` (the design's outer
-    boundary in plan, for the thrust points), ``counts``, ``drawing``, ``seconds``.
+def run_geometry(task: GeometryTask) -> GeometryResult:
+    """Rules, dense mesh, relaxation, pattern and fabrication metrics of one design of a study.
 
     Raises
     ------
@@ -198,59 +313,52 @@ def run_geometry(task: dict) -> dict:
     InputError
         A stage refuses its input (bad density, diverging relaxation, ...).
     """
-    from topofind.dense.densify import densify
-    from topofind.engine.runner import Runner
-    from topofind.engine.topology import is_singular
-    from topofind.engine.validity import problems
     from topofind.formats.topofind_json import mesh_from_dict, mesh_to_dict
     from topofind.metrics.fabrication import face_planarity, face_skewness, fabrication_metrics
 
     t0 = time.perf_counter()
-    mesh = mesh_from_dict(task["start"], "start topology")
-    if task.get("sequence"):
-        report = Runner(rule_library(task.get("rules_dirs") or (), task.get("rules_digest", ""))).run(mesh, task["sequence"])
-        if report.stop_reason != "completed":
-            raise RuleRefused(f"sequence {task['sequence']!r}: {report.message}", kind="no_match")
-    bad = problems(mesh)
-    if bad:
-        raise InputError(f"the coarse mesh is not a valid quad mesh: {bad[0]}")
-    surface, curves = surface_and_curves(task["source"])
-    if curves:  # the edited boundary back on the design boundary
-        from topofind.geometry.remap import fit_boundary
-
-        mesh = fit_boundary(mesh, curves)
-    if surface is not None:
-        from topofind.geometry.surfaces import apply_surface
-
-        apply_surface(mesh, surface)
-    if task.get("density"):  # one subdivision count for every strip
-        dense = densify(mesh, density=int(task["density"]), curved=True)
+    source = resolve_source(**task.source)
+    ops = () if task.pattern == "quad" else (task.pattern,)
+    stages = design_geometry(mesh_from_dict(task.start, "start topology"), source, sequence=task.sequence,
+                             library=rule_library(task.rules_dirs, task.rules_digest) if task.sequence else None,
+                             target_length=task.target_length, density=task.density, patterns=ops,
+                             relax_iterations=task.relax_iterations, damping=task.damping)
+    mesh, dense = stages.coarse, stages.dense
+    if ops:
+        pattern, relaxed = stages.patterns[task.pattern]
+        faces, vertex_singular, X = pattern.faces.tolist(), pattern.vertex_singular, relaxed.vertices
     else:
-        dense = densify(mesh, float(task["target_length"]), curved=True)
-    X = _relax(dense.vertices, dense.faces, surface, curves, np.flatnonzero(dense.fixed),
-               task["relax_iterations"], task["damping"])
-    op = task.get("pattern", "quad")
-    if op == "quad":
-        faces = dense.faces
-        vertex_singular = dense.vertex_singular()
-    else:
-        from topofind.patterns import apply_operator
-        from topofind.patterns.pattern import as_pattern
-
-        base = as_pattern(dense)
-        base.vertices = X
-        pattern = apply_operator(op, base)
-        faces = pattern.faces.tolist()
-        vertex_singular = pattern.vertex_singular
-        X = _relax(pattern.vertices, faces, surface, curves, None, task["relax_iterations"], task["damping"])
-    fm = fabrication_metrics(X, faces, planarity=task.get("planarity", "segments"))
+        faces, vertex_singular, X = dense.faces, dense.vertex_singular(), stages.relaxed.vertices
+    fm = fabrication_metrics(X, faces, planarity=task.planarity)
     loops = _boundary_loops(X, faces)
+    curves = source.curves()
     outline = max(curves, key=lambda c: abs(signed_area(c)))[:, :2] if curves else _coarse_outline(mesh)
     edges = _edges(faces)
-    coarse = mesh_to_dict(mesh)
+    drawing = _drawing(mesh, X, edges, vertex_singular)
+    counts = {
+        "inverted_faces": _inverted_faces(X, faces),
+        "coarse_vertices": mesh.number_of_vertices(), "coarse_faces": mesh.number_of_faces(),
+        "dense_vertices": int(len(X)), "dense_faces": int(len(faces)), "beams": int(len(edges)),
+        "poles": len(mesh.poles()), "singularities": len(drawing["coarse"]["singular"]),
+    }
+    return GeometryResult(
+        coarse=mesh_to_dict(mesh), vertices=X, faces=[list(map(int, f)) for f in faces], edges=edges,
+        metrics={k: float(getattr(fm, k)) for k in ("C", "S", "L", "L_relative")},
+        per_face={"C": face_planarity(X, faces, planarity=task.planarity).tolist(),
+                  "S": face_skewness(X, faces).tolist()},
+        loops=loops, outline=np.asarray(outline, float)[:, :2],
+        boundary=np.unique(np.concatenate(loops)), counts=counts, drawing=drawing,
+        seconds=time.perf_counter() - t0,
+    )
+
+
+def _drawing(mesh, X: np.ndarray, edges: np.ndarray, vertex_singular) -> dict:
+    """The gallery's view of a design: the coarse mesh where the pattern is, and the pattern."""
+    from topofind.engine.topology import is_singular
+
     ckeys = sorted(mesh.vertex)
     cindex = {k: i for i, k in enumerate(ckeys)}
-    drawing = {
+    return {
         "coarse": {
             "vertices": [list(_world(mesh, k)) for k in ckeys],
             "edges": [[cindex[u], cindex[v]] for u, v in mesh.edges()],
@@ -261,21 +369,6 @@ def run_geometry(task: dict) -> dict:
             "vertices": X.tolist(), "edges": edges.tolist(),
             "singular": np.flatnonzero(vertex_singular).tolist(),
         },
-    }
-    counts = {
-        "inverted_faces": _inverted_faces(X, faces),
-        "coarse_vertices": mesh.number_of_vertices(), "coarse_faces": mesh.number_of_faces(),
-        "dense_vertices": int(len(X)), "dense_faces": int(len(faces)), "beams": int(len(edges)),
-        "poles": len(mesh.poles()), "singularities": len(drawing["coarse"]["singular"]),
-    }
-    return {
-        "coarse": coarse, "vertices": X, "faces": faces, "edges": edges,
-        "metrics": {k: float(getattr(fm, k)) for k in ("C", "S", "L", "L_relative")},
-        "per_face": {"C": face_planarity(X, faces, planarity=task.get("planarity", "segments")).tolist(),
-                     "S": face_skewness(X, faces).tolist()},
-        "loops": loops, "outline": np.asarray(outline, float)[:, :2],
-        "boundary": np.unique(np.concatenate(loops)), "counts": counts, "drawing": drawing,
-        "seconds": time.perf_counter() - t0,
     }
 
 
@@ -308,60 +401,53 @@ def _coarse_outline(mesh) -> np.ndarray:
 # -------------------------------------------------------------------------------------- sizing
 
 
-def sizing_task(geometry: dict, condition: str, study_task: dict) -> dict:
-    """The sizing task of one support condition of a design whose geometry is done."""
-    s = study_task["structure"]
-    return {
-        "condition": condition, "where": study_task["conditions"][condition],
-        "nodes": geometry["vertices"], "elements": geometry["edges"], "faces": geometry["faces"],
-        "boundary": geometry["boundary"], "loops": geometry["loops"], "outline": geometry["outline"], **s,
-    }
+def sizing_task(geometry: GeometryResult, condition: str, task) -> SizingTask:
+    """The sizing task of one support condition of a design whose geometry is done; ``task``
+    carries ``conditions`` (name -> thrust) and ``structure`` (a `Structure`)."""
+    return SizingTask(condition, task.conditions[condition], geometry, task.structure)
 
 
-def run_sizing(task: dict) -> dict:
+def run_sizing(task: SizingTask) -> SizingResult:
     """Size the tube diameter of one design under one support condition.
 
-    ``task`` keys: ``nodes``, ``elements``, ``faces``, ``boundary`` (vertex indices, held
-    vertically), ``where`` (the horizontal thrust: see `thrust_point_indices`), ``loops`` and
-    ``outline`` (to find the thrust points), ``thickness``, ``deflection_limit``, ``utilisation``,
-    ``D_max``.
-
-    Returns a dict: ``status`` (``"ok"``, ``"infeasible: ..."``, ``"mechanism: ..."``), ``mass``
-    [t] (None unless ok), ``D`` [m], ``governing``, the constraint values at ``D``, the number of
-    analyses, ``model`` (the frame model JSON dict at ``D`` under ULS0 =
-    1.35 (G + G') + 1.5 S0, self-weight lumped at the nodes) and ``seconds``.
+    The pattern's boundary vertices are held vertically, the thrust points (see
+    `thrust_point_indices`) horizontally too; the paper's seven load cases and ten combinations
+    act. The result's status is OK (with the mass, the governing constraint and the frame model
+    at ``D`` under ULS0 = 1.35 (G + G') + 1.5 S0, self-weight lumped at the nodes), INFEASIBLE or
+    MECHANISM, with a message.
     """
     from topofind.analysis.frame import MechanismError
     from topofind.analysis.sizing import DesignProblem, Limits, size_diameter, support_conditions
 
     t0 = time.perf_counter()
-    n = len(task["nodes"])
+    geo, st = task.geometry, task.structure
+    n = len(geo.vertices)
     boundary = np.zeros(n, bool)
-    boundary[np.asarray(task["boundary"], np.int64)] = True
-    where = task["where"]
+    boundary[np.asarray(geo.boundary, np.int64)] = True
+    where = task.where
     thrust = None if isinstance(where, str) and where == "boundary" else \
-        thrust_point_indices(task["nodes"], task["loops"], where, task.get("outline"))
+        thrust_point_indices(geo.vertices, geo.loops, where, geo.outline)
     supports = support_conditions(boundary, thrust)
-    base = {"condition": task["condition"], "mass": None, "D": None, "governing": None, "deflection": None,
-            "utilisation": None, "buckling_factor": None, "evaluations": 0, "model": None,
-            "thrust_points": [] if thrust is None else thrust.tolist()}
+    base = SizingResult(task.condition, Status.OK, thrust_points=[] if thrust is None else thrust.tolist())
     try:
-        options = {"utilisation": task["utilisation"]} if task.get("utilisation", "linear") != "linear" else {}
-        problem = DesignProblem(task["nodes"], task["elements"], task["faces"], supports, t=task["thickness"],
-                                limits=Limits(deflection=task["deflection_limit"]), **options)
-        result = size_diameter(problem, D_max=task["D_max"])
+        options = {"utilisation": st.utilisation} if st.utilisation != "linear" else {}
+        problem = DesignProblem(geo.vertices, geo.edges, geo.faces, supports, t=st.thickness,
+                                limits=Limits(deflection=st.deflection_limit), **options)
+        result = size_diameter(problem, D_max=st.D_max)
     except MechanismError as exc:
-        return dict(base, status=f"mechanism: {exc}", seconds=time.perf_counter() - t0)
+        return dataclasses.replace(base, status=Status.MECHANISM, message=str(exc), seconds=time.perf_counter() - t0)
     ev = result.evaluation
-    values = {"deflection": ev.deflection, "utilisation": ev.utilisation,
-              "buckling_factor": ev.buckling_factor if math.isfinite(ev.buckling_factor) else None,
-              "evaluations": result.evaluations}
+    values = dict(deflection=ev.deflection, utilisation=ev.utilisation,
+                  buckling_factor=ev.buckling_factor if math.isfinite(ev.buckling_factor) else None,
+                  evaluations=result.evaluations,
+                  per_combination={k: (v if math.isfinite(v) else None) for k, v in ev.per_combination.items()})
     if not result.feasible:
         why = ", ".join(result.violated) or "a constraint"
-        return dict(base, **values, status=f"infeasible: {why} still fails at D_max = {task['D_max']:g} m",
-                    seconds=time.perf_counter() - t0)
-    return dict(base, **values, status="ok", mass=result.mass / 1e3, D=result.D, governing=result.governing,
-                model=_frame_model(problem, result.D, supports), seconds=time.perf_counter() - t0)
+        return dataclasses.replace(base, **values, status=Status.INFEASIBLE,
+                                   message=f"{why} still fails at D_max = {st.D_max:g} m",
+                                   seconds=time.perf_counter() - t0)
+    return dataclasses.replace(base, **values, mass=result.mass / 1e3, D=result.D, governing=result.governing,
+                               model=_frame_model(problem, result.D, supports), seconds=time.perf_counter() - t0)
 
 
 def _frame_model(problem, D: float, supports: np.ndarray) -> dict:
@@ -385,17 +471,18 @@ def _refusal(exc: TopofindError) -> dict:
     return {"error": str(exc).splitlines()[0] if str(exc) else exc.__class__.__name__}
 
 
-def geometry_stage(task: dict) -> dict:
-    """`run_geometry` as an executor task: ``{"result": ...}``, or ``{"error": why}`` when the design
-    is refused. A refusal travels back as text: an exception raised while handling another carries
-    it along, and that one (a lark parser state, say) may not pickle across processes."""
+def geometry_stage(task: GeometryTask) -> dict:
+    """`run_geometry` as an executor task: ``{"result": GeometryResult}``, or ``{"error": why}``
+    when the design is refused. A refusal travels back as text: an exception raised while
+    handling another carries it along, and that one (a lark parser state, say) may not pickle
+    across processes."""
     try:
         return {"result": run_geometry(task)}
     except TopofindError as exc:
         return _refusal(exc)
 
 
-def sizing_stage(task: dict) -> dict:
+def sizing_stage(task: SizingTask) -> dict:
     """`run_sizing` as an executor task (see `geometry_stage`)."""
     try:
         return {"result": run_sizing(task)}
@@ -406,16 +493,18 @@ def sizing_stage(task: dict) -> dict:
 # ---------------------------------------------------------------------------------------- tests
 
 
-def geometry_task_for_tests(start: dict, **overrides) -> dict:
-    """A small flat geometry task with the study defaults (for doctests and tests)."""
-    task = {
-        "start": start, "sequence": "", "rules_dirs": [], "source": {}, "target_length": 2.0,
-        "pattern": "quad", "relax_iterations": 5, "damping": 0.5, "planarity": "segments",
-        "conditions": {"M1": "boundary", "M3": "corners"},
-        "structure": {"thickness": 0.01, "deflection_limit": 0.06, "utilisation": "linear", "D_max": 1.0},
-    }
-    task.update(overrides)
-    return task
+@dataclass(frozen=True)
+class _TestTask(GeometryTask):
+    conditions: dict = field(default_factory=lambda: {"M1": "boundary", "M3": "corners"})
+    structure: Structure = Structure(thickness=0.01, deflection_limit=0.06, utilisation="linear", D_max=1.0)
 
 
-
+def geometry_task_for_tests(start: dict, **overrides):
+    """A small flat geometry task with the study defaults, and the ``conditions`` and
+    ``structure`` `sizing_task` reads (for doctests and tests)."""
+    base = dict(start=start, sequence="", rules_dirs=(), source={}, target_length=2.0, pattern="quad",
+                relax_iterations=5, damping=0.5, planarity="segments")
+    base.update(overrides)
+    if isinstance(base.get("structure"), dict):
+        base["structure"] = Structure(**base["structure"])
+    return _TestTask(**base)

@@ -5,20 +5,22 @@ medial-axis decomposition, or a file, renumbered if asked), then for each design
 (rules, dense mesh, relaxation, pattern, metrics) and, when it succeeds, one sizing task per support
 condition. Tasks go to any `concurrent.futures.Executor` as soon as their inputs exist; each result
 is cached under the content hash of its inputs (`cache`), so a second run, or a run after an
-interruption, recomputes only what changed. A design that fails keeps its record with the reason;
-nothing stops the others.
+interruption, recomputes only what changed, and two runs on one folder share their work. A design
+that fails (a sequence that does not apply, a rule the library does not know) keeps its record
+with the reason; nothing stops the others. The report is rebuilt only when its inputs changed.
 
 Output folder::
 
     designs/NAME/  coarse.json  pattern.json  metrics.json  frame-M1.json ...  design.json
     table.csv  table.md  gallery.png  som.png  report.html
-    .cache/    the stage results
+    .cache/    the stage results, and the digest of the report's inputs
 
 Every file is written atomically, and each design folder is swapped in whole.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import shutil
@@ -32,71 +34,50 @@ from pathlib import Path
 import numpy as np
 
 from topofind.errors import InputError, TopofindError
-from topofind.formats.atomic import UMASK
+from topofind.formats.atomic import UMASK, write_text_atomic
 
 from .cache import StageCache, content_hash, file_digest
-from .pipeline import geometry_stage, sizing_stage, sizing_task
+from .pipeline import GeometryTask, SizingTask, Structure, geometry_stage, rule_library, sizing_stage
+from .records import DesignRecord, GeometryResult, SizingResult, Status
+from .source import resolve_source
+from .source import start_topology as _start_topology
 from .study import Study
 
-__all__ = ["explore", "start_topology", "StudyOutcome"]
+__all__ = ["explore", "start_topology", "code_digest", "StudyOutcome"]
+
+#: seconds between two looks at the entries another run is computing
+POLL = 0.2
 
 
 @dataclass
 class StudyOutcome:
     """What `explore` did: the design records (study order), the files written, the counts of
-    stages computed and taken from the cache, and the wall-clock time."""
+    stages computed, taken from the cache and found damaged (recomputed), whether the report was
+    rebuilt, and the wall-clock time."""
 
-    records: list[dict]
+    records: list[DesignRecord]
     files: dict = field(default_factory=dict)
     computed: int = 0
     cached: int = 0
+    damaged: int = 0
+    report_rebuilt: bool = False
     seconds: float = 0.0
     summary: dict = field(default_factory=dict)
 
     @property
-    def failed(self) -> list[dict]:
-        return [r for r in self.records if r["status"] != "ok"]
+    def failed(self) -> list[DesignRecord]:
+        """The designs that are not complete (failed or partial)."""
+        return [r for r in self.records if r.status is not Status.OK]
 
 
 # ------------------------------------------------------------------------------ start topology
 
 
 def start_topology(study: Study):
-    """The coarse mesh every design starts from, and a phrase saying where it came from."""
-    from topofind.engine.examples import topology_0
-    from topofind.engine.relabel import relabel_like
-
-    if study.start:
-        from topofind.formats import read_mesh
-
-        mesh, origin = read_mesh(study.start), f"the coarse mesh {study.start}"
-    else:
-        from topofind.geometry.decomposition import decompose
-
-        if study.example == "british-museum":
-            from topofind.examples.british_museum import british_museum_domain, british_museum_surface
-
-            domain, surface = british_museum_domain(), british_museum_surface()
-        else:
-            from topofind.geometry.domain import load_domain
-
-            domain = load_domain(study.domain)
-            surface = None
-            if study.surface:
-                from topofind.geometry.surfaces import load_surface
-
-                surface = load_surface(study.surface)
-        dec = decompose(domain, spacing=study.spacing, surface=surface)
-        mesh = dec.mesh
-        origin = f"the medial axis of {study.example or Path(study.domain).name} ({dec.samples.spacing:.2f} m sampling)"
-    if study.renumber == "topology-0":
-        try:
-            mesh = relabel_like(mesh, topology_0())
-        except ValueError:
-            raise InputError(f"{study.path}: renumber = \"topology-0\": the start topology "
-                             f"({mesh.number_of_vertices()}/{mesh.number_of_edges()}/{mesh.number_of_faces()} V/E/F) "
-                             "is not an oriented copy of the built-in topology 0") from None
-        origin += ", renumbered onto topology 0"
+    """The coarse mesh every design of ``study`` starts from, and a phrase saying where it came from."""
+    source = resolve_source(**study.source)
+    mesh, _, origin = _start_topology(source, start=study.start, spacing=study.spacing, renumber=study.renumber,
+                                      where=f"{study.path}: renumber")
     return mesh, origin
 
 
@@ -128,23 +109,21 @@ def code_digest() -> str:
                          for p in paths})
 
 
-def _check_inputs(study: Study, rules_digest: str) -> None:
-    """Refuse, before any design runs, what every design shares: the rules (and the rules each
-    sequence names), the surface."""
+def _unknown_rules(study: Study, library) -> dict[str, str]:
+    """Per design, the refusal of a sequence naming a rule the library does not know (the design
+    fails alone: its row says why)."""
     from topofind.grammar.sequence import parse_sequence
 
-    from .pipeline import rule_library, surface_and_curves
-
-    library = rule_library(study.rules_dirs, rules_digest)
+    out = {}
     for d in study.designs:
         if not d.sequence:
             continue
-        for batch in parse_sequence(d.sequence).steps:
-            for step in batch.items:
-                if step.rule not in library:
-                    raise InputError(f"{study.path}: design {d.name}: unknown rule '{step.rule}' in "
-                                     f"{d.sequence!r} (known: {', '.join(sorted(library))})")
-    surface_and_curves(study.source)
+        names = [step.rule for batch in parse_sequence(d.sequence).steps for step in batch.items]
+        unknown = [n for n in dict.fromkeys(names) if n not in library]
+        if unknown:
+            out[d.name] = (f"unknown rule '{unknown[0]}' in {d.sequence!r} "
+                           f"(known: {', '.join(sorted(library))})")
+    return out
 
 
 def _sweep(folder: Path) -> None:
@@ -165,35 +144,25 @@ def _failure(exc: BaseException) -> str:
     return f"internal error {exc.__class__.__name__}{where}: {exc}"
 
 
-def _record(design, geometry: dict | None, sizing: dict, conditions: list[str], error: str | None) -> dict:
-    rec = {"design": design.name, "sequence": design.sequence, "status": "ok",
-           "C": None, "S": None, "L": None, "L_relative": None, "conditions": {}, "counts": {},
-           "coarse": None, "pattern": None, "files": {}, "seconds": {}}
-    for c in conditions:
-        rec[c] = None
+def _record(design, geometry: GeometryResult | None, sizing: dict, conditions: list[str],
+            error: str | None) -> DesignRecord:
     if error is not None or geometry is None:
-        rec["status"] = f"failed: {error}"
-        return rec
-    rec.update({k: geometry["metrics"][k] for k in ("C", "S", "L", "L_relative")})
-    rec["counts"] = geometry["counts"]
-    rec["coarse"] = geometry["drawing"]["coarse"]
-    rec["pattern"] = dict(geometry["drawing"]["pattern"], thrust_points={
-        c: s["thrust_points"] for c, s in sizing.items() if s.get("thrust_points")})
-    rec["seconds"]["geometry"] = round(geometry["seconds"], 3)
-    bad = []
+        return DesignRecord(design.name, design.sequence, Status.FAILED, error or "no geometry")
+    rec = DesignRecord(design.name, design.sequence, Status.OK, metrics=dict(geometry.metrics),
+                       counts=dict(geometry.counts), coarse=geometry.drawing["coarse"],
+                       seconds={"geometry": round(geometry.seconds, 3)})
+    missing = []
     for c in conditions:
         s = sizing.get(c)
         if s is None:
-            bad.append(f"{c} not run")
+            missing.append(f"{c} not run")
             continue
-        rec["conditions"][c] = {k: s[k] for k in ("status", "D", "governing", "deflection", "utilisation",
-                                                  "buckling_factor", "evaluations")}
-        rec[c] = s["mass"]
-        rec["seconds"][c] = round(s["seconds"], 3)
-        if s["status"] != "ok":
-            bad.append(f"{c} {s['status']}")
-    if bad:
-        rec["status"] = "partial: " + "; ".join(bad)
+        rec.conditions[c] = dataclasses.replace(s, model=None)
+        rec.seconds[c] = round(s.seconds, 3)
+    rec.pattern = dict(geometry.drawing["pattern"], thrust_points=rec.thrust_points)
+    rec = rec.with_outcome()
+    if missing:
+        rec.status, rec.message = Status.PARTIAL, "; ".join(missing + ([rec.message] if rec.message else []))
     return rec
 
 
@@ -217,36 +186,34 @@ def _jsonable(value):
     return value
 
 
-def _write_design(folder: Path, rec: dict, geometry: dict | None, sizing: dict) -> None:
+def _design_files(work: Path, rec: DesignRecord, geometry: GeometryResult, sizing: dict) -> dict:
+    _write_json(work / "coarse.json", _jsonable(geometry.coarse))
+    _write_json(work / "pattern.json", _jsonable({
+        "format": "topofind/pattern-result", "vertices": geometry.vertices, "faces": geometry.faces,
+        "singular": rec.pattern["singular"], "boundary": geometry.boundary,
+        "thrust_points": {c: s.thrust_points for c, s in sizing.items()}}))
+    _write_json(work / "metrics.json", _jsonable(dict(rec.metrics, per_face=geometry.per_face)))
+    files = {"coarse": "coarse.json", "pattern": "pattern.json", "metrics": "metrics.json"}
+    for c, s in sizing.items():
+        if s.model:
+            _write_json(work / f"frame-{c}.json", s.model)
+            files[f"frame-{c}"] = f"frame-{c}.json"
+    return files
+
+
+def _write_design(folder: Path, rec: DesignRecord, geometry: GeometryResult | None, sizing: dict) -> None:
     """Swap in the design's folder whole: written beside it, then renamed over it."""
-    target = folder / "designs" / rec["design"]
+    target = folder / "designs" / rec.design
     target.parent.mkdir(parents=True, exist_ok=True)
-    work = Path(tempfile.mkdtemp(prefix=f".{rec['design']}.", dir=target.parent))
+    work = Path(tempfile.mkdtemp(prefix=f".{rec.design}.", dir=target.parent))
     try:
         os.chmod(work, 0o777 & ~UMASK)  # mkdtemp makes 0700
-        files = {}
-        if geometry is not None:
-            _write_json(work / "coarse.json", _jsonable(geometry["coarse"]))
-            _write_json(work / "pattern.json", _jsonable({
-                "format": "topofind/pattern-result", "vertices": geometry["vertices"], "faces": geometry["faces"],
-                "singular": rec["pattern"]["singular"], "boundary": geometry["boundary"],
-                "thrust_points": {c: s.get("thrust_points", []) for c, s in sizing.items()}}))
-            _write_json(work / "metrics.json", _jsonable({
-                "C": rec["C"], "S": rec["S"], "L": rec["L"], "L_relative": rec["L_relative"],
-                "per_face": geometry["per_face"]}))
-            files.update(coarse="coarse.json", pattern="pattern.json", metrics="metrics.json")
-            for c, s in sizing.items():
-                if s.get("model"):
-                    _write_json(work / f"frame-{c}.json", s["model"])
-                    files[f"frame-{c}"] = f"frame-{c}.json"
-        rec["files"] = {k: f"designs/{rec['design']}/{v}" for k, v in files.items()}
-        # the drawings' arrays are in coarse.json and pattern.json already
-        saved = {k: v for k, v in rec.items() if k not in ("coarse", "pattern")}
-        saved["thrust_points"] = (rec.get("pattern") or {}).get("thrust_points", {})
-        _write_json(work / "design.json", _jsonable(saved))
+        files = _design_files(work, rec, geometry, sizing) if geometry is not None else {}
+        rec.files = {k: f"designs/{rec.design}/{v}" for k, v in files.items()}
+        _write_json(work / "design.json", _jsonable(rec.to_dict()))
         old = None
         if target.exists():
-            old = target.with_name(f".{rec['design']}.old.{time.time_ns()}")
+            old = target.with_name(f".{rec.design}.old.{time.time_ns()}")
             target.rename(old)
         work.rename(target)
         if old is not None:
@@ -257,6 +224,190 @@ def _write_design(folder: Path, rec: dict, geometry: dict | None, sizing: dict) 
 
 
 # ---------------------------------------------------------------------------------- the study
+
+
+def _tasks(study: Study, quick: bool, start_dict: dict, rules_digest: str) -> dict[str, GeometryTask]:
+    settings = study.settings(quick)
+    return {d.name: GeometryTask(
+        start=start_dict, sequence=d.sequence, rules_dirs=tuple(study.rules_dirs), rules_digest=rules_digest,
+        source=study.source, target_length=settings["target_length"], density=settings["density"],
+        pattern=study.pattern, relax_iterations=study.relax_iterations, damping=study.damping,
+        planarity=study.planarity) for d in study.designs}
+
+
+class _Run:
+    """The scheduling of one study run: stages submitted as their inputs exist, results cached,
+    entries another run is computing waited for (their locks polled)."""
+
+    def __init__(self, study: Study, folder: Path, executor, cache: StageCache, tasks: dict, context: dict,
+                 *, fresh: bool, progress, refused: dict):
+        self.study, self.folder, self.executor, self.cache, self.fresh = study, folder, executor, cache, fresh
+        self.tasks, self.progress = tasks, progress
+        self.conditions = study.condition_names
+        self.structure = Structure(study.thickness, study.deflection_limit, study.utilisation, study.D_max)
+        self.gkeys = {name: content_hash({"stage": "geometry", **context, **t.key_fields()}) for name, t in tasks.items()}
+        self.by_name = {d.name: d for d in study.designs}
+        self.geometry: dict[str, GeometryResult] = {}
+        self.errors: dict[str, str] = dict(refused)
+        self.sizing: dict[str, dict] = {d.name: {} for d in study.designs}
+        self.records: dict[str, DesignRecord] = {}
+        self.pending: dict = {}  # future -> (kind, design, condition, key)
+        self.waiting: dict = {}  # key -> (kind, design, condition): another run computes it
+        self.computed = self.cached = 0
+
+    # -- helpers
+    def note(self, stage, name, status):
+        if self.progress is not None:
+            self.progress(stage, name, status)
+
+    def skey(self, name, c):
+        return content_hash({"stage": "sizing", "geometry": self.gkeys[name], "condition": c,
+                             "where": self.study.conditions[c], "structure": self.structure})
+
+    def lookup(self, kind, key):
+        read = GeometryResult.from_dict if kind == "geometry" else SizingResult.from_dict
+        return None if self.fresh else self.cache.get(key, kind, read)
+
+    def finish_if_complete(self, name):
+        if name in self.records or (name not in self.errors and len(self.sizing[name]) < len(self.conditions)):
+            return
+        rec = _record(self.by_name[name], self.geometry.get(name), self.sizing[name], self.conditions,
+                      self.errors.get(name))
+        _write_design(self.folder, rec, self.geometry.get(name), self.sizing[name])  # sets its files
+        self.records[name] = rec
+
+    # -- stages
+    def start(self, kind, name, c, key):
+        """Take the stage from the cache, or compute it (its entry locked), or wait for the run
+        that is computing it."""
+        hit = self.lookup(kind, key)
+        if hit is None and self.cache.claim(key):
+            hit = self.lookup(kind, key)  # finished by another run between the two looks?
+            if hit is None:
+                if kind == "geometry":
+                    fut = self.executor.submit(geometry_stage, self.tasks[name])
+                else:
+                    fut = self.executor.submit(sizing_stage, SizingTask(c, self.study.conditions[c], self.geometry[name],
+                                                                          self.structure))
+                self.pending[fut] = (kind, name, c, key)
+                return
+        if hit is None:
+            self.waiting[key] = (kind, name, c)
+            return
+        self.cache.release(key)
+        self.cached += 1
+        self.note(c or "geometry", name, "cached")
+        self.accept(kind, name, c, hit)
+
+    def accept(self, kind, name, c, result):
+        if kind == "geometry":
+            self.geometry[name] = result
+            for cc in self.conditions:
+                self.start("sizing", name, cc, self.skey(name, cc))
+        else:
+            self.sizing[name][c] = result
+        self.finish_if_complete(name)
+
+    def done(self, fut):
+        kind, name, c, key = self.pending.pop(fut)
+        exc = fut.exception()
+        if isinstance(exc, BrokenExecutor):  # a worker died: the others' work is lost too
+            raise InputError(f"a worker process died ({exc.__class__.__name__}); the finished stages are "
+                             f"cached in {self.folder / '.cache'}: run again to resume") from None
+        out = fut.result() if exc is None else {"error": _failure(exc)}
+        if "error" in out:
+            self.cache.release(key)
+            if kind == "geometry":
+                self.errors[name] = out["error"]
+                for stage in ["geometry", *self.conditions]:
+                    self.note(stage, name, "failed")
+                self.finish_if_complete(name)
+                return
+            out = {"result": SizingResult(c, Status.FAILED, out["error"])}
+        else:
+            self.cache.put(key, kind, out["result"].to_dict())
+            self.cache.release(key)
+            self.computed += 1
+        result = out["result"]
+        self.note(c or "geometry", name, "done" if kind == "geometry" or result.ok else "failed")
+        self.accept(kind, name, c, result)
+
+    def poll_waiting(self):
+        for key, (kind, name, c) in list(self.waiting.items()):
+            if self.cache.claim(key):
+                del self.waiting[key]
+                self.start(kind, name, c, key)
+
+    def run(self):
+        try:
+            for d in self.study.designs:
+                if d.name in self.errors:
+                    for stage in ["geometry", *self.conditions]:
+                        self.note(stage, d.name, "failed")
+                    self.finish_if_complete(d.name)
+                else:
+                    self.start("geometry", d.name, None, self.gkeys[d.name])
+            while self.pending or self.waiting:
+                if self.pending:
+                    finished, _ = wait(list(self.pending), timeout=POLL if self.waiting else None,
+                                       return_when=FIRST_COMPLETED)
+                    for fut in finished:
+                        self.done(fut)
+                else:
+                    time.sleep(POLL)
+                self.poll_waiting()
+        except BaseException:
+            for fut in self.pending:
+                fut.cancel()
+            raise
+        finally:
+            self.cache.release_all()
+        return [self.records[d.name] for d in self.study.designs]  # every design ends as a record
+
+
+def _open_folder(folder: Path):
+    """Create the output folder and take the run's shared lock; sweep what a killed run left
+    half-written only when no other run is using the folder."""
+    import fcntl
+
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / ".cache").mkdir(exist_ok=True)
+        fd = os.open(folder / ".cache" / "runs.lock", os.O_RDWR | os.O_CREAT, 0o666)
+    except OSError as exc:
+        raise InputError(f"output folder {folder}: {exc.strerror or exc}") from None
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        _sweep(folder)  # alone on the folder: what is half-written was left by a dead run
+    except OSError:
+        pass
+    fcntl.flock(fd, fcntl.LOCK_SH)
+    return fd
+
+
+#: summary keys that change from run to run without changing the report's content
+_VOLATILE = ("seconds", "workers", "computed", "cached", "damaged")
+REPORT_FILES = ("table.csv", "table.md", "gallery.png", "som.png", "report.html")
+
+
+def _report(folder: Path, records: list[DesignRecord], summary: dict, code: str) -> tuple[dict, bool]:
+    """Write the report unless its inputs (records, summary, code) are those of the report in
+    ``folder`` already: ``(files, rebuilt)``."""
+    state = folder / ".cache" / "report.json"
+    digest = content_hash({"records": [r.to_dict(drawings=True) for r in records], "code": code,
+                           "summary": {k: v for k, v in summary.items() if k not in _VOLATILE}})
+    files = {name: folder / name for name in REPORT_FILES}
+    try:
+        same = json.loads(state.read_text(encoding="utf-8")).get("digest") == digest
+    except (OSError, ValueError, AttributeError):
+        same = False
+    if same and all(p.is_file() for p in files.values()):
+        return files, False
+    from .report import write_report
+
+    files = write_report(folder, records, summary)
+    write_text_atomic(state, json.dumps({"digest": digest}))
+    return files, True
 
 
 def explore(study: Study, output, executor, *, quick: bool = False, progress=None, fresh: bool = False,
@@ -272,142 +423,44 @@ def explore(study: Study, output, executor, *, quick: bool = False, progress=Non
     progress : callable ``(stage, design, status)``, optional; ``stage`` is ``"geometry"`` or a
         condition name, ``status`` ``"cached"``, ``"done"`` or ``"failed"``
     fresh : ignore the cache (results are still stored)
-    report : write table.csv, table.md, gallery.png, som.png and report.html
+    report : write table.csv, table.md, gallery.png, som.png and report.html (when their inputs
+        changed)
 
     Raises
     ------
     InputError
-        When the start topology cannot be built (the designs cannot start).
+        When the start topology cannot be built or the rules do not load (no design can start).
     """
-    t0 = time.perf_counter()
-    folder = Path(output)
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        _sweep(folder)
-    except OSError as exc:
-        raise InputError(f"output folder {folder}: {exc.strerror or exc}") from None
-    cache = StageCache(folder / ".cache")
     from topofind.formats.topofind_json import mesh_to_dict
 
-    rules = _rule_digests(study)
-    rules_digest = content_hash(rules)
-    _check_inputs(study, rules_digest)
-    start, origin = start_topology(study)
-    start_dict = mesh_to_dict(start)
-    conditions = study.condition_names
-    files = {k: file_digest(v) for k, v in (("domain", study.domain), ("surface", study.surface)) if v}
-    context = {"code": code_digest(), "rules": rules, "files": files}
-    settings = study.settings(quick)
-    tasks, gkeys = {}, {}
-    for d in study.designs:
-        task = {
-            "start": start_dict, "sequence": d.sequence, "rules_dirs": study.rules_dirs,
-            "rules_digest": rules_digest, "source": study.source,
-            "target_length": settings["target_length"], "density": settings["density"], "pattern": study.pattern,
-            "relax_iterations": study.relax_iterations,
-            "damping": study.damping, "planarity": study.planarity, "conditions": study.conditions,
-            "structure": {"thickness": study.thickness, "deflection_limit": study.deflection_limit,
-                          "utilisation": study.utilisation, "D_max": study.D_max},
-        }
-        tasks[d.name] = task
-        gkeys[d.name] = content_hash({"stage": "geometry", **context,
-                                      **{k: v for k, v in task.items() if k not in ("structure", "rules_dirs", "conditions")}})
-    geometry: dict[str, dict | None] = {}
-    errors: dict[str, str] = {}
-    sizing: dict[str, dict] = {d.name: {} for d in study.designs}
-    records: dict[str, dict] = {}
-    pending: dict = {}
-    outcome = StudyOutcome(records=[])
-    by_name = {d.name: d for d in study.designs}
-
-    def note(stage, name, status):
-        if progress is not None:
-            progress(stage, name, status)
-
-    def skey(name, c):
-        t = tasks[name]
-        return content_hash({"stage": "sizing", "geometry": gkeys[name], "condition": c,
-                             "where": t["conditions"][c], "structure": t["structure"]})
-
-    def finish_if_complete(name):
-        if name in records or (name not in errors and len(sizing[name]) < len(conditions)):
-            return
-        records[name] = _record(by_name[name], geometry.get(name), sizing[name], conditions, errors.get(name))
-        _write_design(folder, records[name], geometry.get(name), sizing[name])  # sets its "files"
-
-    def geometry_ready(name, g):
-        geometry[name] = g
-        for c in conditions:
-            k = skey(name, c)
-            hit = None if fresh else cache.get(k)
-            if hit is not None:
-                sizing[name][c] = hit
-                outcome.cached += 1
-                note(c, name, "cached")
-            else:
-                pending[executor.submit(sizing_stage, sizing_task(g, c, tasks[name]))] = ("sizing", name, c, k)
-        finish_if_complete(name)
-
+    t0 = time.perf_counter()
+    folder = Path(output)
+    lock = _open_folder(folder)
     try:
-        for d in study.designs:
-            hit = None if fresh else cache.get(gkeys[d.name])
-            if hit is not None:
-                outcome.cached += 1
-                note("geometry", d.name, "cached")
-                geometry_ready(d.name, hit)
-            else:
-                pending[executor.submit(geometry_stage, tasks[d.name])] = ("geometry", d.name, None, gkeys[d.name])
-        while pending:
-            finished, _ = wait(list(pending), return_when=FIRST_COMPLETED)
-            for fut in finished:
-                kind, name, c, key = pending.pop(fut)
-                exc = fut.exception()
-                if isinstance(exc, BrokenExecutor):  # a worker died: the others' work is lost too
-                    raise InputError(f"a worker process died ({exc.__class__.__name__}); the finished stages are "
-                                     f"cached in {folder / '.cache'}: run again to resume") from None
-                out = fut.result() if exc is None else {"error": _failure(exc)}
-                if kind == "geometry":
-                    if "error" in out:
-                        errors[name] = out["error"]
-                        note("geometry", name, "failed")
-                        for cc in conditions:
-                            note(cc, name, "failed")
-                        finish_if_complete(name)
-                        continue
-                    result = out["result"]
-                    cache.put(key, result)
-                    outcome.computed += 1
-                    note("geometry", name, "done")
-                    geometry_ready(name, result)
-                else:
-                    if "error" in out:
-                        result = {"condition": c, "status": f"failed: {out['error']}", "mass": None, "D": None,
-                                  "governing": None, "deflection": None, "utilisation": None,
-                                  "buckling_factor": None, "evaluations": 0, "model": None, "seconds": 0.0}
-                    else:
-                        result = out["result"]
-                        cache.put(key, result)
-                        outcome.computed += 1
-                    sizing[name][c] = result
-                    note(c, name, "done" if result["status"] == "ok" else "failed")
-                    finish_if_complete(name)
-    except BaseException:
-        for fut in pending:
-            fut.cancel()
-        raise
-    outcome.records = [records[d.name] for d in study.designs]  # every design ends as a record
-    outcome.seconds = time.perf_counter() - t0
-    outcome.summary = {
-        "name": study.name, "metrics": study.metric_names,
-        "units": {"C": "-", "S": "-", "L": "m", **{c: "t" for c in conditions}},
-        "reference": study.reference, "origin": origin, "quick": quick,
-        "settings": dict(study.settings(quick), designs=len(study.designs)),
-        "seconds": round(outcome.seconds, 1), "workers": executor_description,
-        "computed": outcome.computed, "cached": outcome.cached,
-    }
-    if report:
-        from .report import write_report
-
-        outcome.files = write_report(folder, outcome.records, outcome.summary)
+        cache = StageCache(folder / ".cache")
+        rules = _rule_digests(study)
+        rules_digest = content_hash(rules)
+        refused = _unknown_rules(study, rule_library(study.rules_dirs, rules_digest))
+        resolve_source(**study.source)  # a surface that does not read stops every design: say so first
+        start, origin = start_topology(study)
+        files = {k: file_digest(v) for k, v in (("domain", study.domain), ("surface", study.surface)) if v}
+        code = code_digest()
+        tasks = _tasks(study, quick, mesh_to_dict(start), rules_digest)
+        run = _Run(study, folder, executor, cache, tasks, {"code": code, "rules": rules, "files": files},
+                   fresh=fresh, progress=progress, refused=refused)
+        outcome = StudyOutcome(records=run.run(), computed=run.computed, cached=run.cached, damaged=cache.damaged)
         outcome.seconds = time.perf_counter() - t0
-    return outcome
+        outcome.summary = {
+            "name": study.name, "metrics": study.metric_names,
+            "units": {"C": "-", "S": "-", "L": "m", **{c: "t" for c in study.condition_names}},
+            "reference": study.reference, "origin": origin, "quick": quick,
+            "settings": dict(study.settings(quick), designs=len(study.designs)),
+            "seconds": round(outcome.seconds, 1), "workers": executor_description,
+            "computed": outcome.computed, "cached": outcome.cached, "damaged": outcome.damaged,
+        }
+        if report:
+            outcome.files, outcome.report_rebuilt = _report(folder, outcome.records, outcome.summary, code)
+            outcome.seconds = time.perf_counter() - t0
+        return outcome
+    finally:
+        os.close(lock)
