@@ -167,13 +167,17 @@ def _unpack(blob: bytes, key: str, kind: str):
 class StageCache:
     """A folder of stage results, one verified entry per key (see the module docstring).
 
-    ``damaged`` counts the entries found damaged (and so recomputed) by this instance.
+    ``damaged`` counts the entries found damaged (and so recomputed) by this instance, each once.
     """
 
     def __init__(self, folder):
         self.folder = Path(folder)
-        self.damaged = 0
+        self._damaged: set[str] = set()
         self._locks: dict[str, int] = {}
+
+    @property
+    def damaged(self) -> int:
+        return len(self._damaged)
 
     def _path(self, key: str) -> Path:
         return self.folder / key[:2] / f"{key}.entry"
@@ -187,13 +191,13 @@ class StageCache:
         except FileNotFoundError:
             return None
         except OSError:
-            self.damaged += 1
+            self._damaged.add(key)
             return None
         try:
             value = _unpack(blob, key, kind)
             return read(value) if read is not None else value
         except (DamagedEntry, ValueError, KeyError, TypeError, IndexError, AttributeError):
-            self.damaged += 1
+            self._damaged.add(key)
             return None
 
     def put(self, key: str, kind: str, value) -> None:
