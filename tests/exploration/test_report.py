@@ -325,3 +325,21 @@ def test_write_report_writes_the_five_files(tmp_path):
     assert is_png(out["gallery.png"]) and is_png(out["som.png"])
     assert sorted(p.name for p in (tmp_path / "study").iterdir()) == sorted(out)  # no temporaries
     assert "failed: relaxation diverged" in out["report.html"].read_text(encoding="utf-8")
+
+
+def test_values_within_1e_12_share_a_rank_and_numerical_zero_shows_as_zero():
+    assert rank_values([1000.0, 1000.0 + 1e-10, 999.0]) == [2, 2, 1]
+    assert rank_values([1e-17, -2e-17, 3e-17, 0.5]) == [1, 1, 1, 4]
+    assert rank_values([0.010, 0.0100001]) == [1, 2]  # a real difference still ranks
+    recs = [record(i, C=c) for i, c in enumerate([1e-17, -3e-17, 2e-17])]
+    rows = table_rows(table_markdown(recs, ["C"]))
+    assert [rows[str(i)] for i in range(3)] == [["0.000 (1)"]] * 3
+
+
+def test_the_map_does_not_normalise_numerical_zero():
+    from topofind.exploration.report import complete_designs
+
+    recs = [record(i, C=c, M1=700.0 + i) for i, c in enumerate([1e-17, 3e-17, 2e-17, 0.0])]
+    data, labels = complete_designs(recs, ["C", "M1"])
+    assert labels == ["0", "1", "2", "3"]
+    assert (data[:, 0] == 0.0).all() and data[:, 1].tolist() == [700.0, 701.0, 702.0, 703.0]

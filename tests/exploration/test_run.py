@@ -201,7 +201,7 @@ def test_a_domain_without_a_surface(tmp_path):
     from pathlib import Path
 
     shutil.copy(Path(__file__).parents[1] / "data" / "domains" / "l_shape.json", tmp_path / "l.json")
-    (tmp_path / "s.toml").write_text('[study]\ndomain = "l.json"\n[densify]\ndensity = 3\n'
+    (tmp_path / "s.toml").write_text('[study]\ndomain = "l.json"\nsurface = "flat"\n[densify]\ndensity = 3\n'
                                      '[structure]\nthickness = 0.01\nD_max = 1.0\n'
                                      '[structure.conditions]\nM1 = "boundary"\nM3 = "corners"\n'
                                      '[[design]]\nname = "l"\n')

@@ -108,9 +108,9 @@ def test_refusals(text, expected):
 def test_paths_are_relative_to_the_study_file(tmp_path):
     (tmp_path / "mesh.json").write_text("{}")
     study = tmp_path / "s.toml"
-    study.write_text('[study]\nstart = "mesh.json"\n[[design]]\nname = "a"\n')
+    study.write_text('[study]\nstart = "mesh.json"\nsurface = "flat"\n[[design]]\nname = "a"\n')
     assert load_study(study).start == str((tmp_path / "mesh.json").resolve())
-    study.write_text('[study]\nstart = "missing.json"\n[[design]]\nname = "a"\n')
+    study.write_text('[study]\nstart = "missing.json"\nsurface = "flat"\n[[design]]\nname = "a"\n')
     with pytest.raises(InputError, match=r"s.toml:2: \[study\] start = 'missing.json': no such file"):
         load_study(study)
 
@@ -119,3 +119,21 @@ def test_plan_points_as_thrust():
     s = parse_study(MINIMAL + '[structure.conditions]\nM1 = "boundary"\nends = [[0, -51.1], [0, 46]]\n', "s.toml")
     assert s.conditions == {"M1": "boundary", "ends": [[0.0, -51.1], [0.0, 46.0]]}
     assert s.metric_names == ["C", "S", "L", "M1", "ends"]
+
+
+def test_a_study_without_a_surface_says_flat_or_is_refused(tmp_path):
+    (tmp_path / "mesh.json").write_text("{}")
+    study = tmp_path / "s.toml"
+    study.write_text('[study]\nstart = "mesh.json"\n[[design]]\nname = "a"\n')
+    with pytest.raises(InputError, match=r's.toml:1: \[study\] gives no surface: .* surface = "flat"'):
+        load_study(study)
+    study.write_text('[study]\nstart = "mesh.json"\nsurface = "flat"\n[[design]]\nname = "a"\n')
+    flat = load_study(study)
+    assert flat.flat and flat.surface is None and flat.source == {}
+    assert "example" in refusal('[study]\nexample = "british-museum"\nsurface = "flat"\n[[design]]\nname = "0"\n')
+
+
+def test_condition_names_only_dodge_the_tables_columns():
+    """Conditions are a nested mapping of the record: only the CSV's column scheme limits their names."""
+    s = parse_study(MINIMAL + '[structure.conditions]\ncounts = "boundary"\nseconds = "corners"\n', "s.toml")
+    assert s.condition_names == ["counts", "seconds"]

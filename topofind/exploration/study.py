@@ -2,7 +2,8 @@
 
 ::
 
-    [study]        name, example | domain (+ surface) | start, renumber, spacing, rules_dirs, reference
+    [study]        name, example | domain | start, surface (a file, or "flat"), renumber, spacing,
+                   rules_dirs, reference
     [densify]      target_length | density, quick_target_length
     [pattern]      operator
     [relax]        iterations, damping
@@ -11,7 +12,8 @@
     [structure.conditions]   NAME = "boundary" | "corners" | "corners+midpoints" | [[x, y], ...]
     [[design]]     name, sequence        (one table per design)
 
-The shipped `british-museum-study.toml` is the paper's study and documents every key. Unknown
+The shipped `british-museum-study.toml` is the paper's study and documents every key. A study
+with a domain or a start mesh names its surface, or says ``surface = "flat"``. Unknown
 keys, wrong types and bad values are refused with the file, the line and the key; paths are
 relative to the study file.
 
@@ -68,10 +70,12 @@ NAMED_THRUST = ("boundary", "corners", "corners+midpoints")
 DEFAULT_CONDITIONS = {"M1": "boundary", "M2": "corners+midpoints", "M3": "corners"}
 MAX_NAME = 100
 NAME = r"[A-Za-z0-9][A-Za-z0-9_.\-]{0,%d}" % (MAX_NAME - 1)
-#: the table's own columns: a support condition may not take these names
-RESERVED = ("C", "S", "L", "L_relative", "design", "sequence", "status", "conditions", "counts", "coarse",
-            "pattern", "files", "seconds")
+#: the CSV's own columns: a support condition names a column too (its mass), so it may not take
+#: these names, nor start like a per-condition column (the record keeps conditions apart already)
+RESERVED = ("C", "S", "L", "L_relative", "design", "status")
 RESERVED_PREFIXES = ("D_", "governing_", "deflection_", "utilisation_", "buckling_factor_", "status_")
+#: ``surface = "flat"``: a study without a surface says so (else a forgotten surface runs flat unseen)
+FLAT = "flat"
 
 
 @dataclass(frozen=True)
@@ -91,7 +95,8 @@ class Study:
     designs: list[Design]
     example: str | None = None
     domain: str | None = None
-    surface: str | None = None
+    surface: str | None = None  # a file; None with `flat` or an example
+    flat: bool = False
     start: str | None = None
     renumber: str = "none"
     spacing: float | None = None
@@ -221,6 +226,12 @@ def parse_study(text: str, source: str = "<study>", base: Path | None = None) ->
     for key, allowed in (("renumber", RENUMBER), ("reference", REFERENCES)):
         if key in study_keys and study_keys[key] not in allowed:
             raise err(key, f"[study] {key} = {study_keys[key]!r}: expected one of {', '.join(allowed)}")
+    if "example" not in study_keys and "surface" not in study_keys:
+        raise errors.at(("study",), None, None, "[study] gives no surface: name a surface file, or say "
+                        f'surface = "{FLAT}" for a flat study')
+    if study_keys.get("surface") == FLAT:
+        del study_keys["surface"]
+        study_keys["flat"] = True
     base = Path(base) if base is not None else Path.cwd()
     for key in ("domain", "surface", "start"):
         if key in study_keys:
