@@ -67,19 +67,40 @@ def test_the_british_museum_study_at_the_quick_density(tmp_path, capsys):
     assert len(design12["thrust_points"]["M3"]) == 4
     assert len(design12["thrust_points"]["M2"]) == 8
     assert "Spearman" in (out / "report.html").read_text()
+    for i in range(16):  # one truth per design: the frame files reproduce every record
+        frame_agrees_with_the_record(out / "designs" / str(i), capsys)
+
+
+def frame_agrees_with_the_record(folder, capsys):
+    """``topofind frame`` on every frame file of a design reproduces its design.json (1e-9 relative)."""
+    record = json.loads((folder / "design.json").read_text())
+    for c, s in record["conditions"].items():
+        if s["status"] != "ok":
+            continue
+        capsys.readouterr()
+        assert main(["frame", str(folder / f"frame-{c}.json"), "--json"]) == 0
+        out = json.loads(capsys.readouterr().out)
+        assert out["mass"] / 1e3 == pytest.approx(s["mass"], rel=1e-9), c
+        assert out["deflection"] == pytest.approx(s["deflection"], rel=1e-9), c
+        assert out["utilisation"] == pytest.approx(s["utilisation"], rel=1e-9), c
+        assert out["buckling_factor"] == pytest.approx(s["buckling_factor"], rel=1e-9), c
+        assert out["deflection"] <= out["deflection_limit"] * (1 + 1e-9)
+        sls = [v["deflection"] for k, v in out["combinations"].items() if k.startswith("SLS")]
+        assert max(sls) == out["deflection"] and len(out["combinations"]) == 10
+        for k, v in s["per_combination"].items():  # every combination as sizing saw it
+            name, _, what = k.partition(" ")
+            what = {"": "deflection", "buckling": "buckling_factor"}.get(what, what)
+            assert out["combinations"][name][what] == pytest.approx(v, rel=1e-9), (c, k)
 
 
 def test_every_design_writes_a_frame_model_that_topofind_frame_reads(tmp_path, capsys):
     write_study(tmp_path, designs=[("plain", "")])
     out = tmp_path / "out"
     assert main(["explore", str(tmp_path / "study.toml"), "-o", str(out), "--executor", "serial"]) == 0
-    record = json.loads((out / "designs" / "plain" / "design.json").read_text())
-    capsys.readouterr()
-    assert main(["frame", str(out / "designs" / "plain" / "frame-M1.json"), "--json"]) == 0
-    result = json.loads(capsys.readouterr().out)
-    # the model is the sized design under ULS0: its mass is the design's M1
-    assert result["mass"] / 1e3 == pytest.approx(record["M1"], rel=1e-9)
-    assert result["buckling_factor"] > 1
+    frame_agrees_with_the_record(out / "designs" / "plain", capsys)
+    assert main(["frame", str(out / "designs" / "plain" / "frame-M1.json")]) == 0
+    text = capsys.readouterr().out
+    assert "SLS0: deflection" in text and "ULS4: utilisation" in text and "(limit 60 mm)" in text
 
 
 def test_the_progress_bar_counts_designs_and_stages():

@@ -98,10 +98,16 @@ def test_sizing_reports_the_governing_constraint_and_the_mass():
     assert out.status is Status.OK and out.mass > 0
     assert out.deflection <= 0.06 + 1e-9 and out.utilisation <= 1 + 1e-9
     assert out.model["section"]["D"] == pytest.approx(out.D)
-    # the frame model written for the design holds its supports and ULS0 loads
+    # the frame model written for the design holds its supports and what sizing checked: the seven
+    # load cases (self-weight as a multiple of the beams' weight, in G), the ten combinations, the limit
     assert len(out.model["supports"]) == len(geo.boundary)
-    total = sum(row[3] for row in out.model["loads"])
-    assert total < 0
+    cases = {c["name"]: c for c in out.model["load_cases"]}
+    assert list(cases) == ["G", "G'", "S0", "S1", "S2", "S3", "S4"]
+    assert cases["G"]["self_weight"] == 1.0 and cases["G"]["loads"] == [] and out.model["loads"] == []
+    assert sum(row[3] for row in cases["S0"]["loads"]) == pytest.approx(-1e3 * 12 * 8)  # 1 kN/m² on the plan
+    assert [c["name"] for c in out.model["combinations"]] == [f"SLS{i}" for i in range(5)] + [f"ULS{i}" for i in range(5)]
+    assert out.model["combinations"][5]["factors"] == {"G": 1.35, "G'": 1.35, "S0": 1.5}
+    assert out.model["checks"]["deflection_limit"] == 0.06
 
 
 def test_no_feasible_diameter_is_reported_infeasible():

@@ -14,6 +14,19 @@
 Node indices are 0-based. Rows for the same node are merged (supports) or added (loads). Any other
 key is an error, and every error names the key (and row) at fault.
 
+A sized design's model (a study's ``frame-M1.json``, ...) also carries what sizing checked, so
+that `topofind frame` reproduces the design's record (`DesignChecks`)::
+
+     "load_cases": [{"name": "G", "self_weight": 1.0, "loads": [[node, Fx, ...], ...]}, ...],
+     "combinations": [{"name": "SLS0", "factors": {"G": 1.0, "G'": 1.0, "S0": 1.0}}, ...],
+     "checks": {"deflection_limit": 0.06, "deflection": "norm", "utilisation": "linear",
+                "buckling_curve": "a"}
+
+``self_weight`` is the multiple of the beams' own weight ρ g A(D) the case holds, applied as a
+uniform load along each beam (as sizing applies it); ``loads`` the case's other nodal loads. A
+combination named ``SLS…`` is checked for deflection, one named ``ULS…`` for utilisation and
+buckling.
+
 Examples
 --------
 >>> m = parse_frame_model({"nodes": [[0, 0, 0], [2, 0, 0]], "elements": [[0, 1]],
@@ -35,6 +48,7 @@ from __future__ import annotations
 
 import math
 import os
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -43,9 +57,12 @@ from topofind.errors import InputError
 from .frame import FrameModel
 from .sections import CHS, S355, Material
 
-__all__ = ["MODEL_KEYS", "parse_frame_model", "read_frame_model", "frame_model_to_dict", "write_frame_model"]
+__all__ = ["MODEL_KEYS", "DesignChecks", "parse_frame_model", "parse_design_checks", "read_frame_model",
+           "read_frame_file", "frame_model_to_dict", "design_checks_to_dict", "evaluate_design_checks",
+           "write_frame_model"]
 
 MODEL_KEYS = ("nodes", "elements", "section", "material", "supports", "loads")
+CHECK_KEYS = ("load_cases", "combinations", "checks")
 REQUIRED = ("nodes", "elements", "section")
 SECTION_KEYS = ("D", "t")
 MATERIAL_KEYS = ("E", "G", "rho", "fy")
@@ -100,7 +117,7 @@ def parse_frame_model(data, source: str = "model") -> FrameModel:
     where = source
     if not isinstance(data, dict):
         raise InputError(f"{where}: expected a JSON object with keys {', '.join(MODEL_KEYS)}")
-    _keys(data, MODEL_KEYS, REQUIRED, where)
+    _keys({k: v for k, v in data.items() if k not in CHECK_KEYS}, MODEL_KEYS, REQUIRED, where)
     nodes = _rows(data["nodes"], "nodes", 3, where, "nnn")
     if not nodes:
         raise InputError(f"{where}: nodes: expected at least one node")
@@ -137,12 +154,118 @@ def parse_frame_model(data, source: str = "model") -> FrameModel:
 
 def read_frame_model(path: str | os.PathLike) -> FrameModel:
     """Read a frame model JSON file (see the module docstring for the format)."""
+    return read_frame_file(path)[0]
+
+
+def read_frame_file(path: str | os.PathLike):
+    """Read a frame model JSON file: ``(FrameModel, DesignChecks or None)``."""
     from topofind.formats.readers import load_json
 
-    return parse_frame_model(load_json(path, "frame model file", style="plain"), str(path))
+    data = load_json(path, "frame model file", style="plain")
+    model = parse_frame_model(data, str(path))
+    return model, parse_design_checks(data, model, str(path))
 
 
-def frame_model_to_dict(model: FrameModel) -> dict:
+@dataclass(frozen=True)
+class DesignChecks:
+    """What sizing checked a design's frame for: its load cases (`LoadCases`: nodal loads, the
+    self-weight multiple per case, the combinations), the SLS deflection limit and measure, the
+    ULS utilisation check and buckling curve."""
+
+    cases: object
+    deflection_limit: float = 0.060
+    deflection: str = "norm"
+    utilisation: str = "linear"
+    buckling_curve: str = "a"
+
+
+def _case_rows(nodal: np.ndarray) -> list:
+    F = nodal.reshape(-1, 6)
+    return [[int(i), *F[i].tolist()] for i in np.flatnonzero((F != 0).any(axis=1))]
+
+
+def design_checks_to_dict(checks: DesignChecks) -> dict:
+    """The JSON keys of ``checks`` (see the module docstring), to add to the model's dict."""
+    c = checks.cases
+    return {
+        "load_cases": [{"name": name, "self_weight": float(c.self_weight[k]), "loads": _case_rows(c.nodal[:, k])}
+                       for k, name in enumerate(c.names)],
+        "combinations": [{"name": name, "factors": {c.names[k]: float(f) for k, f in enumerate(row) if f != 0}}
+                         for name, row in zip(c.combination_names, c.combinations)],
+        "checks": {"deflection_limit": checks.deflection_limit, "deflection": checks.deflection,
+                   "utilisation": checks.utilisation, "buckling_curve": checks.buckling_curve},
+    }
+
+
+def parse_design_checks(data: dict, model: FrameModel, source: str = "model") -> DesignChecks | None:
+    """The `DesignChecks` of a model's decoded JSON (None when it has none); errors name the key."""
+    from .loads import LoadCases
+
+    if not any(k in data for k in CHECK_KEYS):
+        return None
+    missing = [k for k in CHECK_KEYS if k not in data]
+    if missing:
+        raise InputError(f"{source}: {', '.join(CHECK_KEYS)} go together: missing {', '.join(missing)}")
+    cases, combos, checks = data["load_cases"], data["combinations"], data["checks"]
+    if not isinstance(cases, list) or not cases or not all(isinstance(c, dict) for c in cases):
+        raise InputError(f"{source}: load_cases: expected a non-empty list of objects")
+    n = model.n_nodes
+    names = []
+    nodal = np.zeros((6 * n, len(cases)))
+    weight = np.zeros(len(cases))
+    for k, case in enumerate(cases):
+        where = f"load_cases[{k}]"
+        _keys(case, ("name", "self_weight", "loads"), ("name",), source, f"{where}.")
+        if not isinstance(case["name"], str) or case["name"] in names:
+            raise InputError(f"{source}: {where}.name: expected a new case name, got {case['name']!r}")
+        names.append(case["name"])
+        if not _is_num(case.get("self_weight", 0.0)):
+            raise InputError(f"{source}: {where}.self_weight: expected a number")
+        weight[k] = float(case.get("self_weight", 0.0))
+        for row in _rows(case.get("loads", []), f"{where}.loads", 7, source, "innnnnn"):
+            if not 0 <= row[0] < n:
+                raise InputError(f"{source}: {where}.loads: unknown node {int(row[0])} (there are {n} nodes)")
+            nodal[6 * int(row[0]):6 * int(row[0]) + 6, k] += row[1:]
+    if not isinstance(combos, list) or not all(isinstance(c, dict) for c in combos):
+        raise InputError(f"{source}: combinations: expected a list of objects")
+    C = np.zeros((len(combos), len(cases)))
+    cnames = []
+    for j, combo in enumerate(combos):
+        where = f"combinations[{j}]"
+        _keys(combo, ("name", "factors"), ("name", "factors"), source, f"{where}.")
+        if not isinstance(combo["name"], str) or not combo["name"].startswith(("SLS", "ULS")):
+            raise InputError(f"{source}: {where}.name: a combination is named SLS... or ULS..., not {combo['name']!r}")
+        cnames.append(combo["name"])
+        if not isinstance(combo["factors"], dict):
+            raise InputError(f"{source}: {where}.factors: expected an object of case: factor")
+        for case, f in combo["factors"].items():
+            if case not in names or not _is_num(f):
+                raise InputError(f"{source}: {where}.factors: {case!r}: expected a load case and a number")
+            C[j, names.index(case)] = float(f)
+    if not isinstance(checks, dict):
+        raise InputError(f"{source}: checks: expected an object")
+    _keys(checks, ("deflection_limit", "deflection", "utilisation", "buckling_curve"), (), source, "checks.")
+    limit = checks.get("deflection_limit", 0.060)
+    if not _is_num(limit) or limit <= 0:
+        raise InputError(f"{source}: checks.deflection_limit: expected a positive number")
+    return DesignChecks(LoadCases(nodal, weight, tuple(names), C, tuple(cnames)), float(limit),
+                        str(checks.get("deflection", "norm")), str(checks.get("utilisation", "linear")),
+                        str(checks.get("buckling_curve", "a")))
+
+
+def evaluate_design_checks(model: FrameModel, checks: DesignChecks):
+    """The model's section checked as sizing checks it: an `Evaluation` (the largest SLS deflection,
+    the largest ULS utilisation, the smallest ULS buckling factor and each combination's value)."""
+    from .sizing import DesignProblem, Limits
+
+    problem = DesignProblem(model.nodes, model.elements, supports=model.supports.astype(bool), t=model.section.t,
+                            material=model.material, cases=checks.cases,
+                            limits=Limits(deflection=checks.deflection_limit), deflection=checks.deflection,
+                            utilisation=checks.utilisation, buckling_curve=checks.buckling_curve)
+    return problem.evaluate(model.section.D)
+
+
+def frame_model_to_dict(model: FrameModel, checks: DesignChecks | None = None) -> dict:
     """The JSON-ready dict of ``model`` (supports and loads only for the nodes that have them).
 
     >>> from topofind.examples.domes import shallow_dome_grid
@@ -152,7 +275,7 @@ def frame_model_to_dict(model: FrameModel) -> dict:
     """
     sup = np.flatnonzero(model.supports.any(axis=1))
     lod = np.flatnonzero((model.loads != 0).any(axis=1))
-    return {
+    out = {
         "nodes": model.nodes.tolist(),
         "elements": model.elements.tolist(),
         "section": model.section.to_dict(),
@@ -160,6 +283,9 @@ def frame_model_to_dict(model: FrameModel) -> dict:
         "supports": [[int(i), *model.supports[i].astype(int).tolist()] for i in sup],
         "loads": [[int(i), *model.loads[i].tolist()] for i in lod],
     }
+    if checks is not None:
+        out.update(design_checks_to_dict(checks))
+    return out
 
 
 def write_frame_model(model: FrameModel, path: str | os.PathLike) -> None:

@@ -6,8 +6,15 @@ largest displacement, the first buckling load factor, the steel mass and the lar
 ``--utilisation ec3``);
 ``--json`` prints ``{"displacements": [[ux, uy, uz, rx, ry, rz], ...], "max_displacement",
 "max_displacement_node", "buckling_factor", "mass", "max_utilisation", "reactions"}`` (SI units;
-``buckling_factor`` is ``null`` when the loads compress nothing). Exit 2 on bad input, including a
-mechanism (singular stiffness).
+``buckling_factor`` is ``null`` when the loads compress nothing). Exit 2 on bad input; a
+mechanism (singular stiffness) exits 4.
+
+A sized design's model (a study's ``frame-M1.json``) carries the load cases, combinations and
+limits sizing used: it is checked as sizing checked it, per combination, the SLS deflection and
+the ULS utilisation and buckling factor, and the design's values (the largest deflection and
+utilisation, the smallest buckling factor) reproduce its ``design.json``. ``--json`` then prints
+``{"deflection", "utilisation", "buckling_factor", "mass", "deflection_limit", "combinations":
+{"SLS0": {"deflection"}, ..., "ULS0": {"utilisation", "buckling_factor"}, ...}}``.
 """
 
 from __future__ import annotations
@@ -27,11 +34,54 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+def _finite(x):
+    return float(x) if x is not None and math.isfinite(x) else None
+
+
+def design_check(model, checks) -> dict:
+    """The design check of a sized model, as ``--json`` prints it."""
+    from topofind.analysis.model_io import evaluate_design_checks
+
+    ev = evaluate_design_checks(model, checks)
+    per = ev.per_combination
+    combos = {}
+    for name in checks.cases.combination_names:
+        if name.startswith("SLS"):
+            combos[name] = {"deflection": per[name]}
+        else:
+            combos[name] = {"utilisation": per[f"{name} utilisation"],
+                            "buckling_factor": _finite(per.get(f"{name} buckling"))}
+    return {"deflection": ev.deflection, "utilisation": ev.utilisation, "buckling_factor": _finite(ev.buckling_factor),
+            "mass": ev.mass, "deflection_limit": checks.deflection_limit, "combinations": combos}
+
+
+def _print_check(path, model, out) -> None:
+    print(f"{path}: {model.n_nodes} nodes, {model.n_elements} beams, "
+          f"CHS {model.section.D * 1e3:g}x{model.section.t * 1e3:g} mm, mass {out['mass']:.6g} kg")
+    for name, c in out["combinations"].items():
+        if "deflection" in c:
+            print(f"  {name}: deflection {c['deflection'] * 1e3:.6g} mm")
+        else:
+            bf = c["buckling_factor"]
+            print(f"  {name}: utilisation {c['utilisation']:.6g}, buckling factor "
+                  + ("none (nothing compressed)" if bf is None else f"{bf:.6g}"))
+    bf = out["buckling_factor"]
+    print(f"design: deflection {out['deflection'] * 1e3:.6g} mm (limit {out['deflection_limit'] * 1e3:g} mm), "
+          f"utilisation {out['utilisation']:.6g}, buckling factor " + ("none" if bf is None else f"{bf:.6g}"))
+
+
 def run(args) -> int:
     from topofind.analysis.frame import analyse
-    from topofind.analysis.model_io import read_frame_model
+    from topofind.analysis.model_io import read_frame_file
 
-    model = read_frame_model(args.model)
+    model, checks = read_frame_file(args.model)
+    if checks is not None and not (args.self_weight or args.no_buckling or args.utilisation != "linear"):
+        out = design_check(model, checks)
+        if args.json:
+            print(json.dumps(out, separators=(",", ":")))
+        else:
+            _print_check(args.model, model, out)
+        return 0
     res = analyse(model, self_weight=args.self_weight, buckling=not args.no_buckling, utilisation=args.utilisation)
     out = res.to_dict()
     if args.no_buckling:

@@ -413,8 +413,8 @@ def run_sizing(task: SizingTask) -> SizingResult:
     The pattern's boundary vertices are held vertically, the thrust points (see
     `thrust_point_indices`) horizontally too; the paper's seven load cases and ten combinations
     act. The result's status is OK (with the mass, the governing constraint and the frame model
-    at ``D`` under ULS0 = 1.35 (G + G') + 1.5 S0, self-weight lumped at the nodes), INFEASIBLE or
-    MECHANISM, with a message.
+    at ``D`` with its load cases, combinations and limits), INFEASIBLE or MECHANISM, with a
+    message.
     """
     from topofind.analysis.frame import MechanismError
     from topofind.analysis.sizing import DesignProblem, Limits, size_diameter, support_conditions
@@ -451,17 +451,17 @@ def run_sizing(task: SizingTask) -> SizingResult:
 
 
 def _frame_model(problem, D: float, supports: np.ndarray) -> dict:
+    """The sized frame as a model file that says what sizing checked: its load cases (the
+    self-weight as a uniform load on the beams, as sizing applies it), combinations and limits;
+    `topofind frame` reproduces the design's deflection, utilisation and buckling factor from it."""
     from topofind.analysis.frame import FrameModel
-    from topofind.analysis.model_io import frame_model_to_dict
-    from topofind.analysis.sections import G_ACC
+    from topofind.analysis.model_io import DesignChecks, frame_model_to_dict
 
-    sysm, mat = problem.system, problem.material
-    sec = problem.section(D)
-    F, _, _ = problem.cases.vectors(sysm, float(mat.rho * G_ACC * sec.A))
-    k = problem.cases.combination_names.index("ULS0")
-    loads = (F @ problem.cases.combinations[k]).reshape(-1, 6)
-    model = FrameModel(sysm.nodes, sysm.elements, sec, mat, supports=supports, loads=loads)
-    return frame_model_to_dict(model)
+    sysm = problem.system
+    model = FrameModel(sysm.nodes, sysm.elements, problem.section(D), problem.material, supports=supports)
+    checks = DesignChecks(problem.cases, problem.limits.deflection, problem.deflection_measure,
+                          problem.utilisation_method, problem.buckling_curve)
+    return frame_model_to_dict(model, checks)
 
 
 # ------------------------------------------------------------------------------ executor tasks
