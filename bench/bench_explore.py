@@ -16,7 +16,7 @@ import tempfile
 import time
 
 from topofind.exploration.executors import SerialExecutor, open_executor
-from topofind.exploration.pipeline import run_geometry, run_sizing, sizing_task
+from topofind.exploration.pipeline import GeometryTask, SizingTask, Structure, run_geometry, run_sizing
 from topofind.exploration.run import explore, start_topology
 from topofind.exploration.study import british_museum_study
 from topofind.formats.topofind_json import mesh_to_dict
@@ -24,26 +24,23 @@ from topofind.formats.topofind_json import mesh_to_dict
 
 def one_design(study) -> bool:
     start, _ = start_topology(study)
-    task = {
-        "start": mesh_to_dict(start), "sequence": "", "rules_dirs": [], "source": study.source,
-        "target_length": study.target_length, "pattern": study.pattern, "relax_iterations": study.relax_iterations,
-        "damping": study.damping, "planarity": study.planarity, "conditions": study.conditions,
-        "structure": {"thickness": study.thickness, "deflection_limit": study.deflection_limit,
-                      "utilisation": study.utilisation, "D_max": study.D_max},
-    }
+    task = GeometryTask(start=mesh_to_dict(start), source=study.source, target_length=study.target_length,
+                        pattern=study.pattern, relax_iterations=study.relax_iterations, damping=study.damping,
+                        planarity=study.planarity)
+    structure = Structure(study.thickness, study.deflection_limit, study.utilisation, study.D_max)
     t0 = time.perf_counter()
     geo = run_geometry(task)
     tg = time.perf_counter() - t0
-    n = geo["counts"]
+    n = geo.counts
     print(f"design 0 at {study.target_length} m: {n['dense_vertices']} nodes, {n['beams']} beams; geometry {tg:.2f} s")
     ok = True
     for c in study.condition_names:
         t0 = time.perf_counter()
-        out = run_sizing(sizing_task(geo, c, task))
+        out = run_sizing(SizingTask(c, study.conditions[c], geo, structure))
         dt = time.perf_counter() - t0
         ok &= dt < 10
-        print(f"  sizing {c}: {dt:5.2f} s ({out['evaluations']} analyses, {out['governing']}, "
-              f"D = {out['D'] * 1e3:.0f} mm, {out['mass']:.0f} t)   target < 10 s: {'met' if dt < 10 else 'MISSED'}")
+        print(f"  sizing {c}: {dt:5.2f} s ({out.evaluations} analyses, {out.governing}, "
+              f"D = {out.D * 1e3:.0f} mm, {out.mass:.0f} t)   target < 10 s: {'met' if dt < 10 else 'MISSED'}")
     return ok
 
 
@@ -76,7 +73,7 @@ def full_study(study) -> bool:
         t0 = time.perf_counter()
         outcome = explore(study, folder, pool)
         dt = time.perf_counter() - t0
-    ok = sum(r["status"] == "ok" for r in outcome.records)
+    ok = len(outcome.records) - len(outcome.failed)
     print(f"full study, {len(study.designs)} designs x {len(study.metric_names)} metrics on 2 workers: {dt:.0f} s "
           f"({ok} complete); target < 600 s: {'met' if dt < 600 else 'MISSED'}")
     return dt < 600

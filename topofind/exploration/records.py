@@ -218,6 +218,9 @@ class DesignRecord:
     files: dict = field(default_factory=dict)
     seconds: dict = field(default_factory=dict)
 
+    def __post_init__(self):
+        self.metrics = {**dict.fromkeys(FABRICATION_METRICS), **self.metrics}  # every metric, None if not measured
+
     @classmethod
     def of(cls, design: str, sequence: str = "", status: Status = Status.OK, message: str = "",
            **values) -> "DesignRecord":
