@@ -6,9 +6,11 @@ written atomically: a failed drawing never leaves a half-written file.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import textwrap
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -165,6 +167,106 @@ def _message(ax: Any, rect: tuple[float, float, float, float], title: str, reaso
                 fontsize=6.5, color="#333333", parse_math=False, linespacing=1.25, zorder=6)
 
 
+@dataclass(frozen=True)
+class _Grid:
+    """The gallery's layout in inches: ``columns`` cells of two panels (``pw`` x ``ph``) with a
+    head for the label and sequence, the figure ``W`` x ``H``."""
+
+    columns: int
+    pw: float
+    ph: float
+    top: float
+    W: float
+    H: float
+    gap: float = 0.12  # between the two panels of a design
+    head: float = 0.72  # label and sequence above the panels
+
+    @property
+    def cw(self) -> float:  # cell width, with room between designs
+        return 2 * self.pw + self.gap + 0.45
+
+    @property
+    def ch(self) -> float:
+        return self.ph + self.head + 0.25
+
+    @classmethod
+    def of(cls, plans, columns: int, titled: bool) -> "_Grid":
+        n = len(plans)
+        columns = max(1, min(int(columns), max(n, 1)))
+        rows = max(1, math.ceil(n / columns))
+        # One panel aspect for the whole grid (the designs of a study share their domain): the
+        # median height / width of the designs' plan boxes.
+        aspects = [(b[3] - b[1]) / (b[2] - b[0]) for cp in plans
+                   if (b := _bbox(*cp)) and b[2] > b[0] and b[3] > b[1]]
+        aspect = float(np.clip(np.median(aspects), 0.4, 2.0)) if aspects else 1.0
+        pw = 2.2  # panel width [in]
+        g = cls(columns, pw, pw * aspect, 0.55 if titled else 0.15, 0.0, 0.0)
+        bottom = 0.45  # legend
+        return dataclasses.replace(g, W=columns * g.cw + 0.2, H=rows * g.ch + g.top + bottom)
+
+
+def _draw_design(ax: Any, layers: "_Layers", grid: _Grid, k: int, r: DesignRecord, drawings, plan) -> None:
+    """Design ``k``'s cell: label, sequence, its two panels (or why they are missing)."""
+    (coarse, pattern), (cxy, pxy) = drawings, plan
+    pw, ph, gap = grid.pw, grid.ph, grid.gap
+    row, col = divmod(k, grid.columns)
+    left = 0.1 + col * grid.cw + 0.2
+    cell_top = grid.H - grid.top - row * grid.ch
+    bottom_y = cell_top - grid.head - ph
+    cx = left + pw + gap / 2
+    seq_width = int(grid.cw * 72 / (6.0 * 0.62))  # characters per line at 6 pt, monospace
+    ax.text(cx, cell_top - 0.2, r.design, ha="center", va="center", fontsize=17, fontweight="bold", parse_math=False)
+    ax.text(cx, cell_top - 0.42, _shorten(r.sequence or "(start topology)", seq_width, 2), ha="center", va="top",
+            fontsize=6, color="#444444", family="monospace", parse_math=False)
+    if r.status is Status.PARTIAL:
+        ax.text(cx, bottom_y - 0.04, _shorten(r.status_text, seq_width, 1), ha="center",
+                va="top", fontsize=6, color="#B35806", parse_math=False)
+    failed = r.status is Status.FAILED
+    if failed and (coarse is None or not len(cxy)):
+        # nothing to draw: one panel across the cell says why
+        _message(ax, (left, bottom_y, 2 * pw + gap, ph), "failed", r.message)
+        return
+    # both panels at one scale: the design's plan box fitted into a panel, centred
+    box = _bbox(cxy, pxy) or (0.0, 0.0, 1.0, 1.0)
+    scale = min(pw / max(box[2] - box[0], 1e-9), ph / max(box[3] - box[1], 1e-9)) / 1.06
+    centre = np.array([(box[0] + box[2]) / 2, (box[1] + box[3]) / 2])
+    for kind, geo, xy, panel_left in (("coarse", coarse, cxy, left), ("pattern", pattern, pxy, left + pw + gap)):
+        rect = (panel_left, bottom_y, pw, ph)
+        if failed and kind == "pattern":
+            _message(ax, rect, "failed", r.message)
+            continue
+        if geo is None or not len(xy):
+            _message(ax, rect, "", f"no {'coarse mesh' if kind == 'coarse' else 'pattern'}")
+            continue
+        p = (xy - centre) * scale + np.array([panel_left + pw / 2, bottom_y + ph / 2])
+        layers.add_lines(kind, _lines(p, geo.get("edges")))
+        if kind == "coarse":
+            layers.add_points("singular", p[_indices(geo.get("singular"), len(p))])
+            layers.add_points("pole", p[_indices(geo.get("poles"), len(p))])
+        else:
+            layers.add_points("p_singular", p[_indices(geo.get("singular"), len(p))])
+            thrust = geo.get("thrust_points") or {}
+            for name in layers.thrust:
+                layers.add_points(name, p[_indices(thrust.get(name), len(p))])
+
+
+def _legend(fig: Any, thrust_names: Sequence[str], H: float) -> None:
+    from matplotlib.lines import Line2D
+
+    handles = [
+        Line2D([], [], color="black", lw=0.9, label="coarse mesh"),
+        Line2D([], [], color="#303030", lw=0.4, label="pattern"),
+        Line2D([], [], ls="", marker="o", ms=4, mfc=SINGULAR, mec=SINGULAR, label="singular vertex"),
+        Line2D([], [], ls="", marker="o", ms=7.5, mfc=SINGULAR, mec="white", label="pole"),
+    ]
+    for i, name in enumerate(thrust_names):
+        marker, face, edge, size = THRUST_STYLES[i % len(THRUST_STYLES)]
+        handles.append(Line2D([], [], ls="", marker=marker, ms=size ** 0.5, mfc=face, mec=edge,
+                              label=f"thrust point {name}"))
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False, fontsize=8,
+               bbox_to_anchor=(0.5, 0.05 / H))
+
+
 def draw_gallery(records: Sequence[DesignRecord], path: str | os.PathLike, columns: int = 4, *,
                  title: str | None = None, dpi: int = 150) -> Path:
     """Draw all designs in a grid, as the paper's Figures 12 and 13, and write a PNG.
@@ -197,106 +299,26 @@ def draw_gallery(records: Sequence[DesignRecord], path: str | os.PathLike, colum
     -------
     Path
     """
-    from matplotlib.lines import Line2D
-
     path = Path(path)
     records = as_records(records)
-    n = len(records)
-    columns = max(1, min(int(columns), max(n, 1)))
-    rows = max(1, math.ceil(n / columns))
     geometry = [_design_geometry(r) for r in records]
     plans = [(_xy((c or {}).get("vertices")), _xy((p or {}).get("vertices"))) for c, p in geometry]
-
-    # One panel aspect for the whole grid (the designs of a study share their domain): the median
-    # height / width of the designs' plan boxes.
-    aspects = [(b[3] - b[1]) / (b[2] - b[0]) for cp in plans
-               if (b := _bbox(*cp)) and b[2] > b[0] and b[3] > b[1]]
-    aspect = float(np.clip(np.median(aspects), 0.4, 2.0)) if aspects else 1.0
-
-    pw = 2.2  # panel width [in]
-    ph = pw * aspect
-    gap = 0.12  # between the two panels of a design
-    cw = 2 * pw + gap + 0.45  # cell width, with room between designs
-    head = 0.72  # label and sequence above the panels
-    ch = ph + head + 0.25
-    top = 0.55 if title else 0.15
-    bottom = 0.45  # legend
-    W, H = columns * cw + 0.2, rows * ch + top + bottom
-    fig = new_figure(W, H)
+    grid = _Grid.of(plans, columns, bool(title))
+    fig = new_figure(grid.W, grid.H)
     ax = fig.add_axes((0, 0, 1, 1))
-    ax.set_xlim(0, W)
-    ax.set_ylim(0, H)
+    ax.set_xlim(0, grid.W)
+    ax.set_ylim(0, grid.H)
     ax.set_axis_off()
     if title:
-        ax.text(W / 2, H - 0.3, title, ha="center", va="center", fontsize=15, fontweight="bold",
+        ax.text(grid.W / 2, grid.H - 0.3, title, ha="center", va="center", fontsize=15, fontweight="bold",
                 parse_math=False)
-    seq_width = int(cw * 72 / (6.0 * 0.62))  # characters per line at 6 pt, monospace
     thrust_names = list(dict.fromkeys(name for r in records for name in
                                       ((r.pattern or {}).get("thrust_points") or {})))
     layers = _Layers(thrust_names)
-
-    for k, (r, (coarse, pattern), (cxy, pxy)) in enumerate(zip(records, geometry, plans)):
-        row, col = divmod(k, columns)
-        left = 0.1 + col * cw + 0.2
-        cell_top = H - top - row * ch
-        bottom_y = cell_top - head - ph
-        cx = left + pw + gap / 2
-        sequence = r.sequence or "(start topology)"
-        ax.text(cx, cell_top - 0.2, r.design, ha="center", va="center", fontsize=17,
-                fontweight="bold", parse_math=False)
-        ax.text(cx, cell_top - 0.42, _shorten(sequence, seq_width, 2), ha="center", va="top", fontsize=6,
-                color="#444444", family="monospace", parse_math=False)
-        if r.status is Status.PARTIAL:
-            ax.text(cx, bottom_y - 0.04, _shorten(r.status_text, seq_width, 1), ha="center",
-                    va="top", fontsize=6, color="#B35806", parse_math=False)
-
-        # both panels at one scale: the design's plan box fitted into a panel, centred
-        box = _bbox(cxy, pxy)
-        if box is not None:
-            bw, bh = max(box[2] - box[0], 1e-9), max(box[3] - box[1], 1e-9)
-            scale = min(pw / bw, ph / bh) / 1.06
-            centre = np.array([(box[0] + box[2]) / 2, (box[1] + box[3]) / 2])
-
-            def place(xy: np.ndarray, panel_left: float) -> np.ndarray:
-                return (xy - centre) * scale + np.array([panel_left + pw / 2, bottom_y + ph / 2])
-
-        failed = r.status is Status.FAILED
-        if failed and (coarse is None or not len(cxy)):
-            # nothing to draw: one panel across the cell says why
-            _message(ax, (left, bottom_y, 2 * pw + gap, ph), "failed", r.message)
-            continue
-        for kind, geo, xy, panel_left in (("coarse", coarse, cxy, left), ("pattern", pattern, pxy, left + pw + gap)):
-            rect = (panel_left, bottom_y, pw, ph)
-            if failed and kind == "pattern":
-                _message(ax, rect, "failed", r.message)
-                continue
-            if geo is None or not len(xy):
-                _message(ax, rect, "", f"no {'coarse mesh' if kind == 'coarse' else 'pattern'}")
-                continue
-            p = place(xy, panel_left)
-            layers.add_lines(kind, _lines(p, geo.get("edges")))
-            if kind == "coarse":
-                layers.add_points("singular", p[_indices(geo.get("singular"), len(p))])
-                layers.add_points("pole", p[_indices(geo.get("poles"), len(p))])
-            else:
-                layers.add_points("p_singular", p[_indices(geo.get("singular"), len(p))])
-                thrust = geo.get("thrust_points") or {}
-                for name in thrust_names:
-                    layers.add_points(name, p[_indices(thrust.get(name), len(p))])
+    for k, (r, drawings, plan) in enumerate(zip(records, geometry, plans)):
+        _draw_design(ax, layers, grid, k, r, drawings, plan)
     layers.draw(ax)
-
-    handles = [
-        Line2D([], [], color="black", lw=0.9, label="coarse mesh"),
-        Line2D([], [], color="#303030", lw=0.4, label="pattern"),
-        Line2D([], [], ls="", marker="o", ms=4, mfc=SINGULAR, mec=SINGULAR, label="singular vertex"),
-        Line2D([], [], ls="", marker="o", ms=7.5, mfc=SINGULAR, mec="white", label="pole"),
-    ]
-    for i, name in enumerate(thrust_names):
-        marker, face, edge, size = THRUST_STYLES[i % len(THRUST_STYLES)]
-        handles.append(Line2D([], [], ls="", marker=marker, ms=size ** 0.5, mfc=face, mec=edge,
-                              label=f"thrust point {name}"))
-    fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False, fontsize=8,
-               bbox_to_anchor=(0.5, 0.05 / H))
+    _legend(fig, thrust_names, grid.H)
     return save_png(fig, path, dpi)
 
 
