@@ -226,27 +226,7 @@ def parse_study(text: str, source: str = "<study>", base: Path | None = None) ->
     for key, allowed in (("renumber", RENUMBER), ("reference", REFERENCES)):
         if key in study_keys and study_keys[key] not in allowed:
             raise err(key, f"[study] {key} = {study_keys[key]!r}: expected one of {', '.join(allowed)}")
-    if "example" not in study_keys and "surface" not in study_keys:
-        raise errors.at(("study",), None, None, "[study] gives no surface: name a surface file, or say "
-                        f'surface = "{FLAT}" for a flat study')
-    if study_keys.get("surface") == FLAT:
-        del study_keys["surface"]
-        study_keys["flat"] = True
-    base = Path(base) if base is not None else Path.cwd()
-    for key in ("domain", "surface", "start"):
-        if key in study_keys:
-            path = (base / study_keys[key]).resolve()
-            if not path.is_file():
-                what = "a folder, not a file" if path.is_dir() else "no such file"
-                raise err(key, f"[study] {key} = {study_keys[key]!r}: {what} {path}")
-            study_keys[key] = str(path)
-    dirs = study_keys.get("rules_dirs", [])
-    resolved = []
-    for d in dirs:
-        if not isinstance(d, str) or not (base / d).is_dir():
-            raise err("rules_dirs", f"[study] rules_dirs: {d!r} is not a folder")
-        resolved.append(str((base / d).resolve()))
-    study_keys["rules_dirs"] = resolved
+    _resolve_paths(study_keys, errors, base)
     if "spacing" in study_keys and not 0 < study_keys["spacing"] < float("inf"):
         raise err("spacing", "[study] spacing must be a positive number")
 
@@ -309,6 +289,33 @@ def parse_study(text: str, source: str = "<study>", base: Path | None = None) ->
         kwargs["conditions"] = _conditions(values[("structure", "conditions")], errors)
     kwargs["designs"] = _designs(data.get("design"), errors)
     return Study(path=source, **kwargs)
+
+
+def _resolve_paths(study_keys: dict, errors: "_Errors", base) -> None:
+    """The [study] files made absolute (relative to ``base``, the study's folder) and checked;
+    ``surface = "flat"`` (required without a surface file or an example) made explicit."""
+    err = lambda key, msg: errors.at(("study",), None, key, msg)  # noqa: E731
+    if "example" not in study_keys and "surface" not in study_keys:
+        raise errors.at(("study",), None, None, "[study] gives no surface: name a surface file, or say "
+                        f'surface = "{FLAT}" for a flat study')
+    if study_keys.get("surface") == FLAT:
+        del study_keys["surface"]
+        study_keys["flat"] = True
+    base = Path(base) if base is not None else Path.cwd()
+    for key in ("domain", "surface", "start"):
+        if key in study_keys:
+            path = (base / study_keys[key]).resolve()
+            if not path.is_file():
+                what = "a folder, not a file" if path.is_dir() else "no such file"
+                raise err(key, f"[study] {key} = {study_keys[key]!r}: {what} {path}")
+            study_keys[key] = str(path)
+    dirs = study_keys.get("rules_dirs", [])
+    resolved = []
+    for d in dirs:
+        if not isinstance(d, str) or not (base / d).is_dir():
+            raise err("rules_dirs", f"[study] rules_dirs: {d!r} is not a folder")
+        resolved.append(str((base / d).resolve()))
+    study_keys["rules_dirs"] = resolved
 
 
 def _conditions(raw: dict, errors: _Errors) -> dict:
