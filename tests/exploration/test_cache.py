@@ -192,3 +192,27 @@ def test_the_report_is_rebuilt_only_when_its_inputs_change(tmp_path):
     assert run(write_study(tmp_path), out).report_rebuilt
     changed = run(write_study(tmp_path, structure="deflection_limit = 0.03"), out)
     assert changed.report_rebuilt
+
+
+def test_two_runs_on_one_folder_share_their_work(tmp_path):
+    """Started together on one folder, two runs compute each stage once between them, and agree."""
+    study = write_study(tmp_path)
+    out = tmp_path / "out"
+    outcomes, errors = {}, []
+
+    def one(name):
+        try:
+            outcomes[name] = run(study, out, report=False)
+        except BaseException as exc:  # noqa: BLE001 - reported by the assertion below
+            errors.append(exc)
+
+    threads = [threading.Thread(target=one, args=(n,)) for n in "ab"]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert errors == []
+    a, b = outcomes["a"], outcomes["b"]
+    assert a.computed + b.computed == 9 and a.cached + b.cached == 9
+    assert [r.to_dict() for r in a.records] == [r.to_dict() for r in b.records]
+    assert sorted(p.name for p in (out / "designs").iterdir()) == ["collapsed", "plain", "pole"]

@@ -21,6 +21,7 @@ Every file is written atomically, and each design folder is swapped in whole.
 from __future__ import annotations
 
 import dataclasses
+import errno
 import json
 import os
 import shutil
@@ -201,6 +202,26 @@ def _design_files(work: Path, rec: DesignRecord, geometry: GeometryResult, sizin
     return files
 
 
+def _swap(work: Path, target: Path, attempts: int = 5) -> None:
+    """Rename ``work`` over ``target`` (a folder), the old one moved aside and removed; another run
+    on the folder may swap the same design in at the same moment (with the same files): retry."""
+    for attempt in range(attempts):
+        old = target.with_name(f".{target.name}.old.{time.time_ns()}")
+        try:
+            target.rename(old)
+        except FileNotFoundError:
+            old = None
+        try:
+            work.rename(target)
+            return
+        except OSError as exc:
+            if exc.errno not in (errno.ENOTEMPTY, errno.EEXIST) or attempt == attempts - 1:
+                raise
+        finally:
+            if old is not None:
+                shutil.rmtree(old, ignore_errors=True)
+
+
 def _write_design(folder: Path, rec: DesignRecord, geometry: GeometryResult | None, sizing: dict) -> None:
     """Swap in the design's folder whole: written beside it, then renamed over it."""
     target = folder / "designs" / rec.design
@@ -211,13 +232,7 @@ def _write_design(folder: Path, rec: DesignRecord, geometry: GeometryResult | No
         files = _design_files(work, rec, geometry, sizing) if geometry is not None else {}
         rec.files = {k: f"designs/{rec.design}/{v}" for k, v in files.items()}
         _write_json(work / "design.json", _jsonable(rec.to_dict()))
-        old = None
-        if target.exists():
-            old = target.with_name(f".{rec.design}.old.{time.time_ns()}")
-            target.rename(old)
-        work.rename(target)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
+        _swap(work, target)
     except BaseException:
         shutil.rmtree(work, ignore_errors=True)
         raise
