@@ -6,6 +6,7 @@ import json
 import pytest
 
 from topofind.cli import main
+
 from support import write_study
 
 

@@ -8,7 +8,11 @@ import pytest
 from topofind.engine.examples import grid
 from topofind.errors import InputError, RuleRefused
 from topofind.exploration.pipeline import (
-    geometry_task_for_tests, run_geometry, run_sizing, sizing_task, thrust_point_indices,
+    geometry_task_for_tests,
+    run_geometry,
+    run_sizing,
+    sizing_task,
+    thrust_point_indices,
 )
 from topofind.exploration.records import Status
 from topofind.formats.topofind_json import mesh_to_dict

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from topofind.exploration.fidelity import fidelity, fidelity_markdown
+from topofind.exploration.records import DesignRecord, SizingResult, Status
 from topofind.exploration.report import (
     column_stats,
     draw_gallery,
@@ -24,7 +25,6 @@ from topofind.exploration.report import (
     write_table_csv,
     write_table_md,
 )
-from topofind.exploration.records import DesignRecord, SizingResult, Status
 from topofind.som import paper_table2
 
 METRICS = ["C", "S", "L", "M1", "M2", "M3"]
@@ -272,6 +272,7 @@ def test_som_png_of_complete_designs(tmp_path):
 
 def test_som_with_two_complete_designs_is_a_placeholder(tmp_path, monkeypatch):
     import matplotlib.image as mpimg
+
     import topofind.som
 
     def no_training(*args, **kwargs):

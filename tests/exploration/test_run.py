@@ -2,7 +2,6 @@
 interrupted run resumes, and the designs run the same on a process pool and on a Dask cluster."""
 
 import json
-import time
 
 import numpy as np
 import pytest
@@ -16,6 +15,7 @@ from topofind.exploration.study import load_study
 from topofind.formats import write_mesh
 
 from support import write_study
+
 
 def run(study, out, **kw):
     return explore(study, out, SerialExecutor(), report=False, **kw)
@@ -45,7 +45,7 @@ def test_user_rules_and_a_uniform_density(tmp_path):
     from pathlib import Path
 
     shutil.copytree(Path(__file__).parents[1] / "data" / "rules" / "user", tmp_path / "my-rules")
-    study = write_study(tmp_path, designs=[("plain", ""), ("split", "Lz@(0,1)")], densify="density = 3")
+    write_study(tmp_path, designs=[("plain", ""), ("split", "Lz@(0,1)")], densify="density = 3")
     text = (tmp_path / "study.toml").read_text().replace('[study]\n', '[study]\nrules_dirs = ["my-rules"]\n', 1)
     (tmp_path / "study.toml").write_text(text)
     outcome = run(load_study(tmp_path / "study.toml"), tmp_path / "out")
@@ -156,11 +156,10 @@ def test_the_study_runs_on_a_dask_cluster(tmp_path):
     """Against a LocalCluster of 2 worker processes: the same masses as in this process, a design
     refused on a worker reported with its reason, and an address where no scheduler answers
     refused clearly within the timeout (no hang)."""
+    import importlib.util
     import os
     import subprocess
     import sys
-
-    import importlib.util
 
     if importlib.util.find_spec("distributed") is None:  # find it without importing it
         pytest.skip("dask[distributed] is not installed")

@@ -2,8 +2,8 @@
 
 import pytest
 
-from topofind.examples.table1 import TABLE_1
 from topofind.errors import InputError
+from topofind.examples.table1 import TABLE_1
 from topofind.exploration.study import british_museum_study, load_study, parse_study
 
 MINIMAL = '[study]\nexample = "british-museum"\n[[design]]\nname = "0"\n'

@@ -314,7 +314,7 @@ def run_geometry(task: GeometryTask) -> GeometryResult:
         A stage refuses its input (bad density, diverging relaxation, ...).
     """
     from topofind.formats.topofind_json import mesh_from_dict, mesh_to_dict
-    from topofind.metrics.fabrication import face_planarity, face_skewness, fabrication_metrics
+    from topofind.metrics.fabrication import fabrication_metrics, face_planarity, face_skewness
 
     t0 = time.perf_counter()
     source = resolve_source(**task.source)

@@ -235,6 +235,22 @@ def parse_study(text: str, source: str = "<study>", base: Path | None = None) ->
     if not re.fullmatch(NAME, kwargs["name"]):
         raise err("name", f"[study] name {kwargs['name']!r}: use up to {MAX_NAME} letters, digits, '.', '_' or '-' "
                   "(it names the default output folder)")
+    kwargs.update(_numbers(values, errors))
+    kwargs.update(_choices(values, errors))
+    thickness, D_max = kwargs.get("thickness", Study.thickness), kwargs.get("D_max", Study.D_max)
+    if D_max <= 2 * thickness + 1e-3:  # sizing starts at D = 2t + 1 mm
+        key = "D_max" if ("structure", "D_max") in values else "thickness"
+        raise errors.at(("structure",), None, key, f"[structure] D_max = {D_max:g} m must exceed twice the wall "
+                        f"thickness ({thickness:g} m) plus 1 mm")
+    if ("structure", "conditions") in values:
+        kwargs["conditions"] = _conditions(values[("structure", "conditions")], errors)
+    kwargs["designs"] = _designs(data.get("design"), errors)
+    return Study(path=source, **kwargs)
+
+
+def _numbers(values: dict, errors: "_Errors") -> dict:
+    """The checked numeric settings of [densify], [metrics] and [structure]: ``{Study field: value}``."""
+    kwargs: dict = {}
     positive = {("densify", "target_length"): "target_length", ("densify", "quick_target_length"): "quick_target_length",
                 ("structure", "thickness"): "thickness", ("structure", "deflection_limit"): "deflection_limit",
                 ("structure", "D_max"): "D_max"}
@@ -255,6 +271,12 @@ def parse_study(text: str, source: str = "<study>", base: Path | None = None) ->
         if not all(isinstance(m, str) and m in ("C", "S", "L") for m in chosen) or len(set(chosen)) != len(chosen):
             raise errors.at(("metrics",), None, "fabrication", f"[metrics] fabrication = {chosen!r}: a list of distinct names among C, S, L")
         kwargs["fabrication"] = list(chosen)
+    return kwargs
+
+
+def _choices(values: dict, errors: "_Errors") -> dict:
+    """The checked settings of [relax], [metrics], [structure] and [pattern] that are choices."""
+    kwargs: dict = {}
     if ("relax", "iterations") in values:
         if values[("relax", "iterations")] < 1:
             raise errors.at(("relax",), None, "iterations", "[relax] iterations must be at least 1")
@@ -280,15 +302,7 @@ def parse_study(text: str, source: str = "<study>", base: Path | None = None) ->
                 raise errors.at(("pattern",), None, "operator", f"[pattern] operator = {op!r}: unknown operator "
                                 f"{unknown[0]!r} (known: quad, {', '.join(OPERATORS)})")
         kwargs["pattern"] = op
-    thickness, D_max = kwargs.get("thickness", Study.thickness), kwargs.get("D_max", Study.D_max)
-    if D_max <= 2 * thickness + 1e-3:  # sizing starts at D = 2t + 1 mm
-        key = "D_max" if ("structure", "D_max") in values else "thickness"
-        raise errors.at(("structure",), None, key, f"[structure] D_max = {D_max:g} m must exceed twice the wall "
-                        f"thickness ({thickness:g} m) plus 1 mm")
-    if ("structure", "conditions") in values:
-        kwargs["conditions"] = _conditions(values[("structure", "conditions")], errors)
-    kwargs["designs"] = _designs(data.get("design"), errors)
-    return Study(path=source, **kwargs)
+    return kwargs
 
 
 def _resolve_paths(study_keys: dict, errors: "_Errors", base) -> None:

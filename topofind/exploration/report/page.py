@@ -18,7 +18,8 @@ from topofind.formats.atomic import write_text_atomic
 from ..fidelity import fidelity, fidelity_rows
 from ..records import DesignRecord, Status
 from .tables import table_cells
-from .values import MISSING, as_records, number, units as column_units
+from .values import MISSING, as_records, number
+from .values import units as column_units
 
 __all__ = ["write_report_html"]
 

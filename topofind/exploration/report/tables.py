@@ -24,7 +24,8 @@ from topofind.formats.atomic import atomic_write, write_text_atomic
 
 from ..fidelity import REFERENCES, reference_table
 from ..records import DesignRecord
-from .values import as_records, column_stats, format_value, number, rank_values, units as column_units
+from .values import as_records, column_stats, format_value, number, rank_values
+from .values import units as column_units
 
 __all__ = ["CONDITION_FIELDS", "write_table_csv", "table_markdown", "write_table_md", "table_cells"]
 
