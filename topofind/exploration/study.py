@@ -2,7 +2,8 @@
 
 ::
 
-    [study]        name, example | domain (+ surface) | start, renumber, spacing, rules_dirs, reference
+    [study]        name, example | domain | start, surface (a file, or "flat"), renumber, spacing,
+                   rules_dirs, reference
     [densify]      target_length | density, quick_target_length
     [pattern]      operator
     [relax]        iterations, damping
@@ -11,7 +12,8 @@
     [structure.conditions]   NAME = "boundary" | "corners" | "corners+midpoints" | [[x, y], ...]
     [[design]]     name, sequence        (one table per design)
 
-The shipped `british-museum-study.toml` is the paper's study and documents every key. Unknown
+The shipped `british-museum-study.toml` is the paper's study and documents every key. A study
+with a domain or a start mesh names its surface, or says ``surface = "flat"``. Unknown
 keys, wrong types and bad values are refused with the file, the line and the key; paths are
 relative to the study file.
 
@@ -68,10 +70,12 @@ NAMED_THRUST = ("boundary", "corners", "corners+midpoints")
 DEFAULT_CONDITIONS = {"M1": "boundary", "M2": "corners+midpoints", "M3": "corners"}
 MAX_NAME = 100
 NAME = r"[A-Za-z0-9][A-Za-z0-9_.\-]{0,%d}" % (MAX_NAME - 1)
-#: the table's own columns: a support condition may not take these names
-RESERVED = ("C", "S", "L", "L_relative", "design", "sequence", "status", "conditions", "counts", "coarse",
-            "pattern", "files", "seconds")
+#: the CSV's own columns: a support condition names a column too (its mass), so it may not take
+#: these names, nor start like a per-condition column (the record keeps conditions apart already)
+RESERVED = ("C", "S", "L", "L_relative", "design", "status")
 RESERVED_PREFIXES = ("D_", "governing_", "deflection_", "utilisation_", "buckling_factor_", "status_")
+#: ``surface = "flat"``: a study without a surface says so (else a forgotten surface runs flat unseen)
+FLAT = "flat"
 
 
 @dataclass(frozen=True)
@@ -91,7 +95,8 @@ class Study:
     designs: list[Design]
     example: str | None = None
     domain: str | None = None
-    surface: str | None = None
+    surface: str | None = None  # a file; None with `flat` or an example
+    flat: bool = False
     start: str | None = None
     renumber: str = "none"
     spacing: float | None = None
@@ -221,21 +226,7 @@ def parse_study(text: str, source: str = "<study>", base: Path | None = None) ->
     for key, allowed in (("renumber", RENUMBER), ("reference", REFERENCES)):
         if key in study_keys and study_keys[key] not in allowed:
             raise err(key, f"[study] {key} = {study_keys[key]!r}: expected one of {', '.join(allowed)}")
-    base = Path(base) if base is not None else Path.cwd()
-    for key in ("domain", "surface", "start"):
-        if key in study_keys:
-            path = (base / study_keys[key]).resolve()
-            if not path.is_file():
-                what = "a folder, not a file" if path.is_dir() else "no such file"
-                raise err(key, f"[study] {key} = {study_keys[key]!r}: {what} {path}")
-            study_keys[key] = str(path)
-    dirs = study_keys.get("rules_dirs", [])
-    resolved = []
-    for d in dirs:
-        if not isinstance(d, str) or not (base / d).is_dir():
-            raise err("rules_dirs", f"[study] rules_dirs: {d!r} is not a folder")
-        resolved.append(str((base / d).resolve()))
-    study_keys["rules_dirs"] = resolved
+    _resolve_paths(study_keys, errors, base)
     if "spacing" in study_keys and not 0 < study_keys["spacing"] < float("inf"):
         raise err("spacing", "[study] spacing must be a positive number")
 
@@ -244,6 +235,22 @@ def parse_study(text: str, source: str = "<study>", base: Path | None = None) ->
     if not re.fullmatch(NAME, kwargs["name"]):
         raise err("name", f"[study] name {kwargs['name']!r}: use up to {MAX_NAME} letters, digits, '.', '_' or '-' "
                   "(it names the default output folder)")
+    kwargs.update(_numbers(values, errors))
+    kwargs.update(_choices(values, errors))
+    thickness, D_max = kwargs.get("thickness", Study.thickness), kwargs.get("D_max", Study.D_max)
+    if D_max <= 2 * thickness + 1e-3:  # sizing starts at D = 2t + 1 mm
+        key = "D_max" if ("structure", "D_max") in values else "thickness"
+        raise errors.at(("structure",), None, key, f"[structure] D_max = {D_max:g} m must exceed twice the wall "
+                        f"thickness ({thickness:g} m) plus 1 mm")
+    if ("structure", "conditions") in values:
+        kwargs["conditions"] = _conditions(values[("structure", "conditions")], errors)
+    kwargs["designs"] = _designs(data.get("design"), errors)
+    return Study(path=source, **kwargs)
+
+
+def _numbers(values: dict, errors: "_Errors") -> dict:
+    """The checked numeric settings of [densify], [metrics] and [structure]: ``{Study field: value}``."""
+    kwargs: dict = {}
     positive = {("densify", "target_length"): "target_length", ("densify", "quick_target_length"): "quick_target_length",
                 ("structure", "thickness"): "thickness", ("structure", "deflection_limit"): "deflection_limit",
                 ("structure", "D_max"): "D_max"}
@@ -264,6 +271,12 @@ def parse_study(text: str, source: str = "<study>", base: Path | None = None) ->
         if not all(isinstance(m, str) and m in ("C", "S", "L") for m in chosen) or len(set(chosen)) != len(chosen):
             raise errors.at(("metrics",), None, "fabrication", f"[metrics] fabrication = {chosen!r}: a list of distinct names among C, S, L")
         kwargs["fabrication"] = list(chosen)
+    return kwargs
+
+
+def _choices(values: dict, errors: "_Errors") -> dict:
+    """The checked settings of [relax], [metrics], [structure] and [pattern] that are choices."""
+    kwargs: dict = {}
     if ("relax", "iterations") in values:
         if values[("relax", "iterations")] < 1:
             raise errors.at(("relax",), None, "iterations", "[relax] iterations must be at least 1")
@@ -289,15 +302,34 @@ def parse_study(text: str, source: str = "<study>", base: Path | None = None) ->
                 raise errors.at(("pattern",), None, "operator", f"[pattern] operator = {op!r}: unknown operator "
                                 f"{unknown[0]!r} (known: quad, {', '.join(OPERATORS)})")
         kwargs["pattern"] = op
-    thickness, D_max = kwargs.get("thickness", Study.thickness), kwargs.get("D_max", Study.D_max)
-    if D_max <= 2 * thickness + 1e-3:  # sizing starts at D = 2t + 1 mm
-        key = "D_max" if ("structure", "D_max") in values else "thickness"
-        raise errors.at(("structure",), None, key, f"[structure] D_max = {D_max:g} m must exceed twice the wall "
-                        f"thickness ({thickness:g} m) plus 1 mm")
-    if ("structure", "conditions") in values:
-        kwargs["conditions"] = _conditions(values[("structure", "conditions")], errors)
-    kwargs["designs"] = _designs(data.get("design"), errors)
-    return Study(path=source, **kwargs)
+    return kwargs
+
+
+def _resolve_paths(study_keys: dict, errors: "_Errors", base) -> None:
+    """The [study] files made absolute (relative to ``base``, the study's folder) and checked;
+    ``surface = "flat"`` (required without a surface file or an example) made explicit."""
+    err = lambda key, msg: errors.at(("study",), None, key, msg)  # noqa: E731
+    if "example" not in study_keys and "surface" not in study_keys:
+        raise errors.at(("study",), None, None, "[study] gives no surface: name a surface file, or say "
+                        f'surface = "{FLAT}" for a flat study')
+    if study_keys.get("surface") == FLAT:
+        del study_keys["surface"]
+        study_keys["flat"] = True
+    base = Path(base) if base is not None else Path.cwd()
+    for key in ("domain", "surface", "start"):
+        if key in study_keys:
+            path = (base / study_keys[key]).resolve()
+            if not path.is_file():
+                what = "a folder, not a file" if path.is_dir() else "no such file"
+                raise err(key, f"[study] {key} = {study_keys[key]!r}: {what} {path}")
+            study_keys[key] = str(path)
+    dirs = study_keys.get("rules_dirs", [])
+    resolved = []
+    for d in dirs:
+        if not isinstance(d, str) or not (base / d).is_dir():
+            raise err("rules_dirs", f"[study] rules_dirs: {d!r} is not a folder")
+        resolved.append(str((base / d).resolve()))
+    study_keys["rules_dirs"] = resolved
 
 
 def _conditions(raw: dict, errors: _Errors) -> dict:
