@@ -30,6 +30,8 @@ from topofind.errors import RewriteError
 from contextlib import contextmanager
 from typing import Iterable, Iterator, Mapping, Sequence
 
+from .attributes import FEATURE, XYZ
+
 __all__ = ["QuadMesh", "MeshError"]
 
 
@@ -113,7 +115,7 @@ class QuadMesh:
         for v in features:
             if v not in mesh.vertex:
                 raise MeshError(f"feature vertex {v} is not a vertex of the mesh")
-            mesh.vertex[v]["feature"] = True
+            mesh.vertex[v][FEATURE] = True
         if next_vertex_key is not None:
             mesh._next_vertex = max(mesh._next_vertex, int(next_vertex_key))
         if next_face_key is not None:
@@ -247,7 +249,7 @@ class QuadMesh:
         if len(xyz) != 3:
             raise MeshError(f"vertex {key}: expected 2 or 3 coordinates, got {len(xyz)}")
         prev_next = self._next_vertex
-        attr["xyz"] = xyz
+        attr[XYZ] = xyz
         self.vertex[key] = attr
         self.halfedge[key] = {}
         self._next_vertex = max(self._next_vertex, key + 1)
@@ -269,7 +271,7 @@ class QuadMesh:
         del self.halfedge[key]
 
     def set_position(self, key: int, xyz: Sequence[float]) -> None:
-        self.set_vertex_attribute(key, "xyz", tuple(float(c) for c in xyz))
+        self.set_vertex_attribute(key, XYZ, tuple(float(c) for c in xyz))
 
     def set_vertex_attribute(self, key: int, name: str, value) -> None:
         attr = self.vertex[key]
@@ -425,7 +427,7 @@ class QuadMesh:
         return sorted((u, v) for u, nbrs in self.halfedge.items() for v in nbrs if u < v)
 
     def xyz(self, key: int) -> tuple[float, float, float]:
-        return self.vertex[key]["xyz"]
+        return self.vertex[key][XYZ]
 
     def neighbours(self, key: int) -> list[int]:
         return list(self.halfedge[key])

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import networkx as nx
 
+from .attributes import POLYLINE_KEYS, XYZ
 from .isomorphism import incidence_graph
 from .mesh import QuadMesh
 
@@ -105,10 +106,10 @@ def relabel_like(mesh: QuadMesh, reference: QuadMesh) -> QuadMesh:
     out = QuadMesh.from_vertices_and_faces(vertices, faces, poles=poles)
     for a, b in vmap.items():
         for name, value in mesh.vertex[b].items():
-            if name != "xyz":
+            if name != XYZ:
                 out.vertex[a][name] = value
     out.attributes = dict(mesh.attributes)
-    for name in ("edge_polylines", "edge_polylines_3d"):  # keyed "u-v" by vertex: renumber them
+    for name in POLYLINE_KEYS:  # keyed "u-v" by vertex: renumber them
         if isinstance(mesh.attributes.get(name), dict):
             out.attributes[name] = _relabel_polylines(mesh.attributes[name], inverse)
     return out

@@ -21,6 +21,7 @@ from typing import Callable, Iterator
 
 from topofind.grammar import ast
 
+from .attributes import FEATURE
 from .mesh import MeshError, QuadMesh
 from .strips import strip_of_edge
 
@@ -80,7 +81,7 @@ PREDICATE_FUNCTIONS: dict[str, Callable] = {
     "interior": _pred_interior,
     "corner": lambda mesh, v: mesh.is_corner(v),
     "pole": lambda mesh, v: mesh.is_pole(v),
-    "feature": lambda mesh, v: bool(mesh.vertex[v].get("feature")),
+    "feature": lambda mesh, v: bool(mesh.vertex[v].get(FEATURE)),
     "singular": _pred_singular,
     "same_strip": _pred_same_strip,
     "closed_strip": lambda mesh, a, b: strip_of_edge(mesh, a, b).closed,
@@ -160,7 +161,7 @@ def _vertex_type_holds(mesh: QuadMesh, v: int, kind: str) -> bool:
     if kind == "pole":
         return mesh.is_pole(v)
     if kind == "feature":
-        return bool(mesh.vertex[v].get("feature"))
+        return bool(mesh.vertex[v].get(FEATURE))
     raise ValueError(kind)  # pragma: no cover
 
 

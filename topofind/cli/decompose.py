@@ -40,6 +40,7 @@ def _ext(path: str) -> str:
 
 
 def run(args) -> int:
+    from topofind.engine.attributes import DECOMPOSITION
     from topofind.engine.strips import collect_strips
     from topofind.engine.topology import boundary_loops, singularity_census
     from topofind.geometry.decomposition import decompose
@@ -107,7 +108,7 @@ def run(args) -> int:
         "boundaries": len(boundary_loops(mesh)),
         "singularities": singularity_census(mesh),
         "strips": sorted(len(s) for s in strips),
-        "guards": dict(dec.graph.fixes) | {f"rung:{k}": v for k, v in mesh.attributes["decomposition"]["rungs"].items()},
+        "guards": dict(dec.graph.fixes) | {f"rung:{k}": v for k, v in mesh.attributes[DECOMPOSITION]["rungs"].items()},
         "seconds": round(dec.timings["total"], 4),
     }
     if args.json:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from topofind.engine.attributes import HISTORY
 from topofind.errors import InputError
 
 from ._common import add_rules_dir_argument, load_library, read_mesh, write_mesh
@@ -34,7 +35,7 @@ def run(args) -> int:
     if args.output:
         out = Path(args.output)
         for i, m in enumerate(result.meshes):
-            m.attributes["history"] = result.histories[i]
+            m.attributes[HISTORY] = result.histories[i]
             write_mesh(m, out / f"result-{i:03d}.json")
     cap = " (capped)" if result.capped else ""
     print(f"{result.count} distinct topologies{cap} from {result.attempts} attempts ({result.refused} refused)")

@@ -10,6 +10,8 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+from topofind.engine.attributes import SEQUENCE
+
 from ._common import add_rules_dir_argument, load_library, write_mesh
 
 
@@ -72,7 +74,7 @@ def run(args) -> int:
         print(f"{number:>8}  {vef:>12}  {len(mesh.poles()):>5}  {len(collect_strips(mesh)):>6}  "
               f"{_census(singularity_census(mesh)):<32}  {sequence}{flag}")
         if args.output:
-            mesh.attributes["sequence"] = sequence
+            mesh.attributes[SEQUENCE] = sequence
             write_mesh(mesh, Path(args.output) / f"topology-{number:02d}.json")
     print(f"\nD x 4 on topology 3: {valid} of 256 edge choices propagate validly, "
           f"{len(distinct)} distinct topologies ({', '.join(str(m.number_of_faces()) for m in sorted(distinct, key=lambda m: m.number_of_faces()))} faces)")

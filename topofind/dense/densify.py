@@ -35,6 +35,7 @@ from typing import Mapping
 
 import numpy as np
 
+from topofind.engine.attributes import FEATURE, NAME, SURFACE_XYZ, XYZ, edge_polylines, on_surface
 from topofind.engine.mesh import MeshError, QuadMesh
 from topofind.engine.strips import Strip, collect_strips
 from topofind.errors import InputError
@@ -51,11 +52,11 @@ MAX_FACES = 2_000_000
 
 def _use_surface(mesh: QuadMesh, use_surface: bool) -> bool:
     """Surface positions are used only if asked for and present on every vertex."""
-    return bool(use_surface) and bool(mesh.vertex) and all("surface_xyz" in a for a in mesh.vertex.values())
+    return bool(use_surface) and on_surface(mesh)
 
 
 def _positions(mesh: QuadMesh, surface: bool) -> dict[int, np.ndarray]:
-    name = "surface_xyz" if surface else "xyz"
+    name = SURFACE_XYZ if surface else XYZ
     return {k: np.asarray(a[name], float) for k, a in mesh.vertex.items()}
 
 
@@ -63,7 +64,7 @@ def _polylines(mesh: QuadMesh, surface: bool, curved: bool) -> dict[tuple[int, i
     """Curved edge polylines ``{(u, v) u < v: (k, 3) points from u to v}`` (empty if not curved)."""
     if not curved:
         return {}
-    raw = mesh.attributes.get("edge_polylines_3d" if surface else "edge_polylines") or {}
+    raw = edge_polylines(mesh, surface)
     pos = _positions(mesh, surface)
     out = {}
     for key, pts in raw.items():
@@ -445,18 +446,18 @@ def densify(
         if mesh.is_boundary_edge(u, v):
             boundary[edge_map[(u, v)]] = True
     for k in vkeys:
-        if mesh.is_corner(k) or mesh.is_pole(k) or mesh.vertex[k].get("feature"):
+        if mesh.is_corner(k) or mesh.is_pole(k) or mesh.vertex[k].get(FEATURE):
             fixed[vid[k]] = True
     attributes = {
         "source": "densify",
         "coarse": {"vertices": mesh.number_of_vertices(), "edges": mesh.number_of_edges(), "faces": mesh.number_of_faces()},
-        "geometry": ("surface_xyz" if surface else "xyz") + (" + curved edges" if n_curved else ""),
+        "geometry": (SURFACE_XYZ if surface else XYZ) + (" + curved edges" if n_curved else ""),
         "curved_edges": int(n_curved),
     }
     if target_length is not None:
         attributes["target_length"] = float(target_length)
-    if "name" in mesh.attributes:
-        attributes["name"] = mesh.attributes["name"]
+    if NAME in mesh.attributes:
+        attributes["name"] = mesh.attributes[NAME]
     return DenseMesh(
         vertices=X,
         quads=quads_a,

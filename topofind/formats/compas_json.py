@@ -36,6 +36,7 @@ from __future__ import annotations
 import json
 import os
 
+from topofind.engine.attributes import FEATURE, NAME
 from topofind.engine.mesh import QuadMesh
 from topofind.errors import InputError
 
@@ -72,7 +73,7 @@ def mesh_to_compas_dict(mesh: QuadMesh) -> dict:
     ``mesh.attributes["name"]``, if any, becomes the top-level ``name``.
     """
     check_writable(mesh)
-    attributes = {k: v for k, v in mesh.attributes.items() if k != "name"}
+    attributes = {k: v for k, v in mesh.attributes.items() if k != NAME}
     attributes["face_pole"] = {str(f): mesh.face_pole[f] for f in sorted(mesh.face_pole)}
     vertex = {}
     for key in mesh.vertices():
@@ -97,8 +98,8 @@ def mesh_to_compas_dict(mesh: QuadMesh) -> dict:
         },
         "inheritance": [],
     }
-    if "name" in mesh.attributes:
-        doc["name"] = mesh.attributes["name"]
+    if NAME in mesh.attributes:
+        doc["name"] = mesh.attributes[NAME]
     return doc
 
 
@@ -200,7 +201,7 @@ def _from_body(body: dict, name, src: str) -> QuadMesh:
                 raise InputError(f"{src}: vertex {key} has no {c!r} coordinate")
             xyz.append(parse_coordinate(value, src, f"vertex {key}: {c}"))
         extra = {n: v for n, v in attr.items() if n not in ("x", "y", "z")}
-        if "feature" in extra and not isinstance(extra["feature"], bool):
+        if FEATURE in extra and not isinstance(extra[FEATURE], bool):
             raise InputError(f"{src}: vertex {key}: 'feature' must be true or false, got {extra['feature']!r}")
         vertices[key] = (tuple(xyz), extra)
 
@@ -235,5 +236,5 @@ def _from_body(body: dict, name, src: str) -> QuadMesh:
         counters.append(None if value is None else value + 1)
 
     if name is not None:
-        attributes["name"] = name
+        attributes[NAME] = name
     return build_mesh(src, vertices, faces, poles, attributes, counters[0], counters[1])

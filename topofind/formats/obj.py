@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import os
 
+from topofind.engine.attributes import FEATURE
 from topofind.engine.mesh import QuadMesh
 from topofind.errors import InputError
 
@@ -71,7 +72,7 @@ def write_obj(mesh: QuadMesh, path: str | os.PathLike) -> None:
         )
         for key, i in index.items():
             fh.write("v " + " ".join(_format_float(c) for c in mesh.vertex[key]["xyz"]) + "\n")
-            if mesh.vertex[key].get("feature"):
+            if mesh.vertex[key].get(FEATURE):
                 fh.write(f"# topofind feature {i}\n")
         for n, fkey in enumerate(mesh.faces(), start=1):
             fh.write("f " + " ".join(str(index[v]) for v in mesh.face[fkey]) + "\n")
@@ -188,5 +189,5 @@ def _parse(text: str, src: str) -> QuadMesh:
     for number, vertex_index in feature_comments:
         if not 1 <= vertex_index <= len(vertices):
             raise fail(number, f"feature comment names vertex {vertex_index}; the file has {len(vertices)} vertices")
-        vertices[vertex_index - 1][1]["feature"] = True
+        vertices[vertex_index - 1][1][FEATURE] = True
     return build_mesh(src, vertices, faces, poles, where=lambda f: f"{src}:{face_line[f]}", base=1)

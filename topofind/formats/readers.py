@@ -35,6 +35,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Callable, Iterator, Mapping
 
+from topofind.engine.attributes import FEATURE
 from topofind.engine.mesh import MeshError, QuadMesh
 from topofind.errors import InputError
 
@@ -381,7 +382,7 @@ def build_mesh(
                     "(two faces on one side of an edge, or inconsistent orientation)",
                 )
             owner[he] = fkey
-    features = [k for k, (_, attr) in vertices.items() if attr.get("feature") is True]
+    features = [k for k, (_, attr) in vertices.items() if attr.get(FEATURE) is True]
     with reading(source):
         mesh = QuadMesh.from_vertices_and_faces(
             {k: xyz for k, (xyz, _) in vertices.items()},

@@ -28,6 +28,7 @@ from __future__ import annotations
 import json
 import os
 
+from topofind.engine.attributes import FEATURE
 from topofind.engine.mesh import MeshError, QuadMesh
 from topofind.errors import InputError
 
@@ -188,7 +189,7 @@ def _from_dict(data, src: str) -> QuadMesh:
         if len(xyz) == 2:
             xyz.append(0.0)
         attr = {name: value for name, value in entry.items() if name != "xyz"}
-        if "feature" in attr and not isinstance(attr["feature"], bool):
+        if FEATURE in attr and not isinstance(attr[FEATURE], bool):
             raise InputError(f"{src}: {where}.feature must be true or false, got {attr['feature']!r}")
         vertices[key] = (tuple(xyz), attr)
 

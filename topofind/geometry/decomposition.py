@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from topofind.engine.attributes import DECOMPOSITION, INVERTED_FACES, NAME
 from topofind.engine.mesh import QuadMesh
 from topofind.engine.topology import boundary_loops, index_sum
 
@@ -86,7 +87,7 @@ def decompose(
 
         apply_surface(mesh, surface)
     t["total"] = time.perf_counter() - t0
-    mesh.attributes["decomposition"] = {
+    mesh.attributes[DECOMPOSITION] = {
         "spacing": tr.samples.spacing,
         "samples": int(tr.samples.n),
         "triangles": int(len(tr.tri)),
@@ -95,7 +96,7 @@ def decompose(
         "rungs": {str(k): v for k, v in sorted(_count(sk.rung_reason.values()).items())},
     }
     if domain.name:
-        mesh.attributes["name"] = domain.name
+        mesh.attributes[NAME] = domain.name
     return Decomposition(domain, tr.samples, tr, sk, g, mesh, surface, t)
 
 
@@ -123,4 +124,4 @@ def _check(mesh: QuadMesh, domain: Domain) -> None:
         x, y = pts[:, 0], pts[:, 1]
         area = 0.5 * (np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
         if area <= 0:
-            mesh.attributes.setdefault("inverted_faces", []).append(f)
+            mesh.attributes.setdefault(INVERTED_FACES, []).append(f)

@@ -10,6 +10,7 @@ import os
 
 import numpy as np
 
+from topofind.engine.attributes import edge_polylines
 from topofind.errors import InputError
 
 __all__ = ["draw_decomposition"]
@@ -98,7 +99,7 @@ def draw_decomposition(dec, path: str | os.PathLike, title: str | None = None) -
         pts = np.array([mesh.vertex[v]["xyz"][:2] for v in mesh.face[fk]])
         color = "#fde0c5" if mesh.is_pseudo_quad(fk) else "#dbe9f6"
         f.add_patch(MPoly(pts, closed=True, facecolor=color, edgecolor="none", zorder=1))
-    polys = [np.asarray(p) for p in mesh.attributes.get("edge_polylines", {}).values()]
+    polys = [np.asarray(p) for p in edge_polylines(mesh).values()]
     f.add_collection(LineCollection(polys, colors="#333333", lw=1.2, zorder=3))
     V = np.array([mesh.vertex[v]["xyz"][:2] for v in mesh.vertices()])
     f.scatter(V[:, 0], V[:, 1], s=8, color="#333333", zorder=4)

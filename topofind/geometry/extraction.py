@@ -28,6 +28,7 @@ from collections import Counter
 
 import numpy as np
 
+from topofind.engine.attributes import DECOMPOSITION_FIXES, EDGE_POLYLINES, FEATURE_CURVE, FEATURE_CURVES
 from topofind.engine.mesh import MeshError, QuadMesh
 
 from .medial_axis import DecompositionError, Skeleton
@@ -408,7 +409,7 @@ def extract_mesh(g: CoarseGraph, spacing: float, max_fixes: int = 200) -> QuadMe
     for v in used:
         mesh.vertex[key[v]]["role"] = g.role[v]
         if g.curve[v] >= 0:
-            mesh.vertex[key[v]]["feature_curve"] = g.curve[v]
+            mesh.vertex[key[v]][FEATURE_CURVE] = g.curve[v]
     polylines = {}
     for ed in g.edges:
         if ed is None:
@@ -420,14 +421,14 @@ def extract_mesh(g: CoarseGraph, spacing: float, max_fixes: int = 200) -> QuadMe
     for p, b in extra:
         u, v = sorted((key[p], key[b]))
         polylines[f"{u}-{v}"] = [list(map(float, g.pos[w])) for w in ((p, b) if key[p] == u else (b, p))]
-    mesh.attributes["edge_polylines"] = polylines
-    mesh.attributes["decomposition_fixes"] = dict(g.fixes)
+    mesh.attributes[EDGE_POLYLINES] = polylines
+    mesh.attributes[DECOMPOSITION_FIXES] = dict(g.fixes)
     curves: dict[int, list] = {}
     for v in used:
         if g.curve[v] >= 0:
             curves.setdefault(g.curve[v], []).append((g.curve_t[v], key[v]))
     if curves:
-        mesh.attributes["feature_curves"] = {str(c): [k for _, k in sorted(vs)] for c, vs in sorted(curves.items())}
+        mesh.attributes[FEATURE_CURVES] = {str(c): [k for _, k in sorted(vs)] for c, vs in sorted(curves.items())}
     return mesh
 
 

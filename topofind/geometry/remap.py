@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from topofind.engine.attributes import EDGE_POLYLINES, EDGE_POLYLINES_3D, SURFACE_XYZ, XYZ, edge_polylines
 
 __all__ = ["fit_boundary"]
 
@@ -97,7 +98,7 @@ def fit_boundary(mesh, loops, tolerance: float | None = None):
     allpts = np.vstack(loops)
     size = float(np.ptp(allpts, axis=0).max())
     tol = 0.25 * size if tolerance is None else float(tolerance)
-    polylines = {k: v for k, v in (out.attributes.get("edge_polylines") or {}).items()}
+    polylines = {k: v for k, v in edge_polylines(out).items()}
     cycles = boundary_loops(out)
     fits, choice = [], []
     for cycle in cycles:
@@ -121,7 +122,7 @@ def fit_boundary(mesh, loops, tolerance: float | None = None):
             continue  # its vertices do not go round the loop in order (`smooth_edited` re-places them)
         for k, q in zip(cycle, Q):
             z = out.xyz(k)[2] if len(out.xyz(k)) > 2 else 0.0
-            out.vertex[k]["xyz"] = (float(q[0]), float(q[1]), float(z))
+            out.vertex[k][XYZ] = (float(q[0]), float(q[1]), float(z))
         n = len(cycle)
         for i in range(n):
             u, v = cycle[i], cycle[(i + 1) % n]
@@ -131,7 +132,7 @@ def fit_boundary(mesh, loops, tolerance: float | None = None):
             polylines[f"{a}-{b}"] = pts.tolist()  # plan points, as the decomposition writes them
             polylines.pop(f"{b}-{a}", None)
     for k in out.vertex:
-        out.vertex[k].pop("surface_xyz", None)
-    out.attributes["edge_polylines"] = polylines
-    out.attributes.pop("edge_polylines_3d", None)
+        out.vertex[k].pop(SURFACE_XYZ, None)
+    out.attributes[EDGE_POLYLINES] = polylines
+    out.attributes.pop(EDGE_POLYLINES_3D, None)
     return out

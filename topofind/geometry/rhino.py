@@ -17,6 +17,7 @@ import tempfile
 
 import numpy as np
 
+from topofind.engine.attributes import edge_polylines, position
 from topofind.errors import InputError
 
 __all__ = ["read_3dm", "write_3dm", "require_rhino3dm"]
@@ -167,7 +168,7 @@ def write_3dm(mesh, path: str | os.PathLike) -> None:
     index = {k: i for i, k in enumerate(keys)}
     rm = rhino3dm.Mesh()
     for k in keys:
-        x, y, z = mesh.vertex[k].get("surface_xyz", mesh.vertex[k]["xyz"])
+        x, y, z = position(mesh, k)
         rm.Vertices.Add(float(x), float(y), float(z))
     for f in mesh.faces():
         c = [index[v] for v in mesh.face[f]]
@@ -176,11 +177,11 @@ def write_3dm(mesh, path: str | os.PathLike) -> None:
         else:
             rm.Faces.AddFace(c[0], c[1], c[2])
     model.Objects.AddMesh(rm)
-    polys = mesh.attributes.get("edge_polylines_3d") or mesh.attributes.get("edge_polylines") or {}
+    polys = edge_polylines(mesh, surface=True) or edge_polylines(mesh)
     for u, v in mesh.edges():
         pl = polys.get(f"{u}-{v}")
         if pl is None:
-            pl = [mesh.vertex[u].get("surface_xyz", mesh.vertex[u]["xyz"]), mesh.vertex[v].get("surface_xyz", mesh.vertex[v]["xyz"])]
+            pl = [position(mesh, u), position(mesh, v)]
         line = rhino3dm.Polyline(0)
         for p in pl:
             line.Add(float(p[0]), float(p[1]), float(p[2]) if len(p) > 2 else 0.0)

@@ -23,6 +23,7 @@ import os
 
 import numpy as np
 
+from topofind.engine.attributes import EDGE_POLYLINES, EDGE_POLYLINES_3D, SURFACE_XYZ
 from topofind.errors import InputError
 
 __all__ = [
@@ -266,8 +267,8 @@ def apply_surface(mesh, surface) -> None:
             f"({xy[i, 0]:.6g}, {xy[i, 1]:.6g}) ({int(bad.sum())} vertices in all)"
         )
     for k, p in zip(keys, pts):
-        mesh.vertex[k]["surface_xyz"] = (float(p[0]), float(p[1]), float(p[2]))
-    polys = mesh.attributes.get("edge_polylines")
+        mesh.vertex[k][SURFACE_XYZ] = (float(p[0]), float(p[1]), float(p[2]))
+    polys = mesh.attributes.get(EDGE_POLYLINES)
     if polys:
         flat = np.array([q for pl in polys.values() for q in pl], float)
         z = np.asarray(surface.evaluate(flat), float)
@@ -276,4 +277,4 @@ def apply_surface(mesh, surface) -> None:
             for key, pl in polys.items():
                 out[key] = z[i : i + len(pl)].tolist()
                 i += len(pl)
-            mesh.attributes["edge_polylines_3d"] = out
+            mesh.attributes[EDGE_POLYLINES_3D] = out

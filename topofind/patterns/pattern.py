@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from topofind.engine.attributes import NAME, SURFACE_XYZ, XYZ, on_surface
 from topofind.errors import InputError
 
 from .polymesh import Connectivity, FaceList
@@ -141,14 +142,14 @@ def as_pattern(mesh, poles=(), use_surface: bool = True) -> Pattern:
     if isinstance(mesh, DenseMesh):
         idx, off = mesh.face_offsets()
         attrs = {"source": "dense mesh"}
-        if "name" in mesh.attributes:
-            attrs["mesh"] = mesh.attributes["name"]
+        if NAME in mesh.attributes:
+            attrs["mesh"] = mesh.attributes[NAME]
         return _base(mesh.vertices, FaceList(idx, off), mesh.poles, "dense", attrs)
     if isinstance(mesh, QuadMesh):
         keys = mesh.vertices()
         key = {k: i for i, k in enumerate(keys)}
-        surf = use_surface and keys and all("surface_xyz" in mesh.vertex[k] for k in keys)
-        V = np.array([mesh.vertex[k]["surface_xyz" if surf else "xyz"] for k in keys], float).reshape(-1, 3)
+        surf = use_surface and on_surface(mesh)
+        V = np.array([mesh.vertex[k][SURFACE_XYZ if surf else XYZ] for k in keys], float).reshape(-1, 3)
         faces = FaceList.from_lists([[key[v] for v in mesh.face[f]] for f in mesh.faces()])
         p = _base(V, faces, [key[v] for v in mesh.poles()], "coarse", {"source": "coarse mesh", "vertex_keys": keys})
         return p
