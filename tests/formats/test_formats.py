@@ -292,13 +292,13 @@ def _json_readers():
     from topofind.analysis.model_io import read_frame_model
     from topofind.geometry.domain import load_domain
     from topofind.geometry.surfaces import load_surface
-    from topofind.relaxation.mesh import read_mesh_json
+    from topofind.formats.polygons import read_polygon_json
 
     return [
         (load_domain, "domain file", "plain"),
         (load_surface, "surface file", "plain"),
         (read_frame_model, "frame model file", "plain"),
-        (read_mesh_json, "mesh file", "located"),
+        (read_polygon_json, "mesh file", "located"),
     ]
 
 

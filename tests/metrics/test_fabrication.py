@@ -14,12 +14,12 @@ from topofind.metrics import (
     edge_lengths,
     equiangle,
     fabrication_metrics,
-    face_areas,
     face_planarity,
     face_skewness,
-    group_faces,
     mesh_metrics,
+    panel_areas,
 )
+from topofind.polygons import group_faces
 
 SQ3 = math.sqrt(3.0)
 
@@ -103,7 +103,7 @@ def test_planar_dart_segments_versus_lines():
     assert face_planarity(v, f, planarity="segments")[0] == pytest.approx(0.4)
     assert face_planarity(v, f, planarity="lines")[0] == pytest.approx(0.0, abs=1e-12)
     # its true area is 1 (shoelace), the other split would overlap
-    assert face_areas(v, f)[0] == pytest.approx(1.0)
+    assert panel_areas(v, f)[0] == pytest.approx(1.0)
     # interior angles 90, 18.43, 233.13, 18.43: S = (233.13 - 90) / 90
     reflex = 360 - math.degrees(math.acos(-0.6))
     assert face_skewness(v, f)[0] == pytest.approx((reflex - 90) / 90)
@@ -189,7 +189,7 @@ def test_hexagon_fan_and_general_ngons():
         t = np.linspace(0, 2 * np.pi, n + 1)[:-1]
         v = np.column_stack([np.cos(t), np.sin(t), np.zeros(n)])
         assert face_skewness(v, [np.arange(n)])[0] == pytest.approx(0, abs=1e-9)
-        assert face_areas(v, [np.arange(n)])[0] == pytest.approx(0.5 * n * math.sin(2 * math.pi / n))
+        assert panel_areas(v, [np.arange(n)])[0] == pytest.approx(0.5 * n * math.sin(2 * math.pi / n))
 
 
 # ---- area weighting -------------------------------------------------------------------------
@@ -236,7 +236,7 @@ def test_non_planar_quad_area_is_two_triangles_and_relabel_invariant():
     t = lambda x, y, z: 0.5 * np.linalg.norm(np.cross(y - x, z - x))  # noqa: E731
     expected = min(t(a, b, c) + t(a, c, d), t(b, c, d) + t(b, d, a))
     for f in ([0, 1, 2, 3], [1, 2, 3, 0], [3, 2, 1, 0], [2, 3, 0, 1]):
-        assert face_areas(v, [f])[0] == pytest.approx(expected)
+        assert panel_areas(v, [f])[0] == pytest.approx(expected)
 
 
 # ---- triangles at poles ---------------------------------------------------------------------

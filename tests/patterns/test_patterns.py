@@ -10,10 +10,10 @@ from topofind.engine.examples import grid, topology_0
 from topofind.errors import InputError
 from topofind.formats import read_mesh
 from topofind.patterns import (
-    BASIC, COMPOSITES, OPERATORS, FaceList, Pattern, ambo, apply_operator, as_pattern, bevel, dual, expand, gyro,
+    BASIC, COMPOSITES, OPERATORS, Pattern, ambo, apply_operator, as_pattern, bevel, dual, expand, gyro,
     join, kis, meta, needle, ortho, snub, triangulate, truncate, zip_,
 )
-from topofind.patterns.polymesh import Connectivity, centroids
+from topofind.polygons import Connectivity, FaceList, centroids
 
 DATA = Path(__file__).parents[1] / "data"
 

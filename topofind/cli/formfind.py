@@ -53,7 +53,7 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from topofind.formfinding import fdm, thrust_network, tributary_loads
-    from topofind.relaxation.mesh import index_list, read_mesh_json, write_mesh_json
+    from topofind.formats.polygons import index_list, read_polygon_json, write_polygon_json
 
     if os.path.splitext(args.output)[1].lower() != ".json":
         raise InputError(f"-o {args.output}: the network is written as .json")
@@ -69,7 +69,7 @@ def run(args) -> int:
         raise InputError("--q must not be 0")
     if args.iterations < 1:
         raise InputError(f"--iterations must be >= 1, got {args.iterations}")
-    mesh = read_mesh_json(args.mesh)
+    mesh = read_polygon_json(args.mesh)
     supports = np.unique(np.concatenate([index_list(mesh, k, args.mesh) for k in ("supports", "fixed")]))
     smask = np.zeros(mesh.n_vertices, bool)
     smask[supports] = True
@@ -106,7 +106,7 @@ def run(args) -> int:
         from topofind.formfinding.draw import draw_network
 
         draw_network(X, mesh.edges, forces, args.draw, supports=smask)
-    write_mesh_json(args.output, data)
+    write_polygon_json(data, args.output)
     if args.json:
         print(json.dumps(report, indent=2))
     else:

@@ -20,9 +20,9 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from topofind.metrics import mesh_metrics
-    from topofind.relaxation.mesh import read_mesh_json
+    from topofind.formats.polygons import read_polygon_json
 
-    mesh = read_mesh_json(args.mesh)
+    mesh = read_polygon_json(args.mesh)
     m = mesh_metrics(mesh, planarity="lines" if args.lines else "segments")
     d = m.as_dict()
     if args.json:

@@ -53,7 +53,7 @@ FIXED_KEYS = ("fixed", "poles", "corners", "features")
 
 
 def run(args) -> int:
-    from topofind.relaxation.mesh import index_list, read_mesh_json, write_mesh_json
+    from topofind.formats.polygons import index_list, read_polygon_json, write_polygon_json
     from topofind.relaxation.smoothing import relax
 
     if os.path.splitext(args.output)[1].lower() != ".json":
@@ -65,7 +65,7 @@ def run(args) -> int:
             raise InputError(f"--{name.replace('_', '-')} must be finite")
     if args.iterations < 1:
         raise InputError(f"--iterations must be >= 1, got {args.iterations}")
-    mesh = read_mesh_json(args.mesh)
+    mesh = read_polygon_json(args.mesh)
     fixed = np.unique(np.concatenate([index_list(mesh, k, args.mesh) for k in FIXED_KEYS]))
     surface, curves = None, None
     if args.surface:
@@ -99,7 +99,7 @@ def run(args) -> int:
         from topofind.relaxation.draw import draw_relaxation
 
         draw_relaxation(mesh, result, args.draw)
-    write_mesh_json(args.output, data)
+    write_polygon_json(data, args.output)
     if args.json:
         print(json.dumps(report, indent=2))
     else:

@@ -17,10 +17,10 @@ Examples
 
 from .densify import MAX_FACES, densify, edge_strip_index, face_count, strip_densities, strip_lengths
 from .io import FORMAT, VERSION, dense_from_dict, dense_to_dict, read_dense_json, write_dense, write_dense_json, write_dense_obj
-from .mesh import DenseMesh, unique_edges
+from .mesh import DenseMesh
 
 __all__ = [
     "MAX_FACES", "densify", "edge_strip_index", "face_count", "strip_densities", "strip_lengths",
     "FORMAT", "VERSION", "dense_from_dict", "dense_to_dict", "read_dense_json", "write_dense",
-    "write_dense_json", "write_dense_obj", "DenseMesh", "unique_edges",
+    "write_dense_json", "write_dense_obj", "DenseMesh",
 ]

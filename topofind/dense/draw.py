@@ -19,6 +19,7 @@ import os
 import numpy as np
 
 from topofind.errors import InputError
+from topofind.polygons import FaceList, unique_edges
 
 __all__ = ["draw_dense", "MAGENTA", "draw_mesh_views"]
 
@@ -27,12 +28,8 @@ _MAX_3D_EDGES = 60_000  # beyond this the 3-D view draws every k-th edge (the pl
 
 
 def _edge_segments(vertices, indices, offsets):
-    """Every face side as a segment (shared sides twice; cheap and order-free), (H, 2, 3)."""
-    nxt = np.arange(len(indices)) + 1
-    nxt[offsets[1:] - 1] = offsets[:-1]
-    u, v = indices, indices[nxt]
-    key = np.unique(np.column_stack([np.minimum(u, v), np.maximum(u, v)]), axis=0)
-    return vertices[key]
+    """Every edge as a segment, (E, 2, 3)."""
+    return vertices[unique_edges(FaceList(indices, offsets))[0]]
 
 
 def draw_mesh_views(

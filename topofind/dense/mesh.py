@@ -26,27 +26,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["DenseMesh", "unique_edges"]
+from topofind.polygons import FaceList, unique_edges
 
-
-def unique_edges(quads: np.ndarray, triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The undirected edges of the faces, as ``(E, 2)`` sorted pairs, and the faces per edge.
-
-    Examples
-    --------
-    >>> e, c = unique_edges(np.array([[0, 1, 2, 3]]), np.zeros((0, 3), int))
-    >>> e.tolist(), c.tolist()
-    ([[0, 1], [0, 3], [1, 2], [2, 3]], [1, 1, 1, 1])
-    """
-    quads = np.asarray(quads, np.int64).reshape(-1, 4)
-    triangles = np.asarray(triangles, np.int64).reshape(-1, 3)
-    u = np.concatenate([quads.ravel(), triangles.ravel()])
-    v = np.concatenate([np.roll(quads, -1, axis=1).ravel(), np.roll(triangles, -1, axis=1).ravel()])
-    if len(u) == 0:
-        return np.zeros((0, 2), np.int64), np.zeros(0, np.int64)
-    n = int(max(u.max(), v.max())) + 1
-    keys, counts = np.unique(np.minimum(u, v) * n + np.maximum(u, v), return_counts=True)
-    return np.column_stack([keys // n, keys % n]), counts
+__all__ = ["DenseMesh"]
 
 
 @dataclass
@@ -108,7 +90,7 @@ class DenseMesh:
         self.face_strips = np.asarray(self.face_strips, np.int64).reshape(nf, 2)
         nv = len(self.vertices)
         if self.boundary is None:
-            edges, counts = unique_edges(self.quads, self.triangles)
+            edges, counts = unique_edges(self.face_list())
             self.boundary = np.zeros(nv, bool)
             self.boundary[edges[counts == 1].ravel()] = True
         self.boundary = np.asarray(self.boundary, bool).reshape(nv)
@@ -142,6 +124,10 @@ class DenseMesh:
         """Every face as a list of vertex indices: the quads, then the triangles."""
         return self.quads.tolist() + self.triangles.tolist()
 
+    def face_list(self) -> FaceList:
+        """The faces as a `topofind.polygons.FaceList`: the quads, then the triangles."""
+        return FaceList.from_blocks(self.quads, self.triangles)
+
     def face_offsets(self) -> tuple[np.ndarray, np.ndarray]:
         """The faces in compressed form: ``(indices, offsets)``; face i is
         ``indices[offsets[i]:offsets[i + 1]]``."""
@@ -151,7 +137,7 @@ class DenseMesh:
 
     def edges(self) -> np.ndarray:
         """The undirected edges, ``(E, 2)``, each sorted, in lexicographic order."""
-        return unique_edges(self.quads, self.triangles)[0]
+        return unique_edges(self.face_list())[0]
 
     def valence(self) -> np.ndarray:
         """Number of distinct neighbours of every vertex, ``(V,)``."""

@@ -88,14 +88,14 @@ def surface_and_curves(source: dict):
 
 def _edges(faces) -> np.ndarray:
     """Unique undirected edges ``(m, 2)`` of faces given as index lists."""
-    from topofind.metrics.fabrication import group_faces
+    from topofind.polygons import group_faces
 
     pairs = [np.stack([F, np.roll(F, -1, axis=1)], axis=2).reshape(-1, 2) for _, F in group_faces(faces).groups.values()]
     return np.unique(np.sort(np.vstack(pairs), axis=1), axis=0)
 
 
 def _boundary_loops(vertices, faces) -> list[np.ndarray]:
-    from topofind.relaxation.mesh import PolyMesh, pad_faces
+    from topofind.polygons import PolyMesh, pad_faces
 
     return PolyMesh(np.asarray(vertices, float), pad_faces(faces, len(vertices))).boundary_loops()
 
@@ -282,7 +282,7 @@ def run_geometry(task: dict) -> dict:
 def _inverted_faces(X: np.ndarray, faces) -> int:
     """Faces whose plan orientation is reversed (folded by the layout or the relaxation)."""
     count = 0
-    from topofind.metrics.fabrication import group_faces
+    from topofind.polygons import group_faces
 
     for _, F in group_faces(faces).groups.values():  # one shoelace per face size, vectorised over the faces
         x, y = X[F, 0], X[F, 1]

@@ -1,6 +1,6 @@
 """Form finding: the force density method and a fixed-plan thrust network (structural.md §6).
 
-Functions work on plain arrays (vertices, edges, supports) or a `topofind.relaxation.PolyMesh`.
+Functions work on plain arrays (vertices, edges, supports) or a `topofind.polygons.PolyMesh`.
 
 Examples
 --------

@@ -131,12 +131,12 @@ def tributary_loads(vertices, mesh, load: float = 1.0, projected: bool = False) 
 
     Examples
     --------
-    >>> from topofind.relaxation.mesh import PolyMesh
+    >>> from topofind.polygons import PolyMesh
     >>> m = PolyMesh.grid(2, 2)
     >>> tributary_loads(m.vertices, m, 4.0).reshape(3, 3)[1].tolist()
     [-0.5, -1.0, -0.5]
     """
-    from topofind.relaxation.mesh import vertex_areas
+    from topofind.polygons import vertex_areas
 
     X = np.asarray(vertices, float)
     if projected:

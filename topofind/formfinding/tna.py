@@ -19,7 +19,7 @@
 
 Examples
 --------
->>> from topofind.relaxation.mesh import PolyMesh
+>>> from topofind.polygons import PolyMesh
 >>> m = PolyMesh.grid(6, 6, size=(10.0, 10.0))
 >>> tn = thrust_network(m, load=1.0, target_height=2.0)
 >>> round(float(tn.vertices[:, 2].max()), 9), tn.compression_only, tn.residual_h < 1e-9
@@ -127,7 +127,7 @@ def horizontal_equilibrium(plan, edges, supports, t0=1.0, bounds=(0.1, 10.0), to
 
     Examples
     --------
-    >>> from topofind.relaxation.mesh import PolyMesh
+    >>> from topofind.polygons import PolyMesh
     >>> m = PolyMesh.grid(3, 3)
     >>> t, r, rel = horizontal_equilibrium(m.vertices[:, :2], m.edges, m.boundary_mask())
     >>> bool(np.allclose(t, 1.0)), r < 1e-12
@@ -266,7 +266,7 @@ def thrust_network(
     FormFindingError
         A free vertex not connected to any support (named).
     """
-    from topofind.relaxation.mesh import PolyMesh
+    from topofind.polygons import PolyMesh
 
     t_start = time.perf_counter()
     mesh = vertices if hasattr(vertices, "boundary_loops") else PolyMesh(vertices, faces)

@@ -21,9 +21,8 @@ from .fabrication import (  # noqa: F401 - __all__: one list of names, kept in f
     edge_lengths,
     equiangle,
     fabrication_metrics,
-    face_areas,
+    panel_areas,
     face_planarity,
     face_skewness,
-    group_faces,
     mesh_metrics,
 )

@@ -63,10 +63,12 @@ Examples
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Sequence
 
 import numpy as np
+
+from topofind.polygons import FaceGroups, group_faces, unique_edges
 
 __all__ = [
     "FabricationMetrics",
@@ -74,126 +76,15 @@ __all__ = [
     "edge_lengths",
     "equiangle",
     "fabrication_metrics",
-    "face_areas",
+    "panel_areas",
     "face_planarity",
     "face_skewness",
-    "group_faces",
     "mesh_metrics",
 ]
 
 PLANARITY_METHODS = ("segments", "lines")
 
 _EPS = 1e-300  # guards divisions by exactly zero (degenerate faces)
-
-
-# --------------------------------------------------------------------------------------------
-# Input: faces grouped by vertex count
-# --------------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class FaceGroups:
-    """Faces grouped by vertex count.
-
-    Attributes
-    ----------
-    number_of_faces : int
-        Total number of faces ``m``.
-    sizes : ndarray, shape (m,), int
-        Vertex count of each face, in input order.
-    groups : dict[int, tuple[ndarray, ndarray]]
-        ``n -> (index, faces)``: the input positions ``(g,)`` of the ``n``-gons and their vertex
-        indices ``(g, n)``.
-    """
-
-    number_of_faces: int
-    sizes: np.ndarray
-    groups: dict = field(default_factory=dict)
-
-
-def group_faces(faces: Any, triangles: Any = None, number_of_vertices: int | None = None) -> FaceGroups:
-    """Group the faces by vertex count.
-
-    Parameters
-    ----------
-    faces : (m, k) int array, or sequence of int sequences
-        The faces. A 2-D array is one group of ``k``-gons, or, if it holds negative entries, faces
-        padded with -1 after their vertices (the layout of `topofind.relaxation.pad_faces`); a
-        list may mix sizes. Consecutive repeated vertices (a 2018-style pseudo-quad
-        ``[p, p, a, b]``, or a closing repeat of the first vertex) are dropped, so such a face
-        counts as the polygon it really is.
-    triangles : (t, 3) int array, optional
-        Extra triangles, numbered after ``faces`` (the layout of
-        `topofind.dense.DenseMesh`: quads first, then the pole triangles).
-    number_of_vertices : int, optional
-        If given, every index is checked to lie in ``[0, number_of_vertices)``.
-
-    Returns
-    -------
-    FaceGroups
-
-    Examples
-    --------
-    >>> g = group_faces([[0, 1, 2, 3], [1, 4, 2], [2, 4, 5, 6, 7]])
-    >>> g.sizes.tolist(), sorted(g.groups)
-    ([4, 3, 5], [3, 4, 5])
-    >>> g.groups[4][0].tolist(), g.groups[4][1].tolist()
-    ([0], [[0, 1, 2, 3]])
-    >>> group_faces(np.arange(8).reshape(2, 4), np.zeros((1, 3), int) + [8, 9, 10]).sizes.tolist()
-    [4, 4, 3]
-    >>> group_faces(np.array([[0, 1, 2, 3], [3, 2, 4, -1]])).sizes.tolist()
-    [4, 3]
-    >>> group_faces([[5, 5, 6, 7]]).groups[3][1].tolist()
-    [[5, 6, 7]]
-    """
-    parts: list[tuple[np.ndarray, np.ndarray]] = []  # (flat vertex indices, sizes)
-    for block in (faces, triangles):
-        if block is None:
-            continue
-        if isinstance(block, np.ndarray) and block.dtype != object:
-            arr = np.asarray(block, dtype=np.int64)
-            if arr.size == 0:
-                continue
-            if arr.ndim != 2:
-                raise ValueError(f"a face array must be 2-D (m, k), not of shape {arr.shape}")
-            if arr.min() < 0:  # -1 padded
-                valid = arr >= 0
-                if np.any(valid[:, 1:] & ~valid[:, :-1]):
-                    raise ValueError("a padded face array must hold its vertices first, then -1")
-                parts.append((arr[valid], valid.sum(axis=1)))
-            else:
-                parts.append((arr.ravel(), np.full(arr.shape[0], arr.shape[1], np.int64)))
-        else:
-            block = list(block)
-            if not block:
-                continue
-            sizes = np.fromiter(map(len, block), np.int64, len(block))
-            flat = np.concatenate([np.asarray(f, np.int64).ravel() for f in block])
-            parts.append((flat, sizes))
-    if not parts:
-        return FaceGroups(0, np.zeros(0, np.int64), {})
-    flat = np.concatenate([p[0] for p in parts])
-    sizes = np.concatenate([p[1] for p in parts])
-    if sizes.min() < 1:
-        raise ValueError("every face needs at least 3 vertices")
-    # drop consecutive (cyclic) repeats: pseudo-quads [p, p, a, b] become triangles
-    offsets = np.concatenate([[0], np.cumsum(sizes)[:-1]])
-    face = np.repeat(np.arange(sizes.size), sizes)
-    at = np.arange(flat.size)
-    prev = np.where(at == offsets[face], offsets[face] + sizes[face] - 1, at - 1)
-    keep = flat != flat[prev]
-    if not keep.all():
-        flat, sizes = flat[keep], np.bincount(face[keep], minlength=sizes.size)
-    if sizes.min() < 3:
-        raise ValueError("every face needs at least 3 vertices")
-    if number_of_vertices is not None and flat.size and (flat.min() < 0 or flat.max() >= number_of_vertices):
-        raise ValueError(f"face vertex indices must lie in [0, {number_of_vertices})")
-    offsets = np.concatenate([[0], np.cumsum(sizes)[:-1]])
-    groups = {}
-    for n in np.flatnonzero(np.bincount(sizes)).tolist():
-        index = np.flatnonzero(sizes == n)
-        groups[n] = (index, flat[offsets[index, None] + np.arange(n)])
-    return FaceGroups(int(sizes.size), sizes, groups)
 
 
 # --------------------------------------------------------------------------------------------
@@ -361,13 +252,8 @@ def _planarity(P: np.ndarray, method: str) -> np.ndarray:
 
 
 def _unique_edge_lengths(V: np.ndarray, fg: FaceGroups) -> np.ndarray:
-    if not fg.groups:
-        return np.zeros(0)
-    u = np.concatenate([f.ravel() for _, f in fg.groups.values()])
-    v = np.concatenate([np.roll(f, -1, axis=1).ravel() for _, f in fg.groups.values()])
-    key = np.sort(np.minimum(u, v) * np.int64(len(V)) + np.maximum(u, v))
-    key = key[np.r_[True, key[1:] != key[:-1]]]  # unique (np.unique is much slower here)
-    i, j = np.divmod(key, np.int64(len(V)))
+    edges, _ = unique_edges(fg)
+    i, j = edges[:, 0], edges[:, 1]
     return np.sqrt(((V[j] - V[i]) ** 2).sum(axis=1))
 
 
@@ -442,13 +328,14 @@ def face_skewness(vertices: Any, faces: Any, triangles: Any = None) -> np.ndarra
     return _per_face(V, fg, lambda P: _face_geometry(P)[1])
 
 
-def face_areas(vertices: Any, faces: Any, triangles: Any = None) -> np.ndarray:
-    """Area of each face (see the module notes for non-planar quads).
+def panel_areas(vertices: Any, faces: Any, triangles: Any = None) -> np.ndarray:
+    """Area of each face as a fabricated panel: a quad is the smaller of its two two-triangle
+    splits (see the module notes; `topofind.polygons.face_areas` is the vector-area norm).
 
     Examples
     --------
     >>> v = np.array([[0, 0, 0], [2, 0, 0], [2, 1, 0], [0, 1, 0]], float)
-    >>> face_areas(v, [[0, 1, 2, 3], [0, 1, 2]]).tolist()
+    >>> panel_areas(v, [[0, 1, 2, 3], [0, 1, 2]]).tolist()
     [2.0, 1.0]
     """
     V, fg = _prepare(vertices, faces, triangles)

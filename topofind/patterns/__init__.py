@@ -1,7 +1,7 @@
 """Structural patterns: Conway operators on the dense mesh, with their singular elements
 (grammar.md §7).
 
-* `Pattern`: vertices, faces of any degree (`FaceList`), per-face and per-vertex singular flags;
+* `Pattern`: vertices, faces of any degree (`topofind.polygons.FaceList`), per-face and per-vertex singular flags;
 * `as_pattern`: the base pattern of a dense mesh, a coarse mesh or plain arrays;
 * the boundary-preserving operators `dual`, `join`, `ambo`, `kis`, `needle`, `gyro`,
   `triangulate` and the composites `truncate`, `ortho`, `expand`, `snub`, `meta`, `bevel`, `zip_`
@@ -23,12 +23,10 @@ from .operators import (
     needle, ortho, snub, triangulate, truncate, zip_,
 )
 from .pattern import Pattern, as_pattern, singular_vertices
-from .polymesh import Connectivity, FaceList, centroids
 
 __all__ = [
     "FORMAT", "VERSION", "pattern_from_dict", "pattern_to_dict", "read_pattern_json", "write_pattern",
     "write_pattern_json", "write_pattern_obj", "BASIC", "COMPOSITES", "CORNER_TOL", "OPERATORS", "ambo",
     "apply_operator", "bevel", "dual", "expand", "gyro", "join", "kis", "meta", "needle", "ortho", "snub",
-    "triangulate", "truncate", "zip_", "Pattern", "as_pattern", "singular_vertices", "Connectivity",
-    "FaceList", "centroids",
+    "triangulate", "truncate", "zip_", "Pattern", "as_pattern", "singular_vertices",
 ]

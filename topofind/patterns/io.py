@@ -33,7 +33,7 @@ from topofind.formats.atomic import write_json_atomic
 from topofind.formats.polygons import write_json_or_obj, write_polygon_obj
 
 from .pattern import Pattern
-from .polymesh import FaceList
+from topofind.polygons import FaceList
 
 __all__ = ["FORMAT", "VERSION", "pattern_to_dict", "pattern_from_dict", "write_pattern_json", "read_pattern_json", "write_pattern_obj", "write_pattern"]
 

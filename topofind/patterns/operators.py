@@ -50,7 +50,7 @@ import numpy as np
 from topofind.errors import InputError
 
 from .pattern import Pattern, as_pattern
-from .polymesh import FaceList, centroids
+from topofind.polygons import FaceList, centroids
 
 __all__ = [
     "dual", "join", "ambo", "kis", "needle", "gyro", "triangulate",

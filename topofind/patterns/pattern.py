@@ -23,7 +23,7 @@ import numpy as np
 from topofind.engine.attributes import NAME, SURFACE_XYZ, XYZ, on_surface
 from topofind.errors import InputError
 
-from .polymesh import Connectivity, FaceList
+from topofind.polygons import Connectivity, FaceList
 
 __all__ = ["Pattern", "as_pattern", "singular_vertices"]
 

@@ -1,7 +1,8 @@
 """Relaxation: constrained, area-weighted smoothing of dense meshes on a surface (grammar.md §6).
 
 Functions work on plain arrays (``vertices (n, 3)``, ``faces`` as index lists or a padded array);
-`PolyMesh` is the small adapter that derives edges, boundary loops and incidence matrices.
+`topofind.polygons.PolyMesh` (re-exported here, as `relax` takes it) is the small adapter that
+derives edges, boundary loops and incidence matrices; its files are `topofind.formats.polygons`.
 
 Examples
 --------
@@ -15,16 +16,12 @@ Examples
 """
 
 from .constraints import CurveConstraint, detect_corners, make_space, nurbs_closest_point, project_to_polylines
-from .mesh import PolyMesh, face_areas, pad_faces, read_mesh_json, vertex_areas, write_mesh_json
+from topofind.polygons import PolyMesh
+
 from .smoothing import AreaSmoother, CentroidSmoother, RelaxationError, RelaxResult, relax
 
 __all__ = [
     "PolyMesh",
-    "pad_faces",
-    "face_areas",
-    "vertex_areas",
-    "read_mesh_json",
-    "write_mesh_json",
     "relax",
     "RelaxResult",
     "RelaxationError",

@@ -3,7 +3,7 @@
 Examples
 --------
 >>> import tempfile, pathlib
->>> from topofind.relaxation.mesh import PolyMesh
+>>> from topofind.polygons import PolyMesh
 >>> from topofind.relaxation.smoothing import relax
 >>> m = PolyMesh.grid(4, 4)
 >>> r = relax(m, iterations=2)

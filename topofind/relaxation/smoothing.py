@@ -18,7 +18,7 @@ with numpy on dense (m_s, s) blocks of equal-size faces.
 Examples
 --------
 >>> import numpy as np
->>> from topofind.relaxation.mesh import PolyMesh
+>>> from topofind.polygons import PolyMesh
 >>> m = PolyMesh.grid(4, 4)
 >>> rng = np.random.default_rng(0)
 >>> V = m.vertices.copy()
@@ -42,9 +42,9 @@ import numpy as np
 import scipy.sparse as sp
 
 from topofind.errors import InputError
+from topofind.polygons import PolyMesh
 
 from .constraints import CurveConstraint, _turning_points, detect_corners, make_space
-from .mesh import PolyMesh
 
 __all__ = ["relax", "RelaxResult", "RelaxationError", "AreaSmoother", "CentroidSmoother"]
 
@@ -159,7 +159,7 @@ class AreaSmoother(_Smoother):
 
     Examples
     --------
-    >>> from topofind.relaxation.mesh import PolyMesh
+    >>> from topofind.polygons import PolyMesh
     >>> m = PolyMesh.grid(2, 2)
     >>> AreaSmoother(m)(m.vertices)[4].tolist()
     [0.5, 0.5, 0.0]
@@ -247,7 +247,7 @@ class CentroidSmoother(_Smoother):
 
     Examples
     --------
-    >>> from topofind.relaxation.mesh import PolyMesh
+    >>> from topofind.polygons import PolyMesh
     >>> m = PolyMesh.grid(2, 2)
     >>> CentroidSmoother(m)(m.vertices)[4].tolist()
     [0.5, 0.5, 0.0]
@@ -372,7 +372,7 @@ def relax(
     Examples
     --------
     >>> import numpy as np
-    >>> from topofind.relaxation.mesh import PolyMesh
+    >>> from topofind.polygons import PolyMesh
     >>> m = PolyMesh.grid(6, 6, size=(2.0, 2.0), origin=(-1.0, -1.0))
     >>> dome = lambda x, y: 1.0 - 0.2 * (x ** 2 + y ** 2)
     >>> r = relax(m, surface=dome, iterations=10)

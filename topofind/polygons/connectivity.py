@@ -1,133 +1,161 @@
-"""Polygon meshes as arrays: a compressed face list and its half-edge connectivity.
+"""Connectivity of polygon meshes as arrays: half-edges, unique edges, boundaries.
 
-`FaceList` stores faces of any degree in compressed form (``indices`` and ``offsets``: face i is
-``indices[offsets[i]:offsets[i + 1]]``); it behaves like a read-only list of integer arrays.
 `Connectivity` derives, with array operations only, the half-edges (one per face corner: corner
 k of the flat list is the half-edge from ``indices[k]`` to the next corner of its face), their
 twins, the undirected edges, the boundary, the valences and, for every vertex, its outgoing
 half-edges in counter-clockwise order (found by list ranking, without a loop over vertices).
+`unique_edges` is the one place undirected edges are counted, whatever the face layout;
+`boundary_loops` orders boundary edges into loops.
 
 Examples
 --------
+>>> from topofind.polygons import FaceList
 >>> faces = FaceList.from_lists([[0, 1, 4, 3], [1, 2, 5, 4]])
->>> len(faces), faces[1].tolist(), faces.degrees().tolist()
-(2, [1, 2, 5, 4], [4, 4])
 >>> c = Connectivity(6, faces)
 >>> c.n_edges, c.valence.tolist(), bool(c.boundary_vertex.all())
 (7, [2, 3, 2, 2, 3, 2], True)
 >>> [int(c.hv[h]) for h in c.ring(4)]  # counter-clockwise around vertex 4, from the boundary
 [3, 1]
+>>> e, count = unique_edges(faces)
+>>> e.tolist()[:3], count.tolist()
+([[0, 1], [0, 3], [1, 2]], [1, 1, 1, 2, 1, 1, 1])
 """
 
 from __future__ import annotations
-
-from typing import Iterator, Sequence
 
 import numpy as np
 
 from topofind.errors import InputError
 
-__all__ = ["FaceList", "Connectivity", "centroids"]
+from .faces import FaceGroups, FaceList
+
+__all__ = ["Connectivity", "half_edges", "unique_edges", "boundary_loops"]
 
 
-class FaceList:
-    """Faces of any degree in compressed form; ``faces[i]`` is an int array.
+def half_edges(faces) -> tuple[np.ndarray, np.ndarray]:
+    """The directed sides ``(u, v)`` of the faces, face after face, each face in its order.
 
-    Parameters
-    ----------
-    indices : (H,) int array
-        The vertex indices of all faces, one face after the other.
-    offsets : (F + 1,) int array
-        Face i is ``indices[offsets[i]:offsets[i + 1]]``; ``offsets[0] == 0``.
+    ``faces``: a `FaceList`, a `FaceGroups` (then group after group), an (m, k) int array (-1
+    padding allowed, vertices first) or a list of index lists.
     """
-
-    __slots__ = ("indices", "offsets")
-
-    def __init__(self, indices, offsets) -> None:
-        self.indices = np.ascontiguousarray(indices, dtype=np.int64).reshape(-1)
-        self.offsets = np.ascontiguousarray(offsets, dtype=np.int64).reshape(-1)
-        if len(self.offsets) == 0 or self.offsets[0] != 0 or self.offsets[-1] != len(self.indices):
-            raise ValueError("offsets must start at 0 and end at len(indices)")
-        if (np.diff(self.offsets) < 0).any():
-            raise ValueError("offsets must not decrease")
-
-    @classmethod
-    def from_lists(cls, faces: Sequence[Sequence[int]]) -> "FaceList":
-        """From a list of vertex lists (or a 2-D array of equal-degree faces)."""
-        if isinstance(faces, FaceList):
-            return faces
-        if hasattr(faces, "indices") and hasattr(faces, "offsets"):
-            return cls(faces.indices, faces.offsets)
-        if isinstance(faces, np.ndarray) and faces.ndim == 2:
-            f = faces.astype(np.int64)
-            return cls(f.ravel(), np.arange(len(f) + 1) * f.shape[1])
-        sizes = np.fromiter((len(f) for f in faces), np.int64, count=len(faces))
-        flat = np.fromiter((int(v) for f in faces for v in f), np.int64, count=int(sizes.sum()))
-        return cls(flat, np.concatenate([[0], np.cumsum(sizes)]))
-
-    @classmethod
-    def from_blocks(cls, *blocks: np.ndarray) -> "FaceList":
-        """Concatenate 2-D arrays of faces (one degree per block), in order."""
-        blocks = [np.asarray(b, np.int64) for b in blocks if len(b)]
+    if isinstance(faces, FaceGroups):
+        blocks = [f for _, f in faces.groups.values()]
         if not blocks:
-            return cls(np.zeros(0, np.int64), np.zeros(1, np.int64))
-        sizes = np.concatenate([np.full(len(b), b.shape[1], np.int64) for b in blocks])
-        return cls(np.concatenate([b.ravel() for b in blocks]), np.concatenate([[0], np.cumsum(sizes)]))
-
-    @classmethod
-    def from_items(cls, owner: np.ndarray, position: np.ndarray, value: np.ndarray, n_owners: int, min_degree: int = 3):
-        """Faces assembled from scattered items: face ``o`` lists the values of the items with
-        ``owner == o``, sorted by ``position``. Owners with fewer than ``min_degree`` items are
-        dropped. Returns ``(faces, owners kept)``."""
-        order = np.lexsort((position, owner))
-        owner, value = owner[order], value[order]
-        count = np.bincount(owner, minlength=n_owners)
-        keep = count >= min_degree
-        mask = keep[owner]
-        kept = np.flatnonzero(keep)
-        return cls(value[mask], np.concatenate([[0], np.cumsum(count[kept])])), kept
-
-    def __len__(self) -> int:
-        return len(self.offsets) - 1
-
-    def __getitem__(self, i: int) -> np.ndarray:
-        if i < 0:
-            i += len(self)
-        if not 0 <= i < len(self):
-            raise IndexError(i)
-        return self.indices[self.offsets[i] : self.offsets[i + 1]]
-
-    def __iter__(self) -> Iterator[np.ndarray]:
-        for i in range(len(self)):
-            yield self.indices[self.offsets[i] : self.offsets[i + 1]]
-
-    def __eq__(self, other) -> bool:
-        if not (hasattr(other, "indices") and hasattr(other, "offsets")):
-            return NotImplemented
-        return np.array_equal(self.indices, other.indices) and np.array_equal(self.offsets, other.offsets)
-
-    def degrees(self) -> np.ndarray:
-        return np.diff(self.offsets)
-
-    def face_of_corner(self) -> np.ndarray:
-        """The face of every entry of ``indices``."""
-        return np.repeat(np.arange(len(self)), self.degrees())
-
-    def tolist(self) -> list[list[int]]:
-        flat = self.indices.tolist()
-        o = self.offsets.tolist()
-        return [flat[o[i] : o[i + 1]] for i in range(len(o) - 1)]
-
-    def __repr__(self) -> str:
-        return f"<FaceList {len(self)} faces, degrees {sorted(set(self.degrees().tolist()))}>"
+            return np.zeros(0, np.int64), np.zeros(0, np.int64)
+        u = np.concatenate([f.ravel() for f in blocks])
+        v = np.concatenate([np.roll(f, -1, axis=1).ravel() for f in blocks])
+        return u, v
+    if isinstance(faces, np.ndarray) and faces.ndim == 2 and faces.dtype != object:
+        F = np.asarray(faces, np.int64)
+        mask = F >= 0
+        rows, cols = np.nonzero(mask)
+        nxt = (cols + 1) % mask.sum(axis=1)[rows]
+        return F[rows, cols], F[rows, nxt]
+    faces = FaceList.from_lists(faces)
+    idx, off = faces.indices, faces.offsets
+    nxt = np.arange(len(idx)) + 1
+    nxt[off[1:] - 1] = off[:-1]
+    return idx, idx[nxt]
 
 
-def centroids(vertices: np.ndarray, faces: FaceList) -> np.ndarray:
-    """The mean of every face's vertices, (F, 3)."""
-    if len(faces) == 0:
-        return np.zeros((0, vertices.shape[1]))
-    sums = np.add.reduceat(vertices[faces.indices], faces.offsets[:-1], axis=0)
-    return sums / faces.degrees()[:, None]
+def unique_edges(faces, return_inverse: bool = False):
+    """The undirected edges of the faces, as ``(E, 2)`` sorted pairs in lexicographic order, and
+    the number of face sides on each (1 on the boundary, 2 inside).
+
+    With ``return_inverse``, also the edge of every side of `half_edges` (same order).
+
+    Examples
+    --------
+    >>> e, c = unique_edges(np.array([[0, 1, 2, 3]]))
+    >>> e.tolist(), c.tolist()
+    ([[0, 1], [0, 3], [1, 2], [2, 3]], [1, 1, 1, 1])
+    >>> unique_edges([[0, 1, 2], [0, 2, 3]], return_inverse=True)[2].tolist()
+    [0, 3, 1, 1, 4, 2]
+    """
+    u, v = half_edges(faces)
+    if len(u) == 0:
+        empty = (np.zeros((0, 2), np.int64), np.zeros(0, np.int64))
+        return empty + (np.zeros(0, np.int64),) if return_inverse else empty
+    n = np.int64(max(u.max(), v.max())) + 1
+    key = np.minimum(u, v) * n + np.maximum(u, v)
+    if return_inverse:
+        keys, inverse, counts = np.unique(key, return_inverse=True, return_counts=True)
+    else:
+        key = np.sort(key)  # (np.unique's extra work is measurable on dense meshes)
+        first = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
+        keys, counts = key[first], np.diff(np.r_[first, len(key)])
+    edges = np.column_stack([keys // n, keys % n]).astype(np.int64)
+    return (edges, counts, inverse) if return_inverse else (edges, counts)
+
+
+def boundary_loops(boundary_edges: np.ndarray, n_vertices: int) -> list[np.ndarray]:
+    """Ordered boundary loops (first vertex not repeated) from boundary edges ``(b, 2)`` oriented
+    as in their face; an inconsistently oriented boundary is walked undirected.
+
+    Raises
+    ------
+    InputError
+        A boundary vertex on more than two boundary edges (the boundary pinches there).
+
+    Examples
+    --------
+    >>> [loop.tolist() for loop in boundary_loops(np.array([[0, 1], [1, 2], [2, 0]]), 3)]
+    [[0, 1, 2]]
+    """
+    be = np.asarray(boundary_edges, np.int64).reshape(-1, 2)
+    if not len(be):
+        return []
+    n = int(n_vertices)
+    deg = np.bincount(be.ravel(), minlength=n)
+    if (deg > 2).any():
+        raise InputError(f"vertex {int(np.flatnonzero(deg > 2)[0])} is on more than two boundary edges")
+    succ = np.full(n, -1, dtype=np.int64)
+    succ[be[:, 0]] = be[:, 1]
+    if (succ[be[:, 0]] != be[:, 1]).any() or (np.bincount(be[:, 0], minlength=n) > 1).any():
+        # faces inconsistently oriented: walk the undirected boundary graph instead
+        return _loops_undirected(be, n)
+    seen = np.zeros(n, bool)
+    loops = []
+    for start in be[:, 0]:  # O(boundary), once
+        if seen[start]:
+            continue
+        loop = [start]
+        seen[start] = True
+        v = succ[start]
+        while v != start:
+            if v < 0 or seen[v]:
+                return _loops_undirected(be, n)
+            loop.append(v)
+            seen[v] = True
+            v = succ[v]
+        loops.append(np.asarray(loop, dtype=np.int64))
+    return loops
+
+
+def _loops_undirected(be: np.ndarray, n: int) -> list[np.ndarray]:
+    nbr = [[] for _ in range(n)]
+    for a, b in be.tolist():
+        nbr[a].append(b)
+        nbr[b].append(a)
+    seen = np.zeros(n, bool)
+    loops = []
+    for start in np.unique(be.ravel()).tolist():
+        if seen[start]:
+            continue
+        loop, prev, v = [start], -1, start
+        seen[start] = True
+        while True:
+            cand = [w for w in nbr[v] if w != prev]
+            if not cand:
+                break
+            w = cand[0]
+            if w == start or seen[w]:
+                break
+            loop.append(w)
+            seen[w] = True
+            prev, v = v, w
+        loops.append(np.asarray(loop, dtype=np.int64))
+    return loops
 
 
 class Connectivity:
