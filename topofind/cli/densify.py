@@ -93,7 +93,8 @@ def write_outputs(output, write, draw_path=None, draw=None) -> None:
 
 
 def run(args) -> int:
-    from topofind.dense import MAX_FACES, densify, write_dense
+    from topofind.dense import MAX_FACES, densify
+    from topofind.formats.dense import write_dense
 
     ext = os.path.splitext(args.output)[1].lower()
     if ext not in (".json", ".obj"):

@@ -36,9 +36,9 @@ def register(sub) -> None:
 
 def load_any(path):
     """A dense mesh, a pattern or a coarse mesh, by the file's ``format``."""
-    from topofind.dense import FORMAT as DENSE, dense_from_dict
+    from topofind.formats.dense import FORMAT as DENSE, dense_from_dict
     from topofind.formats.readers import load_json
-    from topofind.patterns import FORMAT as PATTERN, pattern_from_dict
+    from topofind.formats.patterns import FORMAT as PATTERN, pattern_from_dict
 
     from ._common import read_mesh
 
@@ -54,7 +54,8 @@ def load_any(path):
 
 
 def run(args) -> int:
-    from topofind.patterns import OPERATORS, apply_operator, write_pattern
+    from topofind.formats.patterns import write_pattern
+    from topofind.patterns import OPERATORS, apply_operator
 
     names = [s.strip() for s in args.op.split(",")]
     unknown = [s for s in names if s not in OPERATORS]

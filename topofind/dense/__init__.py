@@ -4,8 +4,7 @@
   per-strip overrides);
 * `densify`: the discrete Coons patch of every coarse face, welded topologically;
 * `DenseMesh`: the result as arrays, with maps back to the coarse mesh;
-* `write_dense_json`, `read_dense_json`, `write_dense_obj`, `write_dense`: files
-  (``topofind/dense-mesh`` JSON, OBJ), written atomically.
+* its files (``topofind/dense-mesh`` JSON, OBJ) are `topofind.formats.dense`.
 
 Examples
 --------
@@ -16,11 +15,9 @@ Examples
 """
 
 from .densify import MAX_FACES, densify, edge_strip_index, face_count, strip_densities, strip_lengths
-from .io import FORMAT, VERSION, dense_from_dict, dense_to_dict, read_dense_json, write_dense, write_dense_json, write_dense_obj
 from .mesh import DenseMesh
 
 __all__ = [
     "MAX_FACES", "densify", "edge_strip_index", "face_count", "strip_densities", "strip_lengths",
-    "FORMAT", "VERSION", "dense_from_dict", "dense_to_dict", "read_dense_json", "write_dense",
-    "write_dense_json", "write_dense_obj", "DenseMesh",
+    "DenseMesh",
 ]

@@ -3,7 +3,9 @@
 `read_mesh` sniffs the format; `write_mesh` picks it from the extension (``.json``: topofind
 JSON, ``.obj``: OBJ) or from ``fmt`` (``"topofind"``, ``"compas"``, ``"obj"``). Every write is
 atomic; every read error is a one-line `topofind.errors.InputError` naming the file.
-See docs/formats.md.
+See docs/formats.md. The array meshes' files have their own modules: `topofind.formats.dense`
+(dense meshes), `topofind.formats.patterns` (patterns), `topofind.formats.polygons` (any polygon
+mesh as a `topofind.polygons.PolyMesh`, and the OBJ writer they share).
 
 Examples
 --------

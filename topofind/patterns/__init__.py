@@ -6,7 +6,7 @@
 * the boundary-preserving operators `dual`, `join`, `ambo`, `kis`, `needle`, `gyro`,
   `triangulate` and the composites `truncate`, `ortho`, `expand`, `snub`, `meta`, `bevel`, `zip_`
   (all in `OPERATORS` by name; `apply_operator`);
-* `write_pattern_json`, `read_pattern_json`, `write_pattern_obj`, `write_pattern`: files.
+* its files (``topofind/pattern`` JSON, OBJ) are `topofind.formats.patterns`.
 
 Examples
 --------
@@ -17,7 +17,6 @@ Examples
 4
 """
 
-from .io import FORMAT, VERSION, pattern_from_dict, pattern_to_dict, read_pattern_json, write_pattern, write_pattern_json, write_pattern_obj
 from .operators import (
     BASIC, COMPOSITES, CORNER_TOL, OPERATORS, ambo, apply_operator, bevel, dual, expand, gyro, join, kis, meta,
     needle, ortho, snub, triangulate, truncate, zip_,
@@ -25,8 +24,7 @@ from .operators import (
 from .pattern import Pattern, as_pattern, singular_vertices
 
 __all__ = [
-    "FORMAT", "VERSION", "pattern_from_dict", "pattern_to_dict", "read_pattern_json", "write_pattern",
-    "write_pattern_json", "write_pattern_obj", "BASIC", "COMPOSITES", "CORNER_TOL", "OPERATORS", "ambo",
+    "BASIC", "COMPOSITES", "CORNER_TOL", "OPERATORS", "ambo",
     "apply_operator", "bevel", "dual", "expand", "gyro", "join", "kis", "meta", "needle", "ortho", "snub",
     "triangulate", "truncate", "zip_", "Pattern", "as_pattern", "singular_vertices",
 ]

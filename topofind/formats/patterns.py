@@ -29,11 +29,11 @@ import os
 import numpy as np
 
 from topofind.errors import InputError
-from topofind.formats.atomic import write_json_atomic
-from topofind.formats.polygons import write_json_or_obj, write_polygon_obj
-
-from .pattern import Pattern
+from topofind.patterns.pattern import Pattern
 from topofind.polygons import FaceList
+
+from .atomic import write_json_atomic
+from .polygons import write_json_or_obj, write_polygon_obj
 
 __all__ = ["FORMAT", "VERSION", "pattern_to_dict", "pattern_from_dict", "write_pattern_json", "read_pattern_json", "write_pattern_obj", "write_pattern"]
 

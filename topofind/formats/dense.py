@@ -39,11 +39,11 @@ import os
 
 import numpy as np
 
+from topofind.dense.mesh import DenseMesh
 from topofind.errors import InputError
-from topofind.formats.atomic import write_json_atomic
-from topofind.formats.polygons import write_json_or_obj, write_polygon_obj
 
-from .mesh import DenseMesh
+from .atomic import write_json_atomic
+from .polygons import write_json_or_obj, write_polygon_obj
 
 __all__ = ["FORMAT", "VERSION", "dense_to_dict", "dense_from_dict", "write_dense_json", "read_dense_json", "write_dense_obj", "write_dense"]
 
