@@ -124,16 +124,7 @@ def _int_array(value, src: str, what: str, shape_tail=()) -> np.ndarray:
     return arr.astype(np.int64)
 
 
-def dense_from_dict(data, source: str = "<dict>") -> DenseMesh:
-    """Build a `DenseMesh` from its JSON dictionary (see the module docstring).
-
-    Raises
-    ------
-    InputError
-        On a wrong format or version, non-finite coordinates, a face that is not a triangle or a
-        quad, an index out of range, or per-face arrays of the wrong length.
-    """
-    src = source
+def _check_header(data, src: str) -> None:
     if not isinstance(data, dict):
         raise InputError(f"{src}: expected a JSON object at the top level")
     if data.get("format") != FORMAT:
@@ -143,6 +134,9 @@ def dense_from_dict(data, source: str = "<dict>") -> DenseMesh:
     for key in ("vertices", "faces"):
         if not isinstance(data.get(key), list):
             raise InputError(f"{src}: '{key}' must be a list")
+
+
+def _vertices(data: dict, src: str) -> np.ndarray:
     try:
         V = np.asarray(data["vertices"], float)
     except (TypeError, ValueError):
@@ -154,7 +148,11 @@ def dense_from_dict(data, source: str = "<dict>") -> DenseMesh:
     if not np.isfinite(V).all():
         i = int(np.flatnonzero(~np.isfinite(V).all(axis=1))[0])
         raise InputError(f"{src}: vertex {i} has a NaN or infinite coordinate")
-    faces = data["faces"]
+    return V
+
+
+def _faces(faces: list, n_vertices: int, src: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Quads, triangles, and the file position of every dense face (quads first)."""
     sizes = []
     for i, f in enumerate(faces):
         if not isinstance(f, list) or len(f) not in (3, 4) or not all(isinstance(x, int) and not isinstance(x, bool) for x in f):
@@ -166,50 +164,49 @@ def dense_from_dict(data, source: str = "<dict>") -> DenseMesh:
     quads = np.asarray([faces[i] for i in np.flatnonzero(is_quad)], np.int64).reshape(-1, 4)
     tris = np.asarray([faces[i] for i in np.flatnonzero(~is_quad)], np.int64).reshape(-1, 3)
     for arr in (quads, tris):
-        if arr.size and (arr.min() < 0 or arr.max() >= len(V)):
-            raise InputError(f"{src}: a face names a vertex index outside 0..{len(V) - 1}")
+        if arr.size and (arr.min() < 0 or arr.max() >= n_vertices):
+            raise InputError(f"{src}: a face names a vertex index outside 0..{n_vertices - 1}")
     for arr in (quads, tris):
         if arr.size:
             srt = np.sort(arr, axis=1)
             if (srt[:, 1:] == srt[:, :-1]).any():
                 raise InputError(f"{src}: a face repeats a vertex")
-    nf = len(faces)
+    return quads, tris, order
 
-    def per_face(key, tail=()):
-        if key not in data:
-            return np.full((nf,) + tail, -1, np.int64)
-        arr = _int_array(data[key], src, key, tail)
-        if len(arr) != nf:
-            raise InputError(f"{src}: '{key}' has {len(arr)} entries for {nf} faces")
-        return arr[order]
 
-    face_coarse = per_face("face_coarse")
-    face_strips = per_face("face_strips", (2,))
-    tri_pole = None
-    if "triangle_pole" in data:
-        tri_pole = _int_array(data["triangle_pole"], src, "triangle_pole")
-        if len(tri_pole) != len(tris):
-            raise InputError(f"{src}: 'triangle_pole' has {len(tri_pole)} entries for {len(tris)} triangles")
+def _per_face(data: dict, key: str, order: np.ndarray, src: str, tail=()) -> np.ndarray:
+    nf = len(order)
+    if key not in data:
+        return np.full((nf,) + tail, -1, np.int64)
+    arr = _int_array(data[key], src, key, tail)
+    if len(arr) != nf:
+        raise InputError(f"{src}: '{key}' has {len(arr)} entries for {nf} faces")
+    return arr[order]
 
-    def vertex_set(key):
-        if key not in data:
-            return None
-        idx = _int_array(data[key], src, key)
-        if idx.size and (idx.min() < 0 or idx.max() >= len(V)):
-            raise InputError(f"{src}: '{key}' names a vertex index outside 0..{len(V) - 1}")
-        flags = np.zeros(len(V), bool)
-        flags[idx] = True
-        return flags
 
-    def int_map(key):
-        raw = data.get(key, {})
-        if not isinstance(raw, dict):
-            raise InputError(f"{src}: '{key}' must be an object")
-        try:
-            return {int(k): int(v) for k, v in raw.items()}
-        except (TypeError, ValueError):
-            raise InputError(f"{src}: '{key}' must map integer keys to integers") from None
+def _vertex_set(data: dict, key: str, n_vertices: int, src: str) -> np.ndarray | None:
+    if key not in data:
+        return None
+    idx = _int_array(data[key], src, key)
+    if idx.size and (idx.min() < 0 or idx.max() >= n_vertices):
+        raise InputError(f"{src}: '{key}' names a vertex index outside 0..{n_vertices - 1}")
+    flags = np.zeros(n_vertices, bool)
+    flags[idx] = True
+    return flags
 
+
+def _int_map(data: dict, key: str, src: str) -> dict[int, int]:
+    raw = data.get(key, {})
+    if not isinstance(raw, dict):
+        raise InputError(f"{src}: '{key}' must be an object")
+    try:
+        return {int(k): int(v) for k, v in raw.items()}
+    except (TypeError, ValueError):
+        raise InputError(f"{src}: '{key}' must map integer keys to integers") from None
+
+
+def _edge_map(data: dict, n_vertices: int, src: str) -> dict:
+    """``coarse_edge_map`` in both orientations."""
     edge_map = {}
     raw = data.get("coarse_edge_map", {})
     if not isinstance(raw, dict):
@@ -220,13 +217,36 @@ def dense_from_dict(data, source: str = "<dict>") -> DenseMesh:
         except ValueError:
             raise InputError(f"{src}: coarse_edge_map key {key!r} is not 'u-v'") from None
         arr = _int_array(chain, src, f"coarse_edge_map/{key}")
-        if arr.size and (arr.min() < 0 or arr.max() >= len(V)):
-            raise InputError(f"{src}: coarse_edge_map/{key} names a vertex index outside 0..{len(V) - 1}")
+        if arr.size and (arr.min() < 0 or arr.max() >= n_vertices):
+            raise InputError(f"{src}: coarse_edge_map/{key} names a vertex index outside 0..{n_vertices - 1}")
         edge_map[(u, v)] = arr
         edge_map[(v, u)] = arr[::-1].copy()
-    poles = None
-    if "poles" in data:
-        poles = _int_array(data["poles"], src, "poles")
+    return edge_map
+
+
+def dense_from_dict(data, source: str = "<dict>") -> DenseMesh:
+    """Build a `DenseMesh` from its JSON dictionary (see the module docstring).
+
+    Raises
+    ------
+    InputError
+        On a wrong format or version, non-finite coordinates, a face that is not a triangle or a
+        quad, an index out of range, or per-face arrays of the wrong length.
+    """
+    src = source
+    _check_header(data, src)
+    V = _vertices(data, src)
+    n = len(V)
+    quads, tris, order = _faces(data["faces"], n, src)
+    face_coarse = _per_face(data, "face_coarse", order, src)
+    face_strips = _per_face(data, "face_strips", order, src, (2,))
+    tri_pole = None
+    if "triangle_pole" in data:
+        tri_pole = _int_array(data["triangle_pole"], src, "triangle_pole")
+        if len(tri_pole) != len(tris):
+            raise InputError(f"{src}: 'triangle_pole' has {len(tri_pole)} entries for {len(tris)} triangles")
+    edge_map = _edge_map(data, n, src)
+    poles = _int_array(data["poles"], src, "poles") if "poles" in data else None
     attributes = data.get("attributes", {})
     if not isinstance(attributes, dict):
         raise InputError(f"{src}: 'attributes' must be an object")
@@ -236,13 +256,12 @@ def dense_from_dict(data, source: str = "<dict>") -> DenseMesh:
         triangles=tris,
         face_coarse=face_coarse,
         face_strips=face_strips,
-        coarse_vertex_map=int_map("coarse_vertex_map"),
+        coarse_vertex_map=_int_map(data, "coarse_vertex_map", src),
         coarse_edge_map=edge_map,
-        densities=int_map("densities"),
-        boundary=vertex_set("boundary"),
-        fixed=vertex_set("fixed"),
+        densities=_int_map(data, "densities", src),
+        boundary=_vertex_set(data, "boundary", n, src),
+        fixed=_vertex_set(data, "fixed", n, src),
         triangle_pole=tri_pole,
         poles=poles,
         attributes=attributes,
     )
-
