@@ -131,7 +131,8 @@ def test_guard_flips_leaves_a_straight_branch_alone():
 
 
 def test_guard_flips_makes_a_lens_on_an_s_less_branch():
-    d = Domain.from_dict({"outer": [[10 * math.cos(2 * math.pi * i / 60), 5 * math.sin(2 * math.pi * i / 60)] for i in range(60)]})
+    t = [2 * math.pi * i / 60 for i in range(60)]
+    d = Domain.from_dict({"outer": [[10 * math.cos(a), 5 * math.sin(a)] for a in t]})
     g = classify(triangulate(d, sample_domain(d, 3.0 * d.default_spacing())))
     growth = prune(g, trace_branches(g, g.degree != 2))
     assert [b.kind for b in growth.branches if b.kept] == ["C-C"]
@@ -206,12 +207,16 @@ def test_wanted_splits_fill_the_longest_gap(sp, want):
 # ---------------------------------------------------------------------- 7. close
 
 
+def ends(sk) -> list:
+    return [(b.start, b.end, b.kind) for b in sk.graph_branches]
+
+
 def test_close_gives_the_skeleton_of_build_skeleton():
     tr = tri_of(RECT, 0.5)
     g = classify(tr)
     sk = close(guard_boundary(graft(guard_flips(prune(g, trace_branches(g, g.degree != 2))))))
     ref = build_skeleton(tr)
-    assert [(b.start, b.end, b.kind) for b in sk.graph_branches] == [(b.start, b.end, b.kind) for b in ref.graph_branches]
+    assert ends(sk) == ends(ref)
     assert sk.splits == ref.splits and sk.grafts == ref.grafts and sk.c_points == ref.c_points
     assert all(b.kept for b in sk.graph_branches)
 

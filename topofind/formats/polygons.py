@@ -42,7 +42,9 @@ from topofind.polygons import PolyMesh
 from .atomic import write_json_atomic, write_text_atomic
 from .readers import load_json
 
-__all__ = ["read_polygon_json", "polymesh_from_dict", "index_list", "write_polygon_json", "write_polygon_obj", "write_json_or_obj"]
+__all__ = [
+    "read_polygon_json", "polymesh_from_dict", "index_list", "write_polygon_json", "write_polygon_obj", "write_json_or_obj",
+]
 
 T = TypeVar("T")
 

@@ -1,4 +1,4 @@
-"""The medial axis of a domain: its triangulation and topological skeleton (grammar.md §4.2-4.4, §4.6).
+"""The medial axis of a domain: its triangulation and topological skeleton (docs/algorithms.md §4.2-4.4, §4.6).
 
 The two stages live in their own modules, re-exported here; each keeps its stages in arrays so
 that `topofind.geometry.draw` can show them:

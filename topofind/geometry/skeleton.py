@@ -1,4 +1,4 @@
-"""The topological skeleton of a trimmed Delaunay triangulation, phase by phase (grammar.md §4.3-4.4, §4.6).
+"""The topological skeleton of a trimmed Delaunay triangulation, phase by phase (docs/algorithms.md §4.3-4.4, §4.6).
 
 `build_skeleton` runs six phases, each a function from one value to the next, so that each can
 be tested (and drawn) on its own:
@@ -504,7 +504,9 @@ def trace_branches(g: ClusterGraph, is_node: np.ndarray) -> list[Branch]:
 # ====================================================================== phase 3: prune
 
 
-def prune(g: ClusterGraph, branches: list[Branch], flip_limit: float = FLIP_LIMIT, kink_limit: float = KINK_LIMIT) -> Growth:
+def prune(
+    g: ClusterGraph, branches: list[Branch], flip_limit: float = FLIP_LIMIT, kink_limit: float = KINK_LIMIT
+) -> Growth:
     """Keep the S-S branches of components with an S node, the loops and C-C branches of the others.
 
     Sets ``kept`` on the branches; the limits are stored for the guards.

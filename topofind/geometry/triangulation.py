@@ -1,4 +1,4 @@
-"""Conforming Delaunay triangulation of the boundary samples, trimmed to the domain (grammar.md §4.2).
+"""Conforming Delaunay triangulation of the boundary samples, trimmed to the domain (docs/algorithms.md §4.2).
 
 `triangulate`: scipy's Delaunay (Qhull) of the samples and point features, with a seeded 1e-10
 jitter (deterministic). A boundary edge missing from the triangulation or encroached from inside
@@ -189,7 +189,7 @@ def triangulate(
 
 
 def _unweld(samples: Samples, tri: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Cut the triangulation along the curve slits (grammar.md §4.2, "Curve features").
+    """Cut the triangulation along the curve slits (docs/algorithms.md §4.2, "Curve features").
 
     Every triangle at a curve point takes the copy of the point whose side it lies on: the copy
     whose wedge (from its next loop sample counter-clockwise to its previous one, the domain on
