@@ -7,6 +7,12 @@ process avoids oversubscribing the cores); ``"serial"`` runs every task in the c
 ``distributed.Client(address).get_executor()`` (the ``dask`` extra), and refuses clearly when no
 scheduler answers within ``timeout`` seconds.
 
+Process-pool workers die with the run that started them, even when it is killed with SIGKILL and
+cannot clean up: each worker asks the kernel for SIGKILL when its parent process (the forkserver)
+dies (``prctl(PR_SET_PDEATHSIG)``), and watches the run's own process from a thread, exiting at
+once when it is gone (`run_is_alive` says so to code that is about to write). A worker's result is
+only ever stored by the run itself, so a stage in flight never writes after its run is gone.
+
 Examples
 --------
 >>> with open_executor("serial") as (ex, what):
@@ -16,15 +22,19 @@ Examples
 
 from __future__ import annotations
 
+import ctypes
 import multiprocessing
 import os
+import signal
 import sys
+import threading
+import time
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from contextlib import contextmanager
 
 from topofind.errors import InputError
 
-__all__ = ["SerialExecutor", "open_executor", "EXECUTORS"]
+__all__ = ["SerialExecutor", "open_executor", "run_is_alive", "EXECUTORS"]
 
 EXECUTORS = ("process", "serial", "dask")
 _THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
@@ -60,6 +70,70 @@ def _single_threaded() -> None:
         os.environ[name] = "1"
 
 
+_PR_SET_PDEATHSIG = 1
+_WATCH_INTERVAL = 0.25  # seconds between two looks at the run's process
+_run: tuple[int, str | None] | None = None  # in a worker: the run's pid and start time
+
+
+def _process_start(pid: int) -> str | None:
+    """The start time of process ``pid`` (field 22 of /proc/PID/stat), ``"zombie"`` for a dead
+    process not yet reaped, ``None`` if there is no such process or no /proc."""
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as fh:
+            stat = fh.read().decode("ascii", "replace")
+    except OSError:
+        return None
+    fields = stat[stat.rindex(")") + 2:].split()  # the name may hold spaces: skip past it
+    return "zombie" if fields[0] in ("Z", "X") else fields[19]
+
+
+def _alive(pid: int, start: str | None) -> bool:
+    if os.path.isdir("/proc/self"):
+        now = _process_start(pid)
+        return now is not None and now != "zombie" and now == start
+    try:  # no /proc: the signal-0 probe (a reused pid is not told apart)
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        pass
+    return True
+
+
+def run_is_alive() -> bool:
+    """False in a pool worker whose run (the process that opened the pool) is gone; True
+    elsewhere. Code that writes on behalf of a run checks it first.
+
+    Examples
+    --------
+    >>> run_is_alive()
+    True
+    """
+    return _run is None or _alive(*_run)
+
+
+def _watch_run() -> None:
+    while run_is_alive():
+        time.sleep(_WATCH_INTERVAL)
+    os._exit(1)  # no clean-up, no flush: nothing of a run that is gone may be written
+
+
+def _start_worker(run_pid: int, run_start: str | None) -> None:
+    """The pool's initializer: one BLAS thread; die with the forkserver and with the run."""
+    global _run
+    _single_threaded()
+    if sys.platform.startswith("linux"):
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+        except (OSError, AttributeError):  # no prctl: the watchdog below still stops the worker
+            pass
+    _run = (run_pid, run_start)
+    if not run_is_alive():  # the run died before this worker started
+        os._exit(1)
+    threading.Thread(target=_watch_run, name="topofind-run-watchdog", daemon=True).start()
+
+
 @contextmanager
 def open_executor(kind: str = "process", workers: int | None = None, scheduler: str | None = None,
                   timeout: float = 10.0):
@@ -80,7 +154,7 @@ def open_executor(kind: str = "process", workers: int | None = None, scheduler: 
         _single_threaded()
         method = "forkserver" if sys.platform.startswith("linux") else "spawn"
         pool = ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context(method),
-                                   initializer=_single_threaded)
+                                   initializer=_start_worker, initargs=(os.getpid(), _process_start(os.getpid())))
         try:
             yield pool, f"{n} worker processes"
         except BaseException:
