@@ -143,6 +143,14 @@ class _BadRuleName(Exception):
         self.token = token
 
 
+class _NumberTooLong(_BadRuleName):
+    pass
+
+
+#: the most digits a number of a rule may have (a vertex count or a weight, never a long number)
+MAX_DIGITS = 40
+
+
 class _WholeWords(PostLex):
     """Keep NAME in every contextual-lexer state, so that keywords only match whole words; and
     refuse a rule name that does not start with a letter as soon as it is read."""
@@ -154,6 +162,8 @@ class _WholeWords(PostLex):
         for token in stream:
             if previous == "RULE" and token.type == "NAME" and not token[:1].isalpha():
                 raise _BadRuleName(token)
+            if token.type in ("INT", "NUMBER") and len(token) > MAX_DIGITS:
+                raise _NumberTooLong(token)
             previous = token.type
             yield token
 
@@ -377,6 +387,12 @@ def parse_rules(text: str | bytes, path: str = "<string>", *, check: bool = True
         tree = parser.parse(text)
     except UnexpectedInput as exc:
         raise _syntax_error(parser, exc, text, path) from None
+    except _NumberTooLong as exc:
+        tok = exc.token
+        raise DslSyntaxError(
+            path, tok.line, tok.column, f"a number of {len(tok)} characters; at most {MAX_DIGITS} are read",
+            context_line(text, tok.line, tok.column),
+        ) from None
     except _BadRuleName as exc:
         tok = exc.token
         raise DslSyntaxError(

@@ -13,7 +13,7 @@ without a site means "every site".
 Examples
 --------
 >>> parse_sequence("K@(4,5)-[E@(0,1)+E@(9,8)]-J")
-Sequence(steps=(Batch(items=(Step(rule='K', site=(4, 5), column=1),)), Batch(items=(Step(rule='E', site=(0, 1), column=10), Step(rule='E', site=(9, 8), column=19))), Batch(items=(Step(rule='J', site=None, column=28),))))
+Sequence(steps=(Batch(items=(Step(rule='K', site=(4, 5), column=1),)), Batch(items=(Step(rule='E', site=(0, 1), column=10), Step(rule='E', site=(9, 8), column=18))), Batch(items=(Step(rule='J', site=None, column=27),))))
 """
 
 from __future__ import annotations
@@ -87,10 +87,29 @@ _NAMES = {"RULE": "a rule name", "INT": "a vertex key", "LSQB": "'['", "RSQB": "
           "MINUS": "'-'", "LPAR": "'('", "RPAR": "')'", "COMMA": "','", "AT": "'@'", "$END": "the end"}
 
 
+#: the most digits of a vertex key, and the deepest bracket nesting, a sequence may have
+MAX_DIGITS = 18
+MAX_DEPTH = 32
+
+
 def parse_sequence(text: str) -> Sequence:
-    """Parse a sequence string; raise `SequenceSyntaxError` naming the column on error."""
+    """Parse a sequence string; raise `SequenceSyntaxError` naming the column on error.
+
+    Vertex keys have at most `MAX_DIGITS` digits and brackets nest at most `MAX_DEPTH` deep
+    (nested brackets are one batch): both are checked by a scan before the parser runs.
+
+    Examples
+    --------
+    >>> str(parse_sequence("[[K@(4,5)]]"))
+    'K@(4,5)'
+    >>> parse_sequence("[" * 100 + "K" + "]" * 100)
+    Traceback (most recent call last):
+    ...
+    topofind.grammar.sequence.SequenceSyntaxError: sequence:1:33: brackets nested deeper than 32
+    """
     if not text.strip():
         raise SequenceSyntaxError("sequence:1:1: the sequence is empty")
+    _check_bounds(text)
     try:
         tree = _parser().parse(text)
     except UnexpectedInput as exc:
@@ -106,3 +125,16 @@ def parse_sequence(text: str) -> Sequence:
             msg += f", expected {' or '.join(expected)}"
         raise SequenceSyntaxError(f"{msg}\n  {text}\n  {' ' * (exc.column - 1)}^") from None
     return _ToAst().transform(tree)
+
+
+def _check_bounds(text: str) -> None:
+    """Refuse, by one pass over the characters, keys too long and brackets too deep."""
+    depth, digits = 0, 0
+    for i, ch in enumerate(text):
+        digits = digits + 1 if ch.isdigit() else 0
+        if digits > MAX_DIGITS:
+            start = i - digits + 2
+            raise SequenceSyntaxError(f"sequence:1:{start}: a vertex key of more than {MAX_DIGITS} digits")
+        depth += (ch == "[") - (ch == "]")
+        if depth > MAX_DEPTH:
+            raise SequenceSyntaxError(f"sequence:1:{i + 1}: brackets nested deeper than {MAX_DEPTH}")
