@@ -20,9 +20,10 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from topofind.metrics import mesh_metrics
-    from topofind.relaxation.mesh import read_mesh_json
+    from topofind.relaxation.mesh import check_measurable, read_mesh_json
 
     mesh = read_mesh_json(args.mesh)
+    check_measurable(mesh, args.mesh)
     m = mesh_metrics(mesh, planarity="lines" if args.lines else "segments")
     d = m.as_dict()
     if args.json:

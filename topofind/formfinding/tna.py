@@ -290,6 +290,8 @@ def thrust_network(
             raise InputError("target height must be finite")
     free = np.flatnonzero(~smask)
     fix = np.flatnonzero(smask)
+    if not len(free):
+        raise InputError("every vertex is a support: there is no free vertex to find")
     z_input = X[:, 2].copy()
     if fit_surface is None:
         fit_surface = target_height is None and np.ptp(z_input[free] if len(free) else z_input) > 1e-12

@@ -342,6 +342,43 @@ def vertex_areas(X, mesh: PolyMesh) -> np.ndarray:
 # ---------------------------------------------------------------------- JSON
 
 
+#: the largest coordinate a measured mesh may have: squares and products of coordinates (areas,
+#: lengths, normals) stay finite in float64 below it
+MAX_COORDINATE = 1e150
+
+
+def check_measurable(mesh: PolyMesh, source: str = "mesh") -> None:
+    """Refuse geometry whose areas cannot be measured: a coordinate beyond `MAX_COORDINATE`, or
+    a mesh whose faces have no area at all (every vertex on one line or at one point).
+
+    Metrics, relaxation and form finding weight by areas; this is their input check.
+
+    Raises
+    ------
+    InputError
+        Naming ``source`` and what is degenerate.
+
+    Examples
+    --------
+    >>> check_measurable(PolyMesh.grid(2, 2))
+    >>> check_measurable(PolyMesh([[0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0]], [[0, 1, 2, 3]]), "line.json")
+    Traceback (most recent call last):
+    ...
+    topofind.errors.InputError: line.json: the mesh has no area: its 1 faces are degenerate (all vertices on one line or at one point)
+    """
+    X = mesh.vertices
+    big = float(np.abs(X).max())
+    if big > MAX_COORDINATE:
+        i = int(np.argmax(np.abs(X).max(axis=1)))
+        _fail(source, f"vertex {i} has a coordinate of {big:.3g}: areas and lengths overflow beyond "
+                      f"{MAX_COORDINATE:g}; scale the mesh down")
+    extent = float(np.ptp(X, axis=0).max())
+    total = float(face_areas(X, mesh).sum())
+    if not total > 1e-12 * extent * extent or extent == 0.0:
+        _fail(source, f"the mesh has no area: its {mesh.n_faces} faces are degenerate (all vertices on one "
+                      "line or at one point)")
+
+
 def _fail(source, msg):
     raise InputError(f"{source}: {msg}")
 
