@@ -12,7 +12,7 @@ import importlib
 import sys
 
 from topofind import __version__
-from topofind.errors import INTERNAL_ERROR_EXIT, TopofindError
+from topofind.errors import INTERNAL_ERROR_EXIT, InputError, TopofindError
 
 COMMAND_MODULES = [
     "rules",
@@ -34,8 +34,15 @@ COMMAND_MODULES = [
 ]
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line (and exit 2), like every other error."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="topofind",
         description="Topology finding of structural patterns: coarse quad meshes, grammar rules, exploration.",
     )
@@ -71,18 +78,46 @@ def main(argv: list[str] | None = None) -> int:
 
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141
+    except OSError as exc:  # the environment, not a bug: a file that cannot be read or written
+        print(f"topofind {args.command}: {os_error_message(exc)}", file=sys.stderr)
+        return InputError.exit_code
     except Exception as exc:  # a bug, never the user's input: one line, the traceback in a file
-        report = _save_traceback()
-        print(f"topofind {args.command}: internal error ({type(exc).__name__}: {exc}); this is a bug in "
-              f"topofind, not in your input. The traceback is in {report}", file=sys.stderr)
+        report = _save_traceback(argv)
+        print(f"topofind {args.command}: internal error ({type(exc).__name__}: {_first_line(exc)}); this is a "
+              f"bug in topofind, not in your input. The traceback is in {report}", file=sys.stderr)
         return INTERNAL_ERROR_EXIT
 
 
-def _save_traceback() -> str:
+def os_error_message(exc: OSError) -> str:
+    """One line for an `OSError`: the file, then what the system says.
+
+    Examples
+    --------
+    >>> os_error_message(PermissionError(13, "Permission denied", "/x/out.json"))
+    '/x/out.json: Permission denied'
+    >>> os_error_message(OSError(30, "Read-only file system", "/a", None, "/b"))
+    '/a -> /b: Read-only file system'
+    """
+    where = " -> ".join(str(f) for f in (exc.filename, exc.filename2) if f is not None)
+    what = exc.strerror or _first_line(exc) or type(exc).__name__
+    return f"{where}: {what}" if where else what
+
+
+def _first_line(exc: BaseException) -> str:
+    text = str(exc).strip()
+    return text.splitlines()[0][:300] if text else ""
+
+
+def _save_traceback(argv) -> str:
+    """Write the traceback of the exception being handled, with the command line, to a file."""
+    import platform
     import tempfile
     import traceback
 
     with tempfile.NamedTemporaryFile("w", prefix="topofind-crash-", suffix=".txt", delete=False) as f:
+        command = " ".join(sys.argv[:1] + list(sys.argv[1:] if argv is None else argv))
+        f.write(f"topofind {__version__}, Python {platform.python_version()} on {platform.platform()}\n")
+        f.write(f"command: {command}\n\n")
         traceback.print_exc(file=f)
     return f.name
 

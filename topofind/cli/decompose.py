@@ -4,6 +4,9 @@ DOMAIN is a domain JSON file (docs/domain-format.md) or a Rhino .3dm file (needs
 extra). ``--surface FILE`` maps the plane to 3-D (a surface JSON; a NURBS surface alone gives its
 parameter rectangle as the domain). ``-o OUT.json`` writes topofind JSON (``.3dm``: a Rhino file
 with the mesh and its edges as curves); ``--draw OUT.png|svg`` renders the Figure 3 sequence.
+``--renumber topology-0`` gives the mesh the vertex and face keys of the built-in topology 0 (the
+keys the paper's Table 1 sequences and the British Museum study use); it is refused when the
+decomposition is not an oriented copy of topology 0.
 Nothing is written when any stage fails.
 """
 
@@ -15,7 +18,7 @@ import sys
 
 from topofind.errors import InputError
 
-from ._common import number
+from ._common import Output, add_force_argument, guard_outputs, number
 
 
 def register(sub) -> None:
@@ -30,13 +33,31 @@ def register(sub) -> None:
     p.add_argument("--spacing", metavar="S", type=number, help="boundary sample spacing (default: diagonal / 80)")
     p.add_argument("-o", "--output", metavar="OUT", help="write the coarse mesh (.json topofind JSON, .3dm Rhino)")
     p.add_argument("--draw", metavar="OUT", help="draw the Figure 3 sequence (.png or .svg)")
+    p.add_argument("--renumber", choices=["none", "topology-0"], default="none",
+                   help="renumber the mesh onto the built-in topology 0, whose keys Table 1's sites use")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    add_force_argument(p)
     p.set_defaults(func=run)
 
 
 
 def _ext(path: str) -> str:
     return os.path.splitext(path)[1].lower()
+
+
+def renumbered(mesh, renumber: str):
+    """The mesh with the keys of the built-in topology 0 (``"topology-0"``), or as it is."""
+    if renumber == "none":
+        return mesh
+    from topofind.engine.examples import topology_0
+    from topofind.engine.relabel import relabel_like
+
+    try:
+        return relabel_like(mesh, topology_0())
+    except ValueError:
+        raise InputError(f"--renumber topology-0: the decomposition ({mesh.number_of_vertices()}/"
+                         f"{mesh.number_of_edges()}/{mesh.number_of_faces()} V/E/F) is not an oriented copy "
+                         "of the built-in topology 0") from None
 
 
 def run(args) -> int:
@@ -50,6 +71,9 @@ def run(args) -> int:
         raise InputError(f"--draw {args.draw}: use a .png or .svg file")
     if args.example and args.domain:
         raise InputError("give either DOMAIN or --example, not both")
+    kind = "3dm" if args.output and _ext(args.output) == ".3dm" else "coarse"
+    guard_outputs([args.domain, args.surface], [Output(args.output, "-o", kind), Output(args.draw, "--draw", "drawing")],
+                  force=args.force)
 
     surface = None
     if args.surface:
@@ -78,7 +102,7 @@ def run(args) -> int:
         raise InputError("give a DOMAIN file, --example british-museum, or a NURBS --surface")
 
     dec = decompose(domain, spacing=args.spacing, surface=surface)
-    mesh = dec.mesh
+    mesh = renumbered(dec.mesh, args.renumber)
     if args.draw:
         from topofind.geometry.draw import draw_decomposition
 

@@ -15,7 +15,7 @@ import time
 
 from topofind.errors import InputError
 
-from ._common import integer, number, read_mesh
+from ._common import Output, add_force_argument, guard_outputs, integer, number, read_mesh
 
 
 def register(sub) -> None:
@@ -36,6 +36,7 @@ def register(sub) -> None:
     p.add_argument("-o", "--output", required=True, metavar="DENSE", help="output (.json dense mesh, .obj)")
     p.add_argument("--draw", metavar="FILE", help="draw the dense mesh (.png or .svg)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    add_force_argument(p)
     p.set_defaults(func=run)
 
 
@@ -103,6 +104,8 @@ def run(args) -> int:
     overrides = parse_strip_densities(args.strip_density)
     if args.target_length is None and args.density is None and args.faces is None and not overrides:
         raise InputError("give --target-length L, --density N or --faces N (and/or --strip-density K=N for every strip)")
+    guard_outputs([args.coarse], [Output(args.output, "-o", "dense"), Output(args.draw, "--draw", "drawing")],
+                  force=args.force)
     mesh = read_mesh(args.coarse)
     t0 = time.perf_counter()
     dense = densify(

@@ -79,6 +79,10 @@ def run(args) -> int:
     config = Path(args.config) if args.config else DEFAULT_CONFIG
     design = load_config(config)
     target = Path(args.output)
+    from ._common import Output, guard_outputs
+
+    guard_outputs([config, *(design.get(k) for k in ("domain", "surface", "coarse"))],
+                  [Output(target, "-o", "folder", members=r"(coarse|dense|pattern|thrust).*\.(json|png)")])
     target.parent.mkdir(parents=True, exist_ok=True)
     work = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
     try:

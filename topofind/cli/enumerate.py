@@ -6,14 +6,14 @@ from pathlib import Path
 
 from topofind.errors import InputError
 
-from ._common import add_rules_dir_argument, load_library, read_mesh, write_mesh
+from ._common import Output, add_rules_dir_argument, guard_outputs, integer, load_library, read_mesh, write_mesh
 
 
 def register(sub) -> None:
     p = sub.add_parser("enumerate", help="apply a sequence at every site of its site-less steps; keep distinct topologies")
     p.add_argument("mesh", metavar="MESH")
     p.add_argument("--sequence", "-s", required=True, metavar="SEQ")
-    p.add_argument("--max", type=int, default=1000, metavar="N", help="stop after N distinct results (default 1000)")
+    p.add_argument("--max", type=integer, default=1000, metavar="N", help="stop after N distinct results (default 1000)")
     p.add_argument("-o", "--output", metavar="DIR", help="write each result as DIR/result-NNN.json")
     add_rules_dir_argument(p)
     p.set_defaults(func=run)
@@ -25,6 +25,7 @@ def run(args) -> int:
 
     if args.max < 1:
         raise InputError(f"--max must be at least 1, got {args.max}")
+    guard_outputs([args.mesh], [Output(args.output, "-o", "folder", members=r"result-\d+\.json")])
     library = load_library(args.rules_dir, args.override)
     mesh = read_mesh(args.mesh)
     result = enumerate_sequence(mesh, args.sequence, library, max_results=args.max)

@@ -15,7 +15,7 @@ from pathlib import Path
 
 from topofind.errors import InputError
 
-from ._common import integer, number
+from ._common import Output, guard_outputs, integer, number
 
 
 def register(sub) -> None:
@@ -88,8 +88,7 @@ def run(args) -> int:
         raise InputError("give a study file or --example british-museum (one of them)")
     study = british_museum_study() if args.example else load_study(args.study)
     output = Path(args.output or f"out/{study.name}{'-quick' if args.quick else ''}")
-    if output.exists() and not output.is_dir():
-        raise InputError(f"-o {output}: exists and is not a folder")
+    guard_outputs([args.study], [Output(output, "-o", "folder")])
     if args.timeout <= 0:
         raise InputError("--timeout must be positive")
     show = not args.no_progress and sys.stderr.isatty()

@@ -28,7 +28,7 @@ import numpy as np
 
 from topofind.errors import InputError
 
-from ._common import number
+from ._common import Output, add_force_argument, guard_outputs, integer, number
 
 
 
@@ -44,16 +44,17 @@ def register(sub) -> None:
     p.add_argument("--q", type=number, default=-1.0, metavar="Q", help="force density for fdm (default -1)")
     p.add_argument("--load", type=number, default=1.0, metavar="KN_PER_M2", help="area load (default 1 kN/m²)")
     p.add_argument("--target-height", type=number, metavar="H", help="tna: height of the highest vertex")
-    p.add_argument("--iterations", type=int, default=10, metavar="N", help="tna: self-weight iterations (default 10)")
+    p.add_argument("--iterations", type=integer, default=10, metavar="N", help="tna: self-weight iterations (default 10)")
     p.add_argument("-o", "--output", metavar="OUT", required=True, help="write the network (.json)")
     p.add_argument("--draw", metavar="FILE", help="draw plan and 3-D views (.png or .svg)")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
+    add_force_argument(p)
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
     from topofind.formfinding import fdm, thrust_network, tributary_loads
-    from topofind.relaxation.mesh import index_list, read_mesh_json, write_mesh_json
+    from topofind.relaxation.mesh import check_measurable, index_list, read_mesh_json, write_mesh_json
 
     if os.path.splitext(args.output)[1].lower() != ".json":
         raise InputError(f"-o {args.output}: the network is written as .json")
@@ -69,12 +70,18 @@ def run(args) -> int:
         raise InputError("--q must not be 0")
     if args.iterations < 1:
         raise InputError(f"--iterations must be >= 1, got {args.iterations}")
+    guard_outputs([args.mesh], [Output(args.output, "-o", "mesh"), Output(args.draw, "--draw", "drawing")],
+                  force=args.force)
     mesh = read_mesh_json(args.mesh)
+    check_measurable(mesh, args.mesh)
     supports = np.unique(np.concatenate([index_list(mesh, k, args.mesh) for k in ("supports", "fixed")]))
     smask = np.zeros(mesh.n_vertices, bool)
     smask[supports] = True
     if not smask.any():
         smask = mesh.boundary_mask()
+    if smask.all():
+        raise InputError(f"{args.mesh}: every vertex is a support ({'the listed supports' if len(supports) else 'the whole boundary'}): "
+                         "there is nothing to find; list the supports under 'supports'")
     if args.method == "fdm":
         loads = tributary_loads(mesh.vertices, mesh, args.load)
         res = fdm(mesh.vertices, mesh.edges, smask, q=args.q, loads=loads)

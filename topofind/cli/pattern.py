@@ -17,6 +17,7 @@ import time
 
 from topofind.errors import InputError
 
+from ._common import Output, add_force_argument, guard_outputs
 from .densify import write_outputs
 
 
@@ -31,6 +32,7 @@ def register(sub) -> None:
     p.add_argument("-o", "--output", required=True, metavar="PATTERN", help="output (.json pattern, .obj)")
     p.add_argument("--draw", metavar="FILE", help="draw the pattern (.png or .svg)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    add_force_argument(p)
     p.set_defaults(func=run)
 
 
@@ -64,6 +66,8 @@ def run(args) -> int:
         raise InputError(f"-o {args.output}: use a .json (pattern) or .obj file")
     if args.draw and os.path.splitext(args.draw)[1].lower() not in (".png", ".svg"):
         raise InputError(f"--draw {args.draw}: use a .png or .svg file")
+    guard_outputs([args.mesh], [Output(args.output, "-o", "pattern"), Output(args.draw, "--draw", "drawing")],
+                  force=args.force)
     mesh = load_any(args.mesh)
     t0 = time.perf_counter()
     pattern = apply_operator(",".join(names), mesh)

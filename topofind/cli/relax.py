@@ -21,7 +21,7 @@ import numpy as np
 
 from topofind.errors import InputError
 
-from ._common import integer, number
+from ._common import Output, add_force_argument, guard_outputs, integer, number
 
 
 
@@ -46,6 +46,7 @@ def register(sub) -> None:
     p.add_argument("-o", "--output", metavar="OUT", required=True, help="write the relaxed mesh (.json)")
     p.add_argument("--draw", metavar="FILE", help="draw plan and 3-D views (.png or .svg)")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
+    add_force_argument(p)
     p.set_defaults(func=run)
 
 
@@ -53,7 +54,7 @@ FIXED_KEYS = ("fixed", "poles", "corners", "features")
 
 
 def run(args) -> int:
-    from topofind.relaxation.mesh import index_list, read_mesh_json, write_mesh_json
+    from topofind.relaxation.mesh import check_measurable, index_list, read_mesh_json, write_mesh_json
     from topofind.relaxation.smoothing import relax
 
     if os.path.splitext(args.output)[1].lower() != ".json":
@@ -65,7 +66,10 @@ def run(args) -> int:
             raise InputError(f"--{name.replace('_', '-')} must be finite")
     if args.iterations < 1:
         raise InputError(f"--iterations must be >= 1, got {args.iterations}")
+    guard_outputs([args.mesh, args.surface], [Output(args.output, "-o", "mesh"), Output(args.draw, "--draw", "drawing")],
+                  force=args.force)
     mesh = read_mesh_json(args.mesh)
+    check_measurable(mesh, args.mesh)
     fixed = np.unique(np.concatenate([index_list(mesh, k, args.mesh) for k in FIXED_KEYS]))
     surface, curves = None, None
     if args.surface:

@@ -10,7 +10,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from ._common import add_rules_dir_argument, load_library, write_mesh
+from ._common import Output, add_rules_dir_argument, guard_outputs, load_library, write_mesh
 
 
 def register(sub) -> None:
@@ -34,6 +34,7 @@ def run(args) -> int:
     from topofind.engine.runner import Runner
     from topofind.examples.table1 import TABLE_1, d_choices_on_topology_3
 
+    guard_outputs([], [Output(args.output, "-o", "folder")])
     t0 = time.perf_counter()
     library = load_library(args.rules_dir, args.override)
     reference = topology_0()

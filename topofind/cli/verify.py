@@ -13,14 +13,14 @@ from pathlib import Path
 
 from topofind.errors import InputError
 
-from ._common import add_rules_dir_argument, load_library, write_mesh
+from ._common import Output, add_rules_dir_argument, guard_outputs, integer, load_library, write_mesh
 
 
 def register(sub) -> None:
     p = sub.add_parser("verify", help="check new rules on random meshes with hypothesis; shrink counterexamples")
     p.add_argument("files", nargs="+", metavar="RULEFILE")
-    p.add_argument("--examples", type=int, default=200, metavar="N", help="random (mesh, site) pairs per rule (default 200)")
-    p.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (default 0)")
+    p.add_argument("--examples", type=integer, default=200, metavar="N", help="random (mesh, site) pairs per rule (default 200)")
+    p.add_argument("--seed", type=integer, default=0, metavar="S", help="random seed (default 0)")
     p.add_argument("-o", "--output-dir", default=".", metavar="DIR", help="where counterexamples are written (default .)")
     add_rules_dir_argument(p)
     p.set_defaults(func=run)
@@ -33,6 +33,7 @@ def run(args) -> int:
 
     if args.examples < 1:
         raise InputError(f"--examples must be at least 1, got {args.examples}")
+    guard_outputs(args.files, [Output(args.output_dir, "-o", "folder", members=r"counterexample-.*\.json")])
     library = load_library(args.rules_dir, args.override)
     rules = []
     for path in args.files:
