@@ -537,6 +537,9 @@ class FrameSystem:
         U = np.zeros_like(F2)
         U[self.free_dofs] = factor.solve(F2[self.free_dofs])
         if not np.all(np.isfinite(U)):
+            if np.all(np.isfinite(F2)):  # the factorisation passed its pivot check: an overflow
+                raise ComputationError("numerical overflow: the displacements exceed double precision "
+                                       "(loads or stiffnesses too large; check the model's units)")
             raise _mechanism(self, None)
         return U[:, 0] if one else U
 

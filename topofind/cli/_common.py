@@ -59,6 +59,27 @@ def load_library(rules_dirs=(), override: bool = False):
         raise InputError(f"cannot read rules: {exc}") from None
 
 
+def refuse_name_clash(rules, library, override: bool = False) -> None:
+    """The rule `topofind rules` and `apply` follow (through `load_rules`), for `check` and
+    `verify`: a rule may not take the name of a loaded rule unless ``override``.
+
+    Raises
+    ------
+    DslSemanticError
+        At the new rule, naming the file that defines the name already.
+    """
+    from topofind.grammar.errors import DslSemanticError
+
+    for rule in rules:
+        previous = library.get(rule.name)
+        if previous is not None and not override:
+            span = previous.rule.span
+            if os.path.realpath(span.path) == os.path.realpath(rule.span.path):
+                continue  # the file that defines the loaded rule itself
+            raise DslSemanticError.at(rule.span, f"rule '{rule.name}' is already defined in {span.path} (at {span}); "
+                                                 "pass --override to let it replace that rule")
+
+
 def read_mesh(path, allow_polygons: bool = False):
     """A coarse mesh from a file; unless ``allow_polygons`` (for `topofind info`, which reports
     problems), it must pass the validity check `topofind info` applies, or it is refused here."""

@@ -6,14 +6,18 @@ largest displacement, the first buckling load factor, the steel mass and the lar
 ``--utilisation ec3``);
 ``--json`` prints ``{"displacements": [[ux, uy, uz, rx, ry, rz], ...], "max_displacement",
 "max_displacement_node", "buckling_factor", "mass", "max_utilisation", "reactions"}`` (SI units;
-``buckling_factor`` is ``null`` when the loads compress nothing). Exit 2 on bad input, including a
-mechanism (singular stiffness).
+``buckling_factor`` is ``null`` when the loads compress nothing). Exit 2 on bad input; 4 when the
+numerics fail: a mechanism (singular stiffness), or an overflow (values too large for double precision).
 """
 
 from __future__ import annotations
 
 import json
 import math
+
+import numpy as np
+
+from topofind.errors import ComputationError
 
 
 def register(sub) -> None:
@@ -32,7 +36,13 @@ def run(args) -> int:
     from topofind.analysis.model_io import read_frame_model
 
     model = read_frame_model(args.model)
-    res = analyse(model, self_weight=args.self_weight, buckling=not args.no_buckling, utilisation=args.utilisation)
+    try:  # an overflow is reported as one, not as the mechanism its infinities would look like
+        with np.errstate(over="raise"):
+            res = analyse(model, self_weight=args.self_weight, buckling=not args.no_buckling,
+                          utilisation=args.utilisation)
+    except (OverflowError, FloatingPointError) as exc:
+        raise ComputationError(f"{args.model}: numerical overflow ({exc}): the model's values are too large "
+                               "for double precision; check its units") from None
     out = res.to_dict()
     if args.no_buckling:
         out.pop("buckling_factor")

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from topofind.errors import InputError
 
-from ._common import Output, add_rules_dir_argument, guard_outputs, integer, load_library, write_mesh
+from ._common import Output, add_rules_dir_argument, guard_outputs, integer, load_library, refuse_name_clash, write_mesh
 
 
 def register(sub) -> None:
@@ -38,7 +38,9 @@ def run(args) -> int:
     rules = []
     for path in args.files:
         try:
-            rules.extend(compile_rule(r) for r in load_rule_file(path))
+            parsed = load_rule_file(path)
+            refuse_name_clash(parsed, library, args.override)
+            rules.extend(compile_rule(r) for r in parsed)
         except DslError as exc:
             raise InputError(str(exc)) from None
         except OSError as exc:

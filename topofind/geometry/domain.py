@@ -286,6 +286,11 @@ def load_domain(path: str | os.PathLike, snap_tolerance: float | None = None) ->
 def _coords(raw, what: str, min_points: int) -> np.ndarray:
     if not isinstance(raw, (list, tuple)):
         raise InputError(f"{what}: expected a list of [x, y] points")
+    for i, point in enumerate(raw):  # strict: "1.5" or true is not a coordinate
+        if isinstance(point, (list, tuple)):
+            for value in point:
+                if isinstance(value, bool) or not isinstance(value, (int, float)):
+                    raise InputError(f"{what}: point {i} has {value!r}, which is not a number")
     try:
         arr = np.array(raw, dtype=float)
     except (TypeError, ValueError):
