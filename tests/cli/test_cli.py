@@ -29,7 +29,7 @@ def test_info_json_on_the_authors_compas_file(capsys):
     assert (info["vertices"], info["edges"], info["faces"], info["euler"], info["boundaries"]) == (20, 32, 12, 0, 2)
     assert info["singularities"] == {"interior": {"5": 4}, "boundary": {"2": 4}}
     assert set(info) == {"vertices", "edges", "faces", "euler", "boundaries", "quads", "pseudo_quads",
-                         "other_faces", "poles", "strips", "singularities", "valid", "problems"}
+                         "other_faces", "poles", "strips", "singularities", "valid", "problems", "vertex_list", "strip_list"}
     assert info["valid"] and info["problems"] == [] and info["strips"] == 9
 
 

@@ -115,7 +115,7 @@ def test_domain_coordinates_given_as_strings_are_refused(capsys, tmp_path):
     domain = tmp_path / "d.json"
     domain.write_text('{"outer": [[0, 0], ["12", 0], [12, 6], [0, 6]]}')
     code, _, err = run(capsys, "decompose", domain)
-    assert code == 2 and one_line(err) and "point 1 has '12', which is not a number" in err
+    assert code == 2 and one_line(err) and "every point must be [x, y] with two numbers (point 1 has '12')" in err
     domain.write_text('{"outer": [[0, 0], [12, true], [12, 6], [0, 6]]}')
     assert run(capsys, "decompose", domain)[0] == 2
 

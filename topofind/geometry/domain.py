@@ -290,7 +290,7 @@ def _coords(raw, what: str, min_points: int) -> np.ndarray:
         if isinstance(point, (list, tuple)):
             for value in point:
                 if isinstance(value, bool) or not isinstance(value, (int, float)):
-                    raise InputError(f"{what}: point {i} has {value!r}, which is not a number")
+                    raise InputError(f"{what}: every point must be [x, y] with two numbers (point {i} has {value!r})")
     try:
         arr = np.array(raw, dtype=float)
     except (TypeError, ValueError):
