@@ -88,9 +88,13 @@ class TestApply:
 
     def test_existing_output_is_not_touched_on_refusal(self, capsys, tmp_path):
         out = tmp_path / "out.json"
-        out.write_text("keep me")
+        keep = (DATA / "topology0_compas2.json").read_bytes()  # a mesh: an output of the same kind
+        out.write_bytes(keep)
         code, _, _ = run(capsys, "apply", DATA / "topology0_compas1.json", "--sequence", "E@(5,6)", "-o", out)
-        assert code == 1 and out.read_text() == "keep me"
+        assert code == 1 and out.read_bytes() == keep
+        out.write_text("keep me")  # not a mesh: refused before any work, unless --force
+        code, _, err = run(capsys, "apply", DATA / "topology0_compas1.json", "--sequence", "E@(5,6)", "-o", out)
+        assert code == 2 and "--force" in err and out.read_text() == "keep me"
 
     @pytest.mark.parametrize("seq, message", [
         ("K@(4,5", "expected ')'"),
