@@ -30,6 +30,10 @@ def run(args) -> int:
 
     config = Path(args.config) if args.config else DEFAULT_CONFIG
     design = load_design_config(config)
+    from ._common import Output, guard_outputs
+
+    guard_outputs([config, *(design.get(k) for k in ("domain", "surface", "coarse"))],
+                  [Output(Path(args.output), "-o", "folder", members=r"(coarse|dense|pattern|thrust).*\.(json|png)")])
     try:
         files = write_design(design, args.output)
     except RuleRefused as exc:  # the design's input does not hold together: bad input, as every stage's

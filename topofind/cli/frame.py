@@ -6,8 +6,8 @@ largest displacement, the first buckling load factor, the steel mass and the lar
 ``--utilisation ec3``);
 ``--json`` prints ``{"displacements": [[ux, uy, uz, rx, ry, rz], ...], "max_displacement",
 "max_displacement_node", "buckling_factor", "mass", "max_utilisation", "reactions"}`` (SI units;
-``buckling_factor`` is ``null`` when the loads compress nothing). Exit 2 on bad input; a
-mechanism (singular stiffness) exits 4.
+``buckling_factor`` is ``null`` when the loads compress nothing). Exit 2 on bad input; 4 when the
+numerics fail: a mechanism (singular stiffness), or an overflow (values too large for double precision).
 
 A sized design's model (a study's ``frame-M1.json``) carries the load cases, combinations and
 limits sizing used: it is checked as sizing checked it, per combination, the SLS deflection and
@@ -21,6 +21,10 @@ from __future__ import annotations
 
 import json
 import math
+
+import numpy as np
+
+from topofind.errors import ComputationError
 
 
 def register(sub) -> None:
@@ -75,14 +79,20 @@ def run(args) -> int:
     from topofind.analysis.model_io import read_frame_file
 
     model, checks = read_frame_file(args.model)
-    if checks is not None and not (args.self_weight or args.no_buckling or args.utilisation != "linear"):
-        out = design_check(model, checks)
-        if args.json:
-            print(json.dumps(out, separators=(",", ":")))
-        else:
-            _print_check(args.model, model, out)
-        return 0
-    res = analyse(model, self_weight=args.self_weight, buckling=not args.no_buckling, utilisation=args.utilisation)
+    try:  # an overflow is reported as one, not as the mechanism its infinities would look like
+        with np.errstate(over="raise"):
+            if checks is not None and not (args.self_weight or args.no_buckling or args.utilisation != "linear"):
+                out = design_check(model, checks)
+                if args.json:
+                    print(json.dumps(out, separators=(",", ":")))
+                else:
+                    _print_check(args.model, model, out)
+                return 0
+            res = analyse(model, self_weight=args.self_weight, buckling=not args.no_buckling,
+                          utilisation=args.utilisation)
+    except (OverflowError, FloatingPointError) as exc:
+        raise ComputationError(f"{args.model}: numerical overflow ({exc}): the model's values are too large "
+                               "for double precision; check its units") from None
     out = res.to_dict()
     if args.no_buckling:
         out.pop("buckling_factor")

@@ -21,8 +21,10 @@ def register(sub) -> None:
 def run(args) -> int:
     from topofind.metrics import mesh_metrics
     from topofind.formats.polygons import read_polygon_json
+    from topofind.polygons import check_measurable
 
     mesh = read_polygon_json(args.mesh)
+    check_measurable(mesh, args.mesh)
     m = mesh_metrics(mesh, planarity="lines" if args.lines else "segments")
     d = m.as_dict()
     if args.json:

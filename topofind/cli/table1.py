@@ -12,7 +12,7 @@ from pathlib import Path
 
 from topofind.engine.attributes import SEQUENCE
 
-from ._common import add_rules_dir_argument, load_library, write_mesh
+from ._common import Output, add_rules_dir_argument, guard_outputs, load_library, write_mesh
 
 
 def register(sub) -> None:
@@ -36,6 +36,7 @@ def run(args) -> int:
     from topofind.engine.runner import Runner
     from topofind.examples.table1 import TABLE_1, d_choices_on_topology_3
 
+    guard_outputs([], [Output(args.output, "-o", "folder")])
     t0 = time.perf_counter()
     library = load_library(args.rules_dir, args.override)
     reference = topology_0()

@@ -22,9 +22,9 @@ Examples
 from .areas import face_areas, vector_areas, vertex_areas
 from .connectivity import Connectivity, boundary_loops, half_edges, unique_edges
 from .faces import FaceGroups, FaceList, centroids, group_faces, pad_faces
-from .mesh import PolyMesh
+from .mesh import PolyMesh, check_measurable
 
 __all__ = [
     "FaceList", "FaceGroups", "centroids", "group_faces", "pad_faces", "Connectivity", "boundary_loops",
-    "half_edges", "unique_edges", "PolyMesh", "face_areas", "vector_areas", "vertex_areas",
+    "half_edges", "unique_edges", "PolyMesh", "check_measurable", "face_areas", "vector_areas", "vertex_areas",
 ]
