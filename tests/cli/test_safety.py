@@ -202,7 +202,7 @@ def test_info_lists_keys_and_strips_that_densify_takes(capsys, tmp_path):
 
 
 @pytest.mark.parametrize("module", ["topofind.cli", "topofind.cli._common", "topofind.cli.info",
-                                    "topofind.grammar.sequence", "topofind.relaxation.mesh"])
+                                    "topofind.grammar.sequence", "topofind.polygons.mesh"])
 def test_docstring_examples(module):
     result = doctest.testmod(importlib.import_module(module), optionflags=doctest.ELLIPSIS)
     assert result.failed == 0 and result.attempted > 0

@@ -71,13 +71,13 @@ def load_design_config(path: Path) -> dict:
 def _relaxed_file(data: dict, result, stem: Path) -> dict:
     """``stem.json`` (the input's keys, the relaxed vertices, the relaxation report) and ``stem.png``."""
     from topofind.relaxation.draw import draw_relaxation
-    from topofind.relaxation.mesh import mesh_from_dict, write_mesh_json
+    from topofind.formats.polygons import polymesh_from_dict, write_polygon_json
 
-    mesh = mesh_from_dict(data, str(stem))
+    mesh = polymesh_from_dict(data, str(stem))
     out = mesh.to_dict(result.vertices)
     out["relaxation"] = dict(result.summary(), method="area", fixed_vertices=result.fixed.tolist())
     draw_relaxation(mesh, result, stem.with_suffix(".png"))
-    write_mesh_json(stem.with_suffix(".json"), out)
+    write_polygon_json(out, stem.with_suffix(".json"))
     return out
 
 
@@ -86,9 +86,9 @@ def _thrust_network(data: dict, stem: Path) -> None:
     its boundary), fitted to its surface: ``stem.json`` and ``stem.png``."""
     from topofind.formfinding import thrust_network
     from topofind.formfinding.draw import draw_network
-    from topofind.relaxation.mesh import index_list, mesh_from_dict, write_mesh_json
+    from topofind.formats.polygons import index_list, polymesh_from_dict, write_polygon_json
 
-    mesh = mesh_from_dict(data, str(stem))
+    mesh = polymesh_from_dict(data, str(stem))
     supports = np.unique(np.concatenate([index_list(mesh, k) for k in ("supports", "fixed")]))
     smask = np.zeros(mesh.n_vertices, bool)
     smask[supports] = True
@@ -106,7 +106,7 @@ def _thrust_network(data: dict, stem: Path) -> None:
                               supports=np.flatnonzero(smask).tolist(), edges=mesh.edges.tolist(),
                               q=np.asarray(res.q).tolist(), forces=np.asarray(res.forces).tolist())
     draw_network(res.vertices, mesh.edges, res.forces, stem.with_suffix(".png"), supports=smask)
-    write_mesh_json(stem.with_suffix(".json"), out)
+    write_polygon_json(out, stem.with_suffix(".json"))
 
 
 def _stages(design: dict, work: Path) -> None:
