@@ -9,8 +9,9 @@ propagated once), and stops with a reason, in the manner of egg's Runner:
 
 With ``atomic=True`` (the default) a run that does not complete leaves the mesh exactly as it was.
 
-`enumerate_sequence` explores steps without sites: each such step is tried at every site where
-its rule matches, and the results are deduplicated up to isomorphism, with a cap.
+`enumerate_sequence` (defined in `enumeration`, re-exported here) explores steps without sites:
+each such step is tried at one site per symmetry class, and the results are deduplicated by
+their exact certificate.
 
 Examples
 --------
@@ -27,16 +28,14 @@ Examples
 
 from __future__ import annotations
 
-import itertools
 from dataclasses import dataclass, field
 
 from topofind.errors import InputError, RuleRefused
-from topofind.grammar.sequence import Batch, Sequence, parse_sequence
+from topofind.grammar.sequence import Sequence, parse_sequence
 
 from .apply import ApplyResult, apply_batch
-from .isomorphism import TopologySet
 from .mesh import QuadMesh
-from .rewrite import CompiledRule, NoMatch
+from .rewrite import CompiledRule
 
 __all__ = ["Runner", "RunReport", "Enumeration", "enumerate_sequence", "resolve_sequence"]
 
@@ -118,71 +117,4 @@ class _Abort(Exception):
     pass
 
 
-@dataclass
-class Enumeration:
-    """Distinct topologies reachable by a sequence (up to isomorphism)."""
-
-    meshes: list[QuadMesh]
-    histories: list[str]  # the concrete sequence (with sites) that produced each mesh
-    count: int
-    capped: bool
-    attempts: int
-    refused: int
-
-
-def _batch_choices(batch: Batch, rules: dict[str, CompiledRule], mesh: QuadMesh):
-    """Every concrete list of (rule, site) for a batch; steps without a site range over matches."""
-    options = []
-    for step in batch.items:
-        rule = rules[step.rule]
-        if step.site is not None:
-            options.append([(rule, step.site)])
-        else:
-            options.append([(rule, m.site) for m in rule.matches(mesh)])
-    for combo in itertools.product(*options):
-        if len(combo) > 1 and len({s for _, s in combo}) < len(combo):
-            continue  # the same site twice in one batch
-        yield list(combo)
-
-
-def enumerate_sequence(
-    mesh: QuadMesh,
-    sequence: str | Sequence,
-    library: dict[str, CompiledRule],
-    max_results: int = 1000,
-    max_attempts: int = 100_000,
-) -> Enumeration:
-    """Apply a sequence at every site of its site-less steps; keep the distinct results.
-
-    The mesh given is not modified. Each level of the sequence is deduplicated up to isomorphism
-    before the next is explored, so symmetric sites are not explored twice.
-    """
-    seq = resolve_sequence(sequence, library)
-    frontier: list[tuple[QuadMesh, str]] = [(mesh.copy(), "")]
-    attempts = refused = 0
-    capped = False
-    for batch in seq.steps:
-        found = TopologySet()
-        nxt: list[tuple[QuadMesh, str]] = []
-        for current, history in frontier:
-            for combo in _batch_choices(batch, library, current):
-                if attempts >= max_attempts or len(nxt) >= max_results:
-                    capped = True
-                    break
-                attempts += 1
-                candidate = current.copy()
-                try:
-                    apply_batch(candidate, combo)
-                except (RuleRefused, NoMatch):
-                    refused += 1
-                    continue
-                if found.add(candidate):
-                    label = " + ".join(f"{r.name}@({s[0]},{s[1]})" for r, s in combo)
-                    label = label if len(combo) == 1 else f"[{label}]"
-                    nxt.append((candidate, f"{history}-{label}" if history else label))
-        frontier = nxt
-        if not frontier:
-            break
-    return Enumeration(
-        [m for m, _ in frontier], [h for _, h in frontier], len(frontier), capped, attempts, refused
-    )
+from .enumeration import Enumeration, enumerate_sequence  # noqa: E402 - re-exported, defined there

@@ -1,0 +1,250 @@
+"""Exact canonical forms and automorphisms of coarse meshes (nauty, or bliss through igraph).
+
+The equivalence is the one of `isomorphism` (its networkx WL hash + VF2 pair stays as the test
+oracle): two meshes are the same topology when their coloured incidence graphs are isomorphic,
+so relabelling and reflection (orientation reversal) do not count. The graph has one node per
+vertex (coloured pole / boundary / interior), one per face (coloured pseudo-quad or by its number
+of sides), one marker node between each pseudo-quad and its pole, the vertex-face and the
+vertex-vertex edges.
+
+A canonical labelling of that graph (nauty's, through ``pynauty``; or bliss's, through
+``igraph``'s ``canonical_permutation``) gives the `Canonical` form in one computation:
+
+* ``certificate``: equal exactly when two meshes are the same topology (the SHA-256 digest of the
+  colour classes and the canonically relabelled edge list: no collisions to resolve, no VF2);
+* ``generators``: the automorphism group, as vertex permutations, each flagged orientation
+  preserving or reversing (`site_classes` in `enumeration` uses them to try one site per class);
+* ``rank``: each vertex's position in the canonical order (a key-independent order of sites).
+
+Examples
+--------
+>>> from topofind.engine.examples import grid, topology_0
+>>> certificate(grid(2, 3)) == certificate(grid(3, 2))
+True
+>>> certificate(grid(2, 3)) == certificate(grid(1, 6))
+False
+>>> form = canonical_form(topology_0())
+>>> form.group_order, sum(g.preserving for g in form.generators) >= 1
+(8, True)
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+from functools import lru_cache
+
+from .mesh import QuadMesh
+
+__all__ = ["Canonical", "Automorphism", "canonical_form", "certificate", "coloured_graph", "BACKENDS"]
+
+BACKENDS = ("nauty", "bliss")
+
+
+@dataclass(frozen=True)
+class Automorphism:
+    """A symmetry of the mesh: ``vertex[v]`` is the image of vertex ``v``."""
+
+    vertex: dict[int, int]
+    preserving: bool | None  # orientation kept (True), reversed (False), not a map symmetry (None)
+
+
+@dataclass(frozen=True)
+class Canonical:
+    """The canonical form of a mesh: its certificate, automorphism generators and canonical ranks."""
+
+    certificate: str
+    generators: tuple[Automorphism, ...]
+    group_order: int
+    rank: dict[int, int]  # vertex key -> position in the canonical order
+
+
+@dataclass
+class ColouredGraph:
+    """The incidence graph as nauty wants it: nodes 0..n-1, colour classes in a fixed order."""
+
+    n: int
+    edges: list[tuple[int, int]]
+    classes: list[tuple[str, list[int]]]  # (colour name, its nodes), fixed order, non-empty only
+    vertices: list[int]  # node i < len(vertices) is vertex vertices[i]
+    faces: list[int]  # node len(vertices) + j is face faces[j]
+
+
+def coloured_graph(mesh: QuadMesh, features: bool = False) -> ColouredGraph:
+    """The coloured incidence graph of the mesh (``features=True`` also colours feature vertices)."""
+    he = mesh.halfedge
+    vertices = list(he)
+    faces = list(mesh.face)
+    index = {v: i for i, v in enumerate(vertices)}
+    nv = len(vertices)
+    boundary = set()
+    edges = []
+    append = edges.append
+    for u, nbrs in he.items():
+        iu = index[u]
+        for w, f in nbrs.items():
+            if f is None:
+                boundary.add(u)
+                boundary.add(w)
+            if u < w:
+                append((iu, index[w]))
+    poles = mesh._pole_faces
+    colours: dict[str, list[int]] = {}
+    for i, v in enumerate(vertices):
+        name = "vp" if v in poles else ("vb" if v in boundary else "vi")
+        if features and mesh.vertex[v].get("feature"):
+            name += "*"
+        colours.setdefault(name, []).append(i)
+    n = nv + len(faces)
+    face_pole = mesh.face_pole
+    face = mesh.face
+    for j, f in enumerate(faces):
+        node = nv + j
+        cycle = face[f]
+        pole = face_pole.get(f)
+        colours.setdefault("fp" if pole is not None else _SIDES.get(len(cycle)) or f"f{len(cycle)}", []).append(node)
+        for x in cycle:
+            if x == pole:  # the pole side of a pseudo-quad, told apart by a marker node
+                append((node, n))
+                append((n, index[x]))
+                colours.setdefault("pm", []).append(n)
+                n += 1
+            else:
+                append((node, index[x]))
+    classes = [(name, colours[name]) for name in sorted(colours, key=_colour_order)]
+    return ColouredGraph(n, edges, classes, vertices, faces)
+
+
+_SIDES = {3: "f3", 4: "f4"}
+
+
+def _colour_order(name: str):
+    return ({"vp": 0, "vp*": 1, "vb": 2, "vb*": 3, "vi": 4, "vi*": 5, "fp": 6, "pm": 7}.get(name, 8), name)
+
+
+def _header(graph: ColouredGraph) -> bytes:
+    return ";".join(f"{name}:{len(nodes)}" for name, nodes in graph.classes).encode()
+
+
+def _nauty(graph: ColouredGraph, want_group: bool):
+    import pynauty
+    from pynauty import nautywrap
+
+    adjacency: dict[int, list[int]] = {}
+    for a, b in graph.edges:
+        if a in adjacency:
+            adjacency[a].append(b)
+        else:
+            adjacency[a] = [b]
+    # pynauty.Graph's constructor re-checks every vertex in Python; the graph is valid by
+    # construction, so fill in what the C wrapper reads and skip that
+    g = object.__new__(pynauty.Graph)
+    g.number_of_vertices, g.directed = graph.n, False
+    g._adjacency_dict = adjacency
+    g._vertex_coloring = [set(c) for _, c in graph.classes] if len(graph.classes) > 1 else []
+    if want_group:
+        generators, order_mantissa, order_exponent, _, _ = nautywrap.graph_autgrp(g)
+        order = round(order_mantissa * 10**order_exponent)
+    else:
+        generators, order = [], 1
+    cert = nautywrap.graph_cert(g)
+    labels = nautywrap.graph_canonlab(g) if want_group else []  # labels[i]: the node at canonical position i
+    return cert, generators, order, labels
+
+
+def _bliss(graph: ColouredGraph, want_group: bool):
+    import igraph
+
+    colour = [0] * graph.n
+    for c, (_, nodes) in enumerate(graph.classes):
+        for x in nodes:
+            colour[x] = c
+    g = igraph.Graph(n=graph.n, edges=graph.edges)
+    perm = g.canonical_permutation(color=colour)  # perm[i] is the canonical position of node i
+    relabelled = sorted(tuple(sorted((perm[a], perm[b]))) for a, b in graph.edges)
+    cert = repr(relabelled).encode()
+    labels = [0] * graph.n
+    for node, position in enumerate(perm):
+        labels[position] = node
+    if want_group:
+        generators = g.automorphism_group(color=colour)
+        order = int(g.count_automorphisms(color=colour))
+    else:
+        generators, order = [], 1
+    return cert, generators, order, labels
+
+
+_BACKEND_FUNCTIONS = {"nauty": _nauty, "bliss": _bliss}
+
+
+@lru_cache(maxsize=1)
+def default_backend() -> str:
+    """The fastest backend that imports here: nauty (pynauty), else bliss (igraph)."""
+    for name, module in (("nauty", "pynauty"), ("bliss", "igraph")):
+        try:
+            __import__(module)
+        except ImportError:
+            continue
+        return name
+    raise ImportError("canonical forms need pynauty (pip install pynauty) or igraph (pip install igraph)")
+
+
+def canonical_form(mesh: QuadMesh, group: bool = True, backend: str | None = None, features: bool = False) -> Canonical:
+    """The certificate, the automorphism generators and the canonical vertex ranks of a mesh.
+
+    Parameters
+    ----------
+    mesh : QuadMesh
+    group : bool
+        Also compute the automorphism group (``generators``, ``group_order``).
+    backend : {"nauty", "bliss"}, optional
+        Default: `default_backend`.
+    features : bool
+        Colour feature vertices too (a finer equivalence, for symmetries that must keep features).
+    """
+    graph = coloured_graph(mesh, features=features)
+    backend = backend or default_backend()
+    cert, gens, order, labels = _BACKEND_FUNCTIONS[backend](graph, group)
+    digest = hashlib.sha256(_header(graph) + b"|" + cert).hexdigest()
+    vertices = graph.vertices
+    nv = len(vertices)
+    rank = {}
+    for position, node in enumerate(labels):
+        if node < nv:
+            rank[vertices[node]] = position
+    generators = tuple(_automorphism(mesh, graph, g) for g in gens)
+    return Canonical(digest, generators, order, rank)
+
+
+def certificate(mesh: QuadMesh, backend: str | None = None) -> str:
+    """The mesh's certificate (hex): equal exactly when the topologies are the same."""
+    return canonical_form(mesh, group=False, backend=backend).certificate
+
+
+def _automorphism(mesh: QuadMesh, graph: ColouredGraph, perm: list[int]) -> Automorphism:
+    vertices, faces = graph.vertices, graph.faces
+    nv = len(vertices)
+    vmap = {vertices[i]: vertices[perm[i]] for i in range(nv)}
+    return Automorphism(vmap, _orientation(mesh, vmap, {faces[j]: faces[perm[nv + j] - nv] for j in range(len(faces))}))
+
+
+def _orientation(mesh: QuadMesh, vmap: dict[int, int], fmap: dict[int, int]) -> bool | None:
+    """Whether a graph automorphism keeps every face's cycle direction, reverses all, or neither."""
+    seen = set()
+    for f, cycle in mesh.face.items():
+        image = mesh.face[fmap[f]]
+        n = len(cycle)
+        where = {x: i for i, x in enumerate(image)}
+        for i in range(n):
+            a, b = where.get(vmap[cycle[i]]), where.get(vmap[cycle[(i + 1) % n]])
+            if a is None or b is None:
+                return None
+            if (a + 1) % n == b:
+                seen.add(True)
+            elif (b + 1) % n == a:
+                seen.add(False)
+            else:
+                return None
+        if len(seen) > 1:
+            return None
+    return seen.pop() if seen else True

@@ -1,0 +1,136 @@
+"""Parallel levels: a level's frontier split over worker processes, merged in serial order.
+
+Each task explores a run of consecutive frontier meshes with its own certificate set and sends
+back every attempt's outcome in order (and the meshes of its first-seen results). The merge
+walks the tasks in frontier order and replays the outcomes through the same bookkeeping as a
+serial run (`enumeration._LevelRun.record`): a task's new result that an earlier task already
+found becomes a repeat. So the results, their order and every count are those of a serial run,
+budgets on results and attempts included; only a time limit can cut elsewhere.
+
+Examples
+--------
+>>> from topofind.engine.examples import topology_0
+>>> from topofind.engine.library import builtin_library
+>>> from topofind.engine.enumeration import enumerate_sequence
+>>> from topofind.exploration.executors import SerialExecutor
+>>> a = enumerate_sequence(topology_0(), "G-G", builtin_library())
+>>> b = enumerate_sequence(topology_0(), "G-G", builtin_library(), executor=SerialExecutor())
+>>> a.histories == b.histories, b.count
+(True, 320)
+"""
+
+from __future__ import annotations
+
+import itertools
+import time
+from collections import deque
+
+__all__ = ["run_level_parallel", "explore_task"]
+
+_LIBRARIES: dict = {}
+
+
+def _library(rules: tuple):
+    """The compiled library of a task, compiled once per worker process."""
+    key = tuple((name, rule.source, str(rule.span)) for name, rule in rules)
+    lib = _LIBRARIES.get(key)
+    if lib is None:
+        from .rewrite import compile_rule
+
+        lib = {name: compile_rule(rule) for name, rule in rules}
+        _LIBRARIES.clear()
+        _LIBRARIES[key] = lib
+    return lib
+
+
+def explore_task(rules: tuple, batch, parents: list, prune: bool, attempt_limit, deadline):
+    """Explore frontier meshes ``[(history, mesh), ...]``; per parent (pruned, outcomes, complete).
+
+    ``outcomes`` lists ``(outcome, kept)`` in attempt order; ``kept`` (a result and its mesh) only
+    for the task's first sighting of a certificate.
+    """
+    from .enumeration import explore_parent
+
+    library = _library(rules)
+    seen: set = set()
+    out = []
+    left = attempt_limit
+    for history, mesh in parents:
+        pruned, outcomes, complete = 0, [], True
+        for kind, value, kept in explore_parent(mesh, history, batch, library, seen, prune, left, deadline):
+            if kind == "pruned":
+                pruned = value
+            elif kind == "cut":
+                complete = False
+            else:
+                outcomes.append((value, kept))
+        if left is not None:
+            left = max(0, left - len(outcomes))
+        out.append((pruned, outcomes, complete))
+        if not complete:
+            break
+    return out
+
+
+def run_level_parallel(run, frontier, skip: int, workers: int, executor, progress) -> str:
+    """Run one level over an executor; the same outcome as `_LevelRun.run_serial`."""
+    from topofind.exploration.executors import open_executor
+
+    if executor is not None:
+        return _run(run, frontier, skip, executor, max(1, workers), progress)
+    with open_executor("process", workers=workers) as (ex, _):
+        return _run(run, frontier, skip, ex, workers, progress)
+
+
+def _chunks(frontier, skip: int, size: int):
+    it = itertools.islice(enumerate(frontier), skip, None)
+    while True:
+        chunk = list(itertools.islice(it, size))
+        if not chunk:
+            return
+        yield chunk
+
+
+def _run(run, frontier, skip, executor, workers, progress) -> str:
+    rules = tuple((name, cr.rule) for name, cr in sorted(run.library.items()))
+    total = run.report.parents_total
+    size = max(1, min(64, (total - skip) // (workers * 8) or 1))
+    pending: deque = deque()
+    chunks = _chunks(frontier, skip, size)
+
+    def submit():
+        chunk = next(chunks, None)
+        if chunk is None:
+            return False
+        parents = [p for _, p in chunk]
+        pending.append((chunk[0][0], executor.submit(explore_task, rules, run.batch, parents, run.prune,
+                                                       run.budget.attempts_left(), run.budget.deadline)))
+        return True
+
+    for _ in range(2 * workers):
+        if not submit():
+            break
+    try:
+        while pending:
+            first, future = pending.popleft()
+            results = future.result()
+            for j, (pruned, outcomes, complete) in enumerate(results):
+                i = first + j
+                run.report.pruned += pruned
+                for n, (outcome, kept) in enumerate(outcomes):
+                    if outcome == "new" and kept[0].certificate in run.seen:
+                        outcome, kept = "seen", None
+                    stop = run.record(outcome, kept)
+                    if stop:
+                        more = n + 1 < len(outcomes) or not complete or i + 1 < total
+                        return run.stopped(stop, more)
+                if not complete:
+                    return run.stopped("time_limit" if not run.budget.time_left() else "max_attempts", True)
+                run.parent_done(i, progress)
+            if not run.budget.time_left() and (pending or first + len(results) < total):
+                return run.stopped("time_limit", True)
+            submit()
+        return "exhaustive"
+    finally:
+        for _, f in pending:
+            f.cancel()

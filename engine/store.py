@@ -1,0 +1,204 @@
+"""An enumeration's folder: results streamed as they are found, a checkpoint to resume from.
+
+Layout of ``DIR``::
+
+    state.json              the run (sequence, start certificate) and the last checkpoint
+    index.jsonl             one line per result: sequence (with sites), certificate, vef, census
+    result-00000.json ...   the results (topofind JSON), in the order they were found
+    levels/level-K.jsonl    the frontier of each level before the last (sequence, certificate, mesh)
+
+Each result file is written atomically before its index line; the checkpoint (written at frontier
+mesh boundaries, at most twice a second, and at every stop) says how many lines of each file
+are on record. After a Ctrl-C the folder is consistent up to the checkpoint, and `FolderSink`
+with ``resume=True`` truncates whatever was written after it and carries on from there.
+
+Examples
+--------
+>>> import tempfile, pathlib
+>>> from topofind.engine.examples import topology_0
+>>> from topofind.engine.library import builtin_library
+>>> from topofind.engine.enumeration import enumerate_sequence
+>>> out = pathlib.Path(tempfile.mkdtemp()) / "g"
+>>> sink = FolderSink(out, topology_0(), "G")
+>>> result = enumerate_sequence(topology_0(), "G", builtin_library(), sink=sink)
+>>> len((out / "index.jsonl").read_text().splitlines()), len(list(out.glob("result-*.json")))
+(7, 7)
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import time
+from pathlib import Path
+from typing import Iterator
+
+from topofind.errors import InputError
+
+from .canonical import certificate
+from .mesh import QuadMesh
+
+__all__ = ["FolderSink", "is_enumeration_folder"]
+
+STATE = "state.json"
+
+
+def is_enumeration_folder(path: Path) -> bool:
+    return (path / STATE).is_file() or (path / "index.jsonl").is_file()
+
+
+class FolderSink:
+    """Streams an enumeration into a folder (see the module docstring for the layout).
+
+    Parameters
+    ----------
+    folder : path
+    mesh : QuadMesh
+        The start (its certificate is kept, so a resume from another mesh is refused).
+    sequence : str
+    resume : bool
+        Continue the run recorded in the folder.
+    fresh : bool
+        Empty an existing enumeration folder first.
+
+    Raises
+    ------
+    InputError
+        If the folder exists and neither ``resume`` nor ``fresh`` is given, if ``fresh`` is given
+        for a folder that is not an enumeration's, or if ``resume`` finds another run.
+    """
+
+    def __init__(self, folder, mesh: QuadMesh, sequence: str, resume: bool = False, fresh: bool = False,
+                 options: dict | None = None) -> None:
+        self.folder = Path(folder)
+        self.spec = {"sequence": str(sequence), "start": certificate(mesh), **(options or {})}
+        self.resume_state: dict | None = None
+        self._prepare(resume, fresh)
+        self._handles: dict[int, object] = {}
+        self.counts: dict[int, int] = {}
+        self._state: dict | None = None
+        self._written_at = 0.0
+        self._last_level: int | None = None
+        self.done = False
+
+    def _prepare(self, resume: bool, fresh: bool) -> None:
+        f = self.folder
+        if f.exists() and not f.is_dir():
+            raise InputError(f"{f}: exists and is not a folder")
+        exists = f.is_dir() and any(f.iterdir())
+        if exists and resume:
+            state = self._read_state()
+            if state.get("spec", {}).get("sequence") != self.spec["sequence"] or state["spec"].get("start") != self.spec["start"]:
+                raise InputError(
+                    f"{f}: --resume: the folder holds the run of {state.get('spec', {}).get('sequence')!r} "
+                    f"from another start or sequence; use --fresh to start over"
+                )
+            if state.get("done"):
+                raise InputError(f"{f}: --resume: that run is finished (exhaustive); nothing to resume")
+            self.resume_state = state.get("checkpoint")
+            return
+        if exists and not fresh:
+            raise InputError(f"{f}: the output folder exists; give --resume to continue it or --fresh to replace it")
+        if exists and fresh:
+            if not is_enumeration_folder(f):
+                raise InputError(f"{f}: --fresh: not an enumeration folder (no {STATE}); remove it yourself")
+            shutil.rmtree(f)
+        if resume and not exists:
+            raise InputError(f"{f}: --resume: nothing to resume there")
+        (f / "levels").mkdir(parents=True, exist_ok=True)
+
+    def _read_state(self) -> dict:
+        try:
+            return json.loads((self.folder / STATE).read_text())
+        except (OSError, ValueError) as exc:
+            raise InputError(f"{self.folder / STATE}: cannot resume: {exc}") from None
+
+    # ---------------------------------------------------------------- the sink protocol
+
+    def _path(self, index: int, last: bool) -> Path:
+        return self.folder / "index.jsonl" if last else self.folder / "levels" / f"level-{index}.jsonl"
+
+    def start_level(self, index: int, last: bool) -> set:
+        """Open level ``index`` (truncated to the checkpoint when resuming); its certificates so far."""
+        keep = 0
+        if self.resume_state and index < len(self.resume_state["levels"]):
+            keep = self.resume_state["levels"][index]["distinct"] if index <= self.resume_state["level"] else 0
+        path = self._path(index, last)
+        seen, lines = set(), []
+        if path.exists():
+            with open(path, encoding="utf-8") as fh:
+                for line in fh:
+                    if len(lines) >= keep:
+                        break
+                    lines.append(line)
+                    seen.add(json.loads(line)["certificate"])
+        with open(path, "w", encoding="utf-8") as fh:
+            fh.writelines(lines)
+        if last:
+            for p in self.folder.glob("result-*.json"):
+                if int(p.stem.split("-")[1]) >= len(lines):
+                    p.unlink()
+            self._last_level = index
+        self._handles[index] = open(path, "a", encoding="utf-8")
+        self.counts[index] = len(lines)
+        return seen
+
+    def add(self, index: int, last: bool, result, mesh: QuadMesh) -> None:
+        from topofind.formats import write_mesh
+        from topofind.formats.topofind_json import mesh_to_dict
+
+        fh = self._handles[index]
+        n = self.counts[index]
+        if last:
+            mesh.attributes["history"] = result.sequence
+            mesh.attributes["certificate"] = result.certificate
+            write_mesh(mesh, self.folder / f"result-{n:05d}.json")
+            fh.write(json.dumps({"n": n, **result.as_dict()}) + "\n")
+        else:
+            fh.write(json.dumps({"n": n, **result.as_dict(), "mesh": mesh_to_dict(mesh)}) + "\n")
+        fh.flush()
+        self.counts[index] = n + 1
+
+    def checkpoint(self, state: dict, force: bool = False) -> None:
+        self._state = state
+        now = time.monotonic()
+        if force or now - self._written_at >= 0.5:
+            self._write_state()
+            self._written_at = now
+
+    def frontier(self, index: int) -> Iterator[tuple[str, QuadMesh]]:
+        from topofind.formats.topofind_json import mesh_from_dict
+
+        with open(self._path(index, False), encoding="utf-8") as fh:
+            for line in fh:
+                rec = json.loads(line)
+                yield rec["sequence"], mesh_from_dict(rec["mesh"], f"{self.folder}/levels/level-{index}.jsonl")
+
+    def level_size(self, index: int) -> int:
+        if index in self.counts:
+            return self.counts[index]
+        with open(self._path(index, False), encoding="utf-8") as fh:
+            return sum(1 for _ in fh)
+
+    def finish(self, enumeration) -> None:
+        self.done = enumeration.exhaustive
+        self.summary = enumeration.summary()
+        self.close()
+
+    def close(self) -> None:
+        """Write the last checkpoint and close the files (also after a Ctrl-C)."""
+        for fh in self._handles.values():
+            fh.close()
+        self._handles.clear()
+        self._write_state()
+
+    def _write_state(self) -> None:
+        from topofind.formats.atomic import write_json_atomic
+
+        for fh in self._handles.values():
+            fh.flush()
+        data = {"spec": self.spec, "checkpoint": self._state, "done": self.done}
+        if getattr(self, "summary", None):
+            data["summary"] = self.summary
+        write_json_atomic(self.folder / STATE, data)
+
