@@ -7,7 +7,7 @@ Layout of ``DIR``::
     result-00000.json ...   the results (topofind JSON), in the order they were found
     levels/level-K.jsonl    the frontier of each level before the last (sequence, certificate, mesh)
 
-Each result file is written atomically before its index line; the checkpoint (written at frontier
+Each result file is written atomically (beside, then renamed) before its index line; the checkpoint (written at frontier
 mesh boundaries, at most twice a second, and at every stop) says how many lines of each file
 are on record. After a Ctrl-C the folder is consistent up to the checkpoint, and `FolderSink`
 with ``resume=True`` truncates whatever was written after it and carries on from there.
@@ -28,6 +28,7 @@ Examples
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import time
 from pathlib import Path
@@ -144,7 +145,6 @@ class FolderSink:
         return seen
 
     def add(self, index: int, last: bool, result, mesh: QuadMesh) -> None:
-        from topofind.formats import write_mesh
         from topofind.formats.topofind_json import mesh_to_dict
 
         fh = self._handles[index]
@@ -152,7 +152,7 @@ class FolderSink:
         if last:
             mesh.attributes["history"] = result.sequence
             mesh.attributes["certificate"] = result.certificate
-            write_mesh(mesh, self.folder / f"result-{n:05d}.json")
+            _write_atomic(self.folder / f"result-{n:05d}.json", json.dumps(mesh_to_dict(mesh)))
             fh.write(json.dumps({"n": n, **result.as_dict()}) + "\n")
         else:
             fh.write(json.dumps({"n": n, **result.as_dict(), "mesh": mesh_to_dict(mesh)}) + "\n")
@@ -180,6 +180,18 @@ class FolderSink:
         with open(self._path(index, False), encoding="utf-8") as fh:
             return sum(1 for _ in fh)
 
+    def clear_level(self, index: int, last: bool) -> None:
+        """Empty a level (and its result files), to write it again from the start."""
+        self._handles.pop(index).close()
+        saved, self.resume_state = self.resume_state, None
+        self.start_level(index, last)
+        self.resume_state = saved
+
+    def record_summary(self, summary: dict) -> None:
+        """Keep the run's summary in state.json (after an estimate, say)."""
+        self.summary = summary
+        self._write_state()
+
     def finish(self, enumeration) -> None:
         self.done = enumeration.exhaustive
         self.summary = enumeration.summary()
@@ -202,3 +214,14 @@ class FolderSink:
             data["summary"] = self.summary
         write_json_atomic(self.folder / STATE, data)
 
+
+def _write_atomic(path: Path, text: str) -> None:
+    """Write beside, then rename: a reader (or a resume) never sees half a file.
+
+    No fsync per result (`topofind.formats.atomic` does one, which costs more than an attempt on
+    a busy disk): the checkpoint, fsynced, is what a resume trusts, and it is written after the
+    results it counts.
+    """
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
