@@ -154,18 +154,20 @@ def _nauty(graph: ColouredGraph, want_group: bool):
 
 def _bliss(graph: ColouredGraph, want_group: bool):
     import igraph
+    import numpy as np
 
-    colour = [0] * graph.n
+    colour = np.zeros(graph.n, dtype=np.int64)
     for c, (_, nodes) in enumerate(graph.classes):
-        for x in nodes:
-            colour[x] = c
+        colour[nodes] = c
+    colour = colour.tolist()
     g = igraph.Graph(n=graph.n, edges=graph.edges)
-    perm = g.canonical_permutation(color=colour)  # perm[i] is the canonical position of node i
-    relabelled = sorted(tuple(sorted((perm[a], perm[b]))) for a, b in graph.edges)
-    cert = repr(relabelled).encode()
-    labels = [0] * graph.n
-    for node, position in enumerate(perm):
-        labels[position] = node
+    # labels[k] is the node placed at canonical position k (checked by the tests: its inverse,
+    # not the vector itself, is what relabels a graph into its canonical form)
+    labels = g.canonical_permutation(color=colour)
+    position = np.argsort(np.asarray(labels))
+    relabelled = np.sort(position[np.asarray(graph.edges, dtype=np.int64)], axis=1)
+    relabelled = relabelled[np.lexsort((relabelled[:, 1], relabelled[:, 0]))]
+    cert = relabelled.astype(np.int32).tobytes()
     if want_group:
         generators = g.automorphism_group(color=colour)
         order = int(g.count_automorphisms(color=colour))
@@ -177,16 +179,29 @@ def _bliss(graph: ColouredGraph, want_group: bool):
 _BACKEND_FUNCTIONS = {"nauty": _nauty, "bliss": _bliss}
 
 
-@lru_cache(maxsize=1)
-def default_backend() -> str:
-    """The fastest backend that imports here: nauty (pynauty), else bliss (igraph)."""
-    for name, module in (("nauty", "pynauty"), ("bliss", "igraph")):
-        try:
-            __import__(module)
-        except ImportError:
-            continue
-        return name
-    raise ImportError("canonical forms need pynauty (pip install pynauty) or igraph (pip install igraph)")
+# nauty (dense, through pynauty) is the faster on small graphs, bliss (sparse) on large ones; the
+# switch depends on the node count alone, so two isomorphic meshes always meet the same backend
+# (bench/bench_enumerate.py measures both on both sides of it)
+DENSE_LIMIT = 600
+
+
+@lru_cache(maxsize=None)
+def _available(module: str) -> bool:
+    try:
+        __import__(module)
+    except ImportError:
+        return False
+    return True
+
+
+def default_backend(nodes: int = 0) -> str:
+    """The backend for a graph of ``nodes`` nodes: nauty up to `DENSE_LIMIT`, bliss above."""
+    nauty, bliss = _available("pynauty"), _available("igraph")
+    if not (nauty or bliss):
+        raise ImportError("canonical forms need pynauty (pip install pynauty) or igraph (pip install igraph)")
+    if nauty and (nodes <= DENSE_LIMIT or not bliss):
+        return "nauty"
+    return "bliss"
 
 
 def canonical_form(mesh: QuadMesh, group: bool = True, backend: str | None = None, features: bool = False) -> Canonical:
@@ -198,14 +213,14 @@ def canonical_form(mesh: QuadMesh, group: bool = True, backend: str | None = Non
     group : bool
         Also compute the automorphism group (``generators``, ``group_order``).
     backend : {"nauty", "bliss"}, optional
-        Default: `default_backend`.
+        Default: `default_backend` for the graph's size (certificates of different backends differ).
     features : bool
         Colour feature vertices too (a finer equivalence, for symmetries that must keep features).
     """
     graph = coloured_graph(mesh, features=features)
-    backend = backend or default_backend()
+    backend = backend or default_backend(graph.n)
     cert, gens, order, labels = _BACKEND_FUNCTIONS[backend](graph, group)
-    digest = hashlib.sha256(_header(graph) + b"|" + cert).hexdigest()
+    digest = hashlib.sha256(backend.encode() + b"|" + _header(graph) + b"|" + cert).hexdigest()
     vertices = graph.vertices
     nv = len(vertices)
     rank = {}

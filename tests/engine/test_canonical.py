@@ -1,0 +1,154 @@
+"""Certificates against the networkx oracle (WL hash + VF2), and symmetry classes of sites."""
+
+from __future__ import annotations
+
+import random
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from strategies import edited_meshes
+
+from topofind.engine import apply_rule
+from topofind.engine.canonical import BACKENDS, canonical_form, certificate
+from topofind.engine.examples import annulus, grid, topology_0
+from topofind.engine.isomorphism import canonical_hash, is_isomorphic
+from topofind.engine.library import builtin_library
+from topofind.engine.mesh import QuadMesh
+from topofind.engine.symmetry import acts_on_strip, site_classes, site_orbits
+from topofind.errors import RuleRefused
+
+LIBRARY = builtin_library()
+EDIT = {k: LIBRARY[k] for k in ("A", "G", "K", "J", "Gd", "E")}
+
+
+def relabelled(mesh: QuadMesh, seed: int, reflect: bool = False) -> QuadMesh:
+    """The same topology with shuffled vertex and face keys (and every face reversed if reflect)."""
+    rng = random.Random(seed)
+    vkeys = list(mesh.vertex)
+    new = rng.sample(range(10 * len(vkeys) + 10), len(vkeys))
+    vmap = dict(zip(vkeys, new))
+    fkeys = list(mesh.face)
+    fnew = rng.sample(range(10 * len(fkeys) + 10), len(fkeys))
+    faces, poles = {}, {}
+    for f, g in zip(fkeys, fnew):
+        cycle = [vmap[v] for v in mesh.face[f]]
+        faces[g] = cycle[::-1] if reflect else cycle
+        if f in mesh.face_pole:
+            poles[g] = vmap[mesh.face_pole[f]]
+    xyz = {vmap[v]: mesh.xyz(v) for v in vkeys}
+    return QuadMesh.from_vertices_and_faces(xyz, faces, poles=poles)
+
+
+def oracle(a: QuadMesh, b: QuadMesh) -> bool:
+    return canonical_hash(a) == canonical_hash(b) and is_isomorphic(a, b)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@settings(max_examples=60)
+@given(mesh=edited_meshes(EDIT, max_steps=4), seed=st.integers(0, 10**6), reflect=st.booleans())
+def test_relabelled_and_reflected_meshes_share_the_certificate(backend, mesh, seed, reflect):
+    other = relabelled(mesh, seed, reflect)
+    assert oracle(mesh, other)
+    assert certificate(mesh, backend) == certificate(other, backend)
+
+
+@settings(max_examples=60)
+@given(a=edited_meshes(EDIT, max_steps=3), b=edited_meshes(EDIT, max_steps=3))
+def test_certificates_are_equal_exactly_when_the_oracle_says_isomorphic(a, b):
+    for backend in BACKENDS:
+        assert (certificate(a, backend) == certificate(b, backend)) == oracle(a, b)
+
+
+def neighbours_sharing_invariants():
+    """Pairs of one-step edits of topology 0 and grids with equal V/E/F and census (hard cases)."""
+    from topofind.engine.enumeration import invariants
+
+    pairs = []
+    for base in (topology_0(), grid(3, 3), annulus(4, 2)):
+        for name in ("G", "K", "A"):
+            outs = []
+            for m in LIBRARY[name].matches(base):
+                c = base.copy()
+                try:
+                    apply_rule(c, LIBRARY[name], m.site)
+                except RuleRefused:
+                    continue
+                outs.append(c)
+            for i in range(len(outs)):
+                for j in range(i + 1, len(outs)):
+                    if invariants(outs[i]) == invariants(outs[j]):
+                        pairs.append((outs[i], outs[j]))
+    return pairs
+
+
+def test_neighbours_with_equal_invariants_are_told_apart_as_the_oracle_does():
+    pairs = neighbours_sharing_invariants()
+    assert len(pairs) > 1000  # thousands of hard pairs, most of them isomorphic, some not
+    rng = random.Random(0)
+    sample = rng.sample(pairs, 1500)
+    verdicts = [(certificate(a) == certificate(b), oracle(a, b)) for a, b in sample]
+    assert all(c == o for c, o in verdicts)
+    assert any(not o for _, o in verdicts) and any(o for _, o in verdicts)
+
+
+def test_the_backends_agree_on_group_orders():
+    for mesh in (topology_0(), grid(3, 3), grid(2, 5), annulus(6, 1)):
+        orders = {canonical_form(mesh, backend=b).group_order for b in BACKENDS}
+        assert len(orders) == 1
+    assert canonical_form(grid(3, 3)).group_order == 8  # the square's dihedral group
+    assert canonical_form(annulus(6, 1)).group_order == 24  # 12 rotations and reflections, and inside out
+
+
+def test_generators_are_symmetries_with_their_orientation():
+    for mesh in (topology_0(), grid(3, 3), annulus(5, 2)):
+        for g in canonical_form(mesh).generators:
+            assert g.preserving is not None
+            faces = {frozenset(c) for c in mesh.face.values()}
+            assert {frozenset(g.vertex[v] for v in c) for c in mesh.face.values()} == faces
+
+
+@pytest.mark.parametrize("name", ["G", "K", "J", "A", "E"])
+@pytest.mark.parametrize("mesh", [topology_0(), grid(3, 3), annulus(6, 1)], ids=["topology0", "grid3x3", "annulus6"])
+def test_every_site_of_a_class_gives_the_same_topology(name, mesh):
+    rule = LIBRARY[name]
+    for orbit in site_orbits(mesh, rule):
+        outcomes = set()
+        for site in orbit:
+            m = mesh.copy()
+            try:
+                apply_rule(m, rule, site)
+                outcomes.add(certificate(m))
+            except RuleRefused:
+                outcomes.add("refused")
+        assert len(outcomes) == 1, (name, orbit)
+
+
+def test_site_classes_do_not_depend_on_the_keys():
+    mesh = topology_0()
+    other = relabelled(mesh, 7)
+    for name in ("G", "J", "K"):
+        rule = LIBRARY[name]
+        a = [certificate(_applied(mesh, rule, s)) for s in site_classes(mesh, rule)]
+        b = [certificate(_applied(other, rule, s)) for s in site_classes(other, rule)]
+        assert a == b
+
+
+def _applied(mesh, rule, site):
+    m = mesh.copy()
+    apply_rule(m, rule, site)
+    return m
+
+
+def test_strip_rules_are_recognised():
+    assert acts_on_strip(LIBRARY["J"]) and acts_on_strip(LIBRARY["K"])
+    assert not any(acts_on_strip(LIBRARY[n]) for n in ("A", "G", "Gd", "E", "K2"))
+    assert len(site_classes(grid(3, 3), LIBRARY["K"])) == 2  # a middle strip, an outer strip
+
+
+def test_a_reflection_symmetric_mesh_is_not_pruned_by_its_reflection():
+    # after one G the mesh keeps only a mirror symmetry: every site is its own class
+    m = _applied(topology_0(), LIBRARY["G"], (0, 1))
+    form = canonical_form(m)
+    assert form.group_order == 2 and not form.generators[0].preserving
+    assert len(site_classes(m, LIBRARY["G"])) == len(list(LIBRARY["G"].matches(m)))

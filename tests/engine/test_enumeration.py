@@ -1,0 +1,173 @@
+"""Enumeration: counts with and without pruning, an independent count, parallel = serial, resume."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from topofind.engine import apply_batch
+from topofind.engine.enumeration import MemorySink, enumerate_sequence, estimate_count, sample_sequence
+from topofind.engine.examples import grid, topology_0
+from topofind.engine.isomorphism import TopologySet
+from topofind.engine.library import builtin_library
+from topofind.engine.store import FolderSink
+from topofind.errors import InputError, RuleRefused
+from topofind.exploration.executors import SerialExecutor
+
+LIBRARY = builtin_library()
+
+
+def oracle_count(mesh, sequence: str) -> int:
+    """Today's algorithm, independently: every site, copies, the networkx WL + VF2 set per level."""
+    frontier = [mesh]
+    for name in sequence.split("-"):
+        rule = LIBRARY[name]
+        found = TopologySet()
+        for m in frontier:
+            for match in list(rule.matches(m)):
+                c = m.copy()
+                try:
+                    apply_batch(c, [(rule, match.site)])
+                except RuleRefused:
+                    continue
+                found.add(c)
+        frontier = list(found)
+    return len(frontier)
+
+
+def test_topology0_g_gives_7_and_g_g_320():
+    assert enumerate_sequence(topology_0(), "G", LIBRARY).count == 7
+    result = enumerate_sequence(topology_0(), "G-G", LIBRARY)
+    assert result.count == 320 and result.exhaustive and result.stop_reason == "exhaustive"
+
+
+def test_an_independent_count_confirms_7_and_320():
+    assert oracle_count(topology_0(), "G") == 7
+    assert oracle_count(topology_0(), "G-G") == 320
+
+
+@pytest.mark.parametrize("sequence", ["G", "G-G", "J-G", "K-G"])
+@pytest.mark.parametrize("mesh", [topology_0(), grid(3, 2), grid(3, 3)], ids=["topology0", "grid3x2", "grid3x3"])
+def test_counts_are_the_same_with_pruning_and_without(sequence, mesh):
+    if sequence == "G-G" and mesh.number_of_faces() > 6:
+        pytest.skip("covered on topology 0 by the 320 test and the oracle")
+    pruned = enumerate_sequence(mesh, sequence, LIBRARY)
+    full = enumerate_sequence(mesh, sequence, LIBRARY, prune=False)
+    assert pruned.count == full.count
+    assert sorted(r for r in _certs(pruned)) == sorted(_certs(full))
+    assert pruned.attempts + sum(lv.pruned for lv in pruned.levels) >= full.attempts
+    assert sum(lv.pruned for lv in full.levels) == 0
+
+
+def _certs(result):
+    from topofind.engine.canonical import certificate
+
+    return [certificate(m) for m in result.meshes]
+
+
+def test_the_start_mesh_is_left_as_it_was():
+    mesh = topology_0()
+    before = mesh.state()
+    enumerate_sequence(mesh, "J-G", LIBRARY)
+    assert mesh.state() == before
+
+
+def test_a_parallel_run_equals_a_serial_run():
+    serial = enumerate_sequence(topology_0(), "J-G", LIBRARY)
+    with_executor = enumerate_sequence(topology_0(), "J-G", LIBRARY, executor=SerialExecutor())
+    processes = enumerate_sequence(topology_0(), "K-G", LIBRARY, workers=2)
+    serial_k = enumerate_sequence(topology_0(), "K-G", LIBRARY)
+    for a, b in ((serial, with_executor), (serial_k, processes)):
+        assert a.histories == b.histories
+        assert [lv.as_dict() | {"seconds": 0} for lv in a.levels] == [lv.as_dict() | {"seconds": 0} for lv in b.levels]
+
+
+def test_budgets_in_parallel_cut_where_serial_runs_cut():
+    for budget in ({"max_results": 30}, {"max_attempts": 50}):
+        a = enumerate_sequence(topology_0(), "J-G", LIBRARY, **budget)
+        b = enumerate_sequence(topology_0(), "J-G", LIBRARY, executor=SerialExecutor(), **budget)
+        assert not a.exhaustive and a.histories == b.histories and a.attempts == b.attempts
+
+
+def test_a_budget_stop_names_the_cut_level_and_estimates():
+    sink = MemorySink()
+    result = enumerate_sequence(topology_0(), "G-G", LIBRARY, max_attempts=100, sink=sink)
+    assert not result.exhaustive and result.stop_reason == "max_attempts" and result.cut_level == 1
+    assert result.attempts == 100 and not result.levels[1].complete
+    est = estimate_count(topology_0(), "G-G", LIBRARY, result, sink, probes=100)
+    assert est["probes"] == 100 and est["cut_level"] == 1 and 100 < est["count"] < 2000
+
+
+def test_max_results_caps_the_last_level():
+    result = enumerate_sequence(topology_0(), "G-G", LIBRARY, max_results=10)
+    assert result.count == 10 and result.stop_reason == "max_results"
+    assert result.histories == enumerate_sequence(topology_0(), "G-G", LIBRARY).histories[:10]
+
+
+def test_a_stop_on_the_very_last_attempt_is_still_exhaustive():
+    full = enumerate_sequence(topology_0(), "G", LIBRARY)
+    capped = enumerate_sequence(topology_0(), "G", LIBRARY, max_attempts=full.attempts)
+    assert capped.exhaustive and capped.count == full.count
+
+
+def test_sampling_is_reproducible_and_distinct():
+    a = [r.sequence for r, _ in sample_sequence(topology_0(), "G-G", LIBRARY, 15, seed=3)]
+    b = [r.sequence for r, _ in sample_sequence(topology_0(), "G-G", LIBRARY, 15, seed=3)]
+    c = [r.certificate for r, _ in sample_sequence(topology_0(), "G-G", LIBRARY, 15, seed=4)]
+    assert a == b and len(a) == 15 and len(set(c)) == 15
+
+
+def test_sampling_more_than_the_space_stops_with_all_of_it():
+    drawn = list(sample_sequence(topology_0(), "G", LIBRARY, 50, seed=0))
+    assert len({r.certificate for r, _ in drawn}) == len(drawn) == 7
+
+
+class TestFolder:
+    def test_results_stream_to_disk_with_an_index(self, tmp_path):
+        out = tmp_path / "jg"
+        result = enumerate_sequence(topology_0(), "J-G", LIBRARY, sink=FolderSink(out, topology_0(), "J-G"))
+        lines = [json.loads(x) for x in (out / "index.jsonl").read_text().splitlines()]
+        assert len(lines) == result.count == len(list(out.glob("result-*.json")))
+        assert set(lines[0]) == {"n", "sequence", "certificate", "vef", "census"}
+        state = json.loads((out / "state.json").read_text())
+        assert state["done"] and state["summary"]["count"] == result.count
+
+    def test_resume_after_a_stop_gives_the_run_without_a_stop(self, tmp_path):
+        whole = enumerate_sequence(topology_0(), "J-G", LIBRARY, sink=FolderSink(tmp_path / "a", topology_0(), "J-G"))
+        b = tmp_path / "b"
+        first = enumerate_sequence(topology_0(), "J-G", LIBRARY, max_attempts=40, sink=FolderSink(b, topology_0(), "J-G"))
+        assert not first.exhaustive
+        sink = FolderSink(b, topology_0(), "J-G", resume=True)
+        rest = enumerate_sequence(topology_0(), "J-G", LIBRARY, sink=sink, resume=sink.resume_state)
+        assert rest.exhaustive and rest.count == whole.count and rest.attempts == whole.attempts
+        assert (b / "index.jsonl").read_text() == (tmp_path / "a" / "index.jsonl").read_text()
+
+    def test_writes_after_the_checkpoint_are_undone_on_resume(self, tmp_path):
+        out = tmp_path / "c"
+        enumerate_sequence(topology_0(), "J-G", LIBRARY, max_attempts=40, sink=FolderSink(out, topology_0(), "J-G"))
+        with open(out / "index.jsonl", "a") as fh:  # as if Ctrl-C came between a result and the checkpoint
+            fh.write('{"n": 999, "sequence": "x", "certificate": "y", "vef": [], "census": {}}\n')
+        (out / "result-00999.json").write_text("{}")
+        sink = FolderSink(out, topology_0(), "J-G", resume=True)
+        rest = enumerate_sequence(topology_0(), "J-G", LIBRARY, sink=sink, resume=sink.resume_state)
+        assert not (out / "result-00999.json").exists()
+        assert len((out / "index.jsonl").read_text().splitlines()) == rest.count == 43
+
+    def test_an_existing_folder_is_refused_without_resume_or_fresh(self, tmp_path):
+        out = tmp_path / "d"
+        enumerate_sequence(topology_0(), "G", LIBRARY, sink=FolderSink(out, topology_0(), "G"))
+        with pytest.raises(InputError, match="exists"):
+            FolderSink(out, topology_0(), "G")
+        with pytest.raises(InputError, match="finished"):
+            FolderSink(out, topology_0(), "G", resume=True)
+        with pytest.raises(InputError, match="another start or sequence"):
+            FolderSink(out, topology_0(), "G-G", resume=True)
+        FolderSink(out, topology_0(), "G", fresh=True)
+        assert not (out / "index.jsonl").exists()
+        other = tmp_path / "not-ours"
+        other.mkdir()
+        (other / "precious.txt").write_text("keep")
+        with pytest.raises(InputError, match="not an enumeration folder"):
+            FolderSink(other, topology_0(), "G", fresh=True)
+        assert (other / "precious.txt").exists()
