@@ -11,11 +11,15 @@ if __name__ != "topofind.engine":  # this folder is mapped into the package by p
 
 from .apply import ApplyResult, apply_batch, apply_rule
 from .collapse import CollapseError, collapse_strip
+from .canonical import Canonical, canonical_form, certificate
+from .enumeration import Enumeration, enumerate_sequence
+from .family import expand_family
 from .isomorphism import TopologySet, canonical_hash, is_isomorphic
 from .mesh import MeshError, QuadMesh
 from .propagation import PropagationError, propagate
 from .rewrite import CompiledRule, Match, NoMatch, compile_rule
 from .strips import Strip, collect_strips, polyedge, strip_of_edge
+from .symmetry import site_classes, site_orbits
 from .topology import boundary_loops, index_sum, singularities, singularity_census, vertex_index
 from .validity import Problem, is_valid, problems
 
@@ -24,5 +28,6 @@ __all__ = [
     "canonical_hash", "is_isomorphic", "MeshError", "QuadMesh", "PropagationError", "propagate",
     "CompiledRule", "Match", "NoMatch", "compile_rule", "Strip", "collect_strips", "polyedge",
     "strip_of_edge", "boundary_loops", "index_sum", "singularities", "singularity_census",
-    "vertex_index", "Problem", "is_valid", "problems",
+    "vertex_index", "Problem", "is_valid", "problems", "Canonical", "canonical_form", "certificate",
+    "Enumeration", "enumerate_sequence", "expand_family", "site_classes", "site_orbits",
 ]

@@ -24,8 +24,8 @@ True
 >>> certificate(grid(2, 3)) == certificate(grid(1, 6))
 False
 >>> form = canonical_form(topology_0())
->>> form.group_order, sum(g.preserving for g in form.generators) >= 1
-(8, True)
+>>> form.group_order  # four rotations (a quarter turn swaps the openings' sides) and reflections
+8
 """
 
 from __future__ import annotations

@@ -22,8 +22,8 @@ Examples
 >>> report.stop_reason, report.mesh.number_of_faces()
 ('completed', 8)
 >>> result = enumerate_sequence(topology_0(), "J", builtin_library())
->>> result.count  # the ring, an outer strip, a radial strip (refused: it would pinch the opening)
-2
+>>> result.count  # the ring, an outer strip, a radial strip (the opening becomes a triangle)
+3
 """
 
 from __future__ import annotations

@@ -17,8 +17,8 @@ Examples
 >>> rules = builtin_library()
 >>> len(list(rules["G"].matches(topology_0()))), len(site_classes(topology_0(), rules["G"]))
 (48, 12)
->>> len(site_classes(grid(3, 3), rules["J"]))  # the 6 strips of a 3 x 3 grid, two up to rotation
-1
+>>> len(site_classes(grid(3, 3), rules["J"]))  # the 6 strips of a 3 x 3 grid: a middle one, an outer one
+2
 """
 
 from __future__ import annotations
@@ -161,8 +161,8 @@ def site_classes(mesh: QuadMesh, rule: CompiledRule, form: Canonical | None = No
     --------
     >>> from topofind.engine.examples import grid
     >>> from topofind.engine.library import builtin_library
-    >>> len(site_classes(grid(2, 2), builtin_library()["G"]))  # a corner of one of the four quads
-    2
+    >>> len(site_classes(grid(2, 2), builtin_library()["G"]))  # a quad's outer, centre and two side corners
+    4
     """
     return [c[0] for c in site_orbits(mesh, rule, form)]
 

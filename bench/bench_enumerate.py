@@ -1,0 +1,241 @@
+"""Benchmarks of enumeration (issue 10). Prints figures and their targets; asserts nothing.
+
+1. Certificates: nauty (pynauty), bliss (igraph) and the old networkx WL hash (the baseline),
+   on 20-100-face meshes, 1,000 and 10,000 faces (targets: < 10 ms at 1,000, < 200 ms at 10,000).
+2. Attempts per second on one core for 20-100-face meshes (target >= 2,000/s), with the cost
+   split apply / certificate / bookkeeping, beside the old way (a copy, the WL hash and VF2 per
+   attempt) measured in the same run.
+3. G-G-G from topology 0, exhaustive, on 2 cores (target < 60 s), with its exact count.
+4. G-G-G-G-J-J from topology 0 into a folder, with a time limit (default 600 s): first result on
+   disk (target < 5 s), and the count, or the budget stop with its estimate.
+
+The machine may be shared: the load average is printed before and after; read the ratios.
+
+Run: ``.venv/bin/python bench/bench_enumerate.py [--quick] [--limit SECONDS]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+from topofind.engine.canonical import canonical_form, certificate, default_backend
+from topofind.engine.enumeration import batch_choices, enumerate_sequence, estimate_count
+from topofind.engine.examples import grid, topology_0
+from topofind.engine.isomorphism import TopologySet, canonical_hash
+from topofind.engine.library import builtin_library
+from topofind.engine.store import FolderSink
+from topofind.grammar.sequence import parse_sequence
+
+LIBRARY = builtin_library()
+
+
+def load() -> str:
+    a, b, c = os.getloadavg()
+    return f"load average {a:.1f} {b:.1f} {c:.1f} on {os.cpu_count()} cores"
+
+
+def per_call(f, seconds=0.5, least=3) -> float:
+    """Median seconds per call of f() over about ``seconds`` (at least ``least`` calls)."""
+    times = []
+    t_end = time.perf_counter() + seconds
+    while len(times) < least or time.perf_counter() < t_end:
+        t0 = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def small_meshes():
+    """20-100-face meshes: results of G-G, J-G and K-G from topology 0, and grids."""
+    out = []
+    for seq in ("G-G", "K-G", "J-G"):
+        out += enumerate_sequence(topology_0(), seq, LIBRARY, max_results=15).meshes
+    out += [grid(5, 5), grid(6, 8), grid(10, 10)]
+    return [m for m in out if 12 <= m.number_of_faces() <= 100]
+
+
+def bench_certificates(quick: bool) -> None:
+    print("\n1. certificates (median ms per mesh)")
+    smalls = small_meshes()
+    faces = sorted(m.number_of_faces() for m in smalls)
+    rows = [(f"{len(smalls)} meshes of {faces[0]}-{faces[-1]} faces", smalls), ("1,000 faces (32 x 32 grid)", [grid(32, 32)])]
+    if not quick:
+        rows.append(("10,000 faces (100 x 100 grid)", [grid(100, 100)]))
+    print(f"   {'':34s} {'nauty':>9s} {'bliss':>9s} {'WL hash':>9s}  default  target")
+    for name, meshes in rows:
+        big = meshes[0].number_of_faces() > 5000
+        t = {}
+        for backend in ("nauty", "bliss"):
+            if backend == "nauty" and big:
+                t[backend] = None  # dense nauty on 20,000 nodes: minutes, and 50 MB per graph
+                continue
+            t[backend] = statistics.mean(per_call(lambda m=m: certificate(m, backend), 0.3, 2) for m in meshes)
+        t["wl"] = None if big else statistics.mean(per_call(lambda m=m: canonical_hash(m), 0.3, 2) for m in meshes)
+        chosen = default_backend(meshes[0].number_of_vertices() + meshes[0].number_of_faces())
+        target = {"1,000": "< 10 ms", "10,000": "< 200 ms"}.get(name.split()[0], "")
+        cells = " ".join(f"{t[k] * 1e3:9.3f}" if t[k] is not None else f"{'-':>9s}" for k in ("nauty", "bliss", "wl"))
+        print(f"   {name:34s} {cells}  {chosen:7s}  {target}")
+        if t["wl"] and t[chosen]:
+            print(f"   {'':34s} default is {t['wl'] / t[chosen]:.0f} x faster than the WL hash")
+    m = grid(32, 32) if quick else grid(100, 100)
+    print(f"   with the automorphism group, {m.number_of_faces()} faces: {per_call(lambda: canonical_form(m), 0.3, 2) * 1e3:.1f} ms")
+
+
+class _Undo(Exception):
+    pass
+
+
+def bench_attempts() -> None:
+    print("\n2. attempts on one core, 20-100-face meshes (G at every site class of each mesh)")
+    from topofind.engine.apply import apply_batch
+    from topofind.engine.enumeration import attempt
+
+    parents = [m for m in small_meshes() if m.number_of_faces() <= 60][:12]
+    batch = parse_sequence("G").steps[0]
+    work = [(m, c) for m in parents for c in batch_choices(batch, LIBRARY, m, prune=False)[0]]
+    faces = sorted(m.number_of_faces() for m in parents)
+    # the split: apply alone (rolled back), certificate alone, the whole attempt
+    t_apply = t_cert = 0.0
+    for m, combo in work:
+        try:
+            with m.transaction():
+                t0 = time.perf_counter()
+                apply_batch(m, combo)
+                t1 = time.perf_counter()
+                certificate(m)
+                t2 = time.perf_counter()
+                raise _Undo
+        except _Undo:
+            pass
+        t_apply += t1 - t0
+        t_cert += t2 - t1
+    seen: set = set()
+    t0 = time.perf_counter()
+    for m, combo in work:
+        attempt(m, combo, seen, "")
+    t_total = time.perf_counter() - t0
+    n = len(work)
+    book = max(0.0, t_total - t_apply - t_cert)
+    print(f"   {n} attempts on {len(parents)} meshes of {faces[0]}-{faces[-1]} faces: {n / t_total:,.0f} attempts/s "
+          f"(target >= 2,000/s)")
+    print(f"   split: apply {t_apply / t_total:.0%} ({t_apply / n * 1e3:.3f} ms), certificate {t_cert / t_total:.0%} "
+          f"({t_cert / n * 1e3:.3f} ms), bookkeeping (rollback, copies of new results, census) "
+          f"{book / t_total:.0%} ({book / n * 1e3:.3f} ms)")
+    old = TopologySet()
+    t0 = time.perf_counter()
+    k = 0
+    for m, combo in work[: max(50, n // 4)]:
+        c = m.copy()
+        try:
+            apply_batch(c, combo)
+        except Exception:  # noqa: BLE001 - counted as an attempt, as the old code did
+            pass
+        old.add(c)
+        k += 1
+    t_old = (time.perf_counter() - t0) / k
+    print(f"   the old way (copy, WL hash, VF2 per attempt): {1 / t_old:,.0f} attempts/s; "
+          f"now {t_old / (t_total / n):.1f} x faster")
+
+
+def bench_ggg(workers: int) -> None:
+    print(f"\n3. G-G-G from topology 0, exhaustive, {workers} worker processes (target < 60 s)")
+    t0 = time.perf_counter()
+    r = enumerate_sequence(topology_0(), "G-G-G", LIBRARY, workers=workers, sink=_NullSink())
+    t = time.perf_counter() - t0
+    pruned = sum(lv.pruned for lv in r.levels)
+    print(f"   {r.count:,} distinct, exhaustive={r.exhaustive}, {r.attempts:,} attempts ({pruned:,} saved by "
+          f"symmetry), {t:.1f} s, {r.attempts / t:,.0f} attempts/s")
+    print("   levels: " + ", ".join(f"{lv.step} {lv.distinct} distinct / {lv.attempts} attempts" for lv in r.levels))
+
+
+class _NullSink:
+    """Keeps the frontier meshes, drops the last level's (counting only)."""
+
+    def __init__(self):
+        from topofind.engine.enumeration import MemorySink
+
+        self.inner = MemorySink()
+        self.last = None
+
+    def start_level(self, index, last):
+        return self.inner.start_level(index, last)
+
+    def add(self, index, last, result, mesh):
+        if not last:
+            self.inner.add(index, last, result, mesh)
+
+    def checkpoint(self, state):
+        pass
+
+    def frontier(self, index):
+        return self.inner.frontier(index)
+
+    def level_size(self, index):
+        return self.inner.level_size(index)
+
+    def finish(self, e):
+        pass
+
+
+def bench_long(limit: float, workers: int) -> None:
+    seq = "G-G-G-G-J-J"
+    print(f"\n4. {seq} from topology 0 into a folder, {workers} workers, --time-limit {limit:g} s")
+    out = Path(tempfile.mkdtemp()) / "run"
+    sink = FolderSink(out, topology_0(), seq)
+    first = {}
+    t0 = time.perf_counter()
+
+    def watch():
+        while "t" not in first and time.perf_counter() - t0 < limit + 60:
+            if (out / "result-00000.json").exists():
+                first["t"] = time.perf_counter() - t0
+                return
+            time.sleep(0.05)
+
+    threading.Thread(target=watch, daemon=True).start()
+    r = enumerate_sequence(topology_0(), seq, LIBRARY, time_limit=limit, sink=sink, workers=workers)
+    t = time.perf_counter() - t0
+    first_t = first.get("t")
+    print(f"   first result on disk after {first_t:.1f} s (target < 5 s)" if first_t is not None else "   no result on disk")
+    print("   levels: " + ", ".join(f"{lv.step} {lv.distinct} / {lv.attempts}" + ("" if lv.complete else " (cut)") for lv in r.levels))
+    if r.exhaustive:
+        print(f"   exhaustive: {r.count:,} distinct results in {t:.0f} s ({r.attempts:,} attempts)")
+    else:
+        est = estimate_count(topology_0(), seq, LIBRARY, r, sink, probes=300, seconds=20)
+        print(f"   stopped by the time limit at level {r.cut_level + 1} after {t:.0f} s: {r.count:,} results on disk "
+              f"(a valid sample), {r.attempts:,} attempts ({r.attempts / t:,.0f}/s)")
+        print(f"   Knuth estimate of the whole count: {est['count']:,.0f} +- {est['spread']:,.0f} ({est['probes']} probes; "
+              f"{est['paths']:,.0f} successful paths x {est['distinct_ratio']} distinct)")
+    print(f"   folder: {out}")
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--quick", action="store_true", help="skip 10,000 faces and the long run")
+    p.add_argument("--limit", type=float, default=600.0, help="time limit of the long run (s)")
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--skip", default="", help="comma-separated parts to skip (1,2,3,4)")
+    args = p.parse_args(argv)
+    skip = set(args.skip.split(",")) - {""}
+    print(f"bench_enumerate: {load()}; canonical backends nauty <= 600 nodes < bliss")
+    if "1" not in skip:
+        bench_certificates(args.quick)
+    if "2" not in skip:
+        bench_attempts()
+    if "3" not in skip:
+        bench_ggg(args.workers)
+    if "4" not in skip and not args.quick:
+        bench_long(args.limit, args.workers)
+    print(f"\nafter: {load()}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,108 @@
+"""``topofind enumerate``: streaming folder, budgets, sampling, summary, bad input."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from topofind.cli import main
+from topofind.engine.examples import grid
+from topofind.formats import write_mesh
+
+DATA = Path(__file__).resolve().parents[1] / "data"
+T0 = str(DATA / "topology0_compas1.json")
+
+
+def run(capsys, *argv):
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_json_summary_has_the_listed_keys(capsys):
+    code, out, _ = run(capsys, "enumerate", T0, "--sequence", "G", "--json", "--workers", "1")
+    summary = json.loads(out)
+    assert code == 0
+    assert set(summary) == {"count", "exhaustive", "estimate", "attempts", "seconds", "levels"}
+    assert summary["count"] == 7 and summary["exhaustive"] and summary["estimate"] is None
+    assert set(summary["levels"][0]) == {"step", "distinct", "attempts", "refused", "pruned", "seconds"}
+    assert summary["levels"][0]["pruned"] == 36
+
+
+def test_results_stream_into_the_folder(capsys, tmp_path):
+    out = tmp_path / "gg"
+    code, text, _ = run(capsys, "enumerate", T0, "--sequence", "G-G", "-o", out, "--workers", "1")
+    assert code == 0 and "320 distinct topologies" in text
+    assert len((out / "index.jsonl").read_text().splitlines()) == 320
+    assert len(list(out.glob("result-*.json"))) == 320
+    code, _, err = run(capsys, "info", out / "result-00319.json")
+    assert code == 0, err
+
+
+def test_a_budget_stop_says_so_names_the_level_and_estimates(capsys, tmp_path):
+    out = tmp_path / "ggg"
+    code, text, err = run(capsys, "enumerate", T0, "--sequence", "G-G-G", "--max-attempts", "200", "-o", out,
+                          "--workers", "1", "--json")
+    summary = json.loads(text)
+    assert code == 1 and not summary["exhaustive"]
+    assert "stopped by --max-attempts 200 at level 2" in err and "--resume" in err
+    assert summary["estimate"]["count"] > 0 and summary["estimate"]["spread"] >= 0
+    assert summary["attempts"] == 200
+
+
+def test_an_existing_folder_needs_resume_or_fresh(capsys, tmp_path):
+    out = tmp_path / "g"
+    assert run(capsys, "enumerate", T0, "--sequence", "G", "-o", out, "--workers", "1")[0] == 0
+    code, _, err = run(capsys, "enumerate", T0, "--sequence", "G", "-o", out, "--workers", "1")
+    assert code == 2 and "--resume" in err and "--fresh" in err
+    code, text, _ = run(capsys, "enumerate", T0, "--sequence", "G", "-o", out, "--fresh", "--workers", "1")
+    assert code == 0 and "7 distinct" in text
+
+
+def test_resume_continues_a_stopped_run(capsys, tmp_path):
+    out = tmp_path / "jg"
+    assert run(capsys, "enumerate", T0, "--sequence", "J-G", "-o", out, "--max-attempts", "30", "--workers", "1")[0] == 1
+    code, text, _ = run(capsys, "enumerate", T0, "--sequence", "J-G", "-o", out, "--resume", "--workers", "1")
+    assert code == 0 and "43 distinct" in text
+    assert len(list(out.glob("result-*.json"))) == 43
+
+
+def test_an_unknown_rule_is_refused_and_nothing_is_written(capsys, tmp_path):
+    out = tmp_path / "x"
+    code, _, err = run(capsys, "enumerate", T0, "--sequence", "G-X", "-o", out)
+    assert code == 2 and "unknown rule 'X'" in err and not out.exists()
+
+
+def test_a_sample_larger_than_the_space_gives_all_of_it(capsys, tmp_path):
+    out = tmp_path / "s"
+    code, text, err = run(capsys, "enumerate", T0, "--sequence", "G", "--sample", "20", "--seed", "1", "-o", out)
+    assert code == 1 and "holds only 7 distinct results; all of them" in err
+    assert len(list(out.glob("result-*.json"))) == 7 and "7 distinct topologies sampled" in text
+
+
+def test_a_sample_is_reproducible(capsys):
+    a = run(capsys, "enumerate", T0, "--sequence", "G-G", "--sample", "5", "--seed", "2")[1]
+    b = run(capsys, "enumerate", T0, "--sequence", "G-G", "--sample", "5", "--seed", "2")[1]
+    assert a == b and "5 distinct topologies sampled" in a
+
+
+def test_every_step_site_less_on_10000_faces_holds_the_budget(capsys, tmp_path):
+    big = tmp_path / "big.json"
+    write_mesh(grid(100, 100), big)
+    out = tmp_path / "big"
+    code, _, err = run(capsys, "enumerate", big, "--sequence", "G-G-G", "--max-attempts", "3", "-o", out,
+                       "--workers", "1")
+    assert code == 1 and "stopped by --max-attempts 3 at level 1" in err
+    assert json.loads((out / "state.json").read_text())["summary"]["attempts"] == 3
+
+
+@pytest.mark.parametrize("flags, message", [
+    (["--max", "0"], "--max must be at least 1"),
+    (["--time-limit", "-1"], "--time-limit must be positive"),
+    (["--resume"], "need -o DIR"),
+])
+def test_bad_budgets_are_refused(capsys, flags, message):
+    code, _, err = run(capsys, "enumerate", T0, "--sequence", "G", *flags)
+    assert code == 2 and message in err
