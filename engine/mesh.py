@@ -495,6 +495,12 @@ class QuadMesh:
             return list(cycle)
         return [v for v in cycle if v not in hanging]
 
+    def _repr_html_(self) -> str:
+        """The interactive viewer inline in a notebook (`topofind.viewer.notebook`)."""
+        from topofind.viewer.notebook import mesh_html
+
+        return mesh_html(self)
+
     def __repr__(self) -> str:
         return (
             f"<QuadMesh V={len(self.vertex)} E={self._n_edges} F={len(self.face)} "

@@ -182,6 +182,12 @@ class DenseMesh:
         """Dense vertex -> coarse vertex key, for the dense vertices at coarse vertices."""
         return {d: c for c, d in self.coarse_vertex_map.items()}
 
+    def _repr_html_(self) -> str:
+        """The interactive viewer inline in a notebook (`topofind.viewer.notebook`)."""
+        from topofind.viewer.notebook import mesh_html
+
+        return mesh_html(self)
+
     def __repr__(self) -> str:
         return (
             f"<DenseMesh V={self.number_of_vertices()} F={self.number_of_faces()} "

@@ -57,6 +57,15 @@ class StudyOutcome:
     def failed(self) -> list[dict]:
         return [r for r in self.records if r["status"] != "ok"]
 
+    def _repr_html_(self) -> str:
+        """The interactive study report inline in a notebook, from the folder the report was written to."""
+        table = self.files.get("table.csv")
+        if table is None:
+            return f"<p>{len(self.records)} designs, {len(self.failed)} failed (no report written)</p>"
+        from topofind.viewer.notebook import study_html
+
+        return study_html(Path(table).parent)
+
 
 # ------------------------------------------------------------------------------ start topology
 

@@ -87,6 +87,12 @@ class Pattern:
         c = self.connectivity()
         return c.edges[c.boundary_edge]
 
+    def _repr_html_(self) -> str:
+        """The interactive viewer inline in a notebook (`topofind.viewer.notebook`)."""
+        from topofind.viewer.notebook import mesh_html
+
+        return mesh_html(self)
+
     def __repr__(self) -> str:
         return (
             f"<Pattern {self.name or '?'}: V={self.number_of_vertices()} F={self.number_of_faces()}, "
