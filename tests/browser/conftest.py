@@ -80,3 +80,8 @@ def coloured_fraction(png: bytes) -> float:
 
     a = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).reshape(-1, 3).astype(int)
     return float(((a.max(axis=1) - a.min(axis=1)) > 40).mean())
+
+
+@pytest.fixture
+def coloured():
+    return coloured_fraction

@@ -7,8 +7,8 @@ Examples
 >>> v = build_view(topology_0(), builtin_library(), sequence="G@(0,1)")
 >>> v.titles, v.refused, len(v.scenes[1]["new"]) > 0
 (['input', 'result of G@(0,1)'], False, True)
->>> v = build_view(topology_0(), builtin_library(), sequence="J@(0,1)")
->>> v.refused, len(v.scenes), v.message.startswith("step 1 (J@(0,1)) refused")
+>>> v = build_view(topology_0(), builtin_library(), sequence="J@(0,99)")
+>>> v.refused, len(v.scenes), v.message.startswith("step 1 (J@(0,99)) refused")
 (True, 1, True)
 """
 

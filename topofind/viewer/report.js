@@ -89,7 +89,7 @@
       const [d0, d1] = allDiameters();
       const bins = Array.from({length: BINS}, () => ({x: [], y: [], z: []}));
       let umax = 0;
-      frame.elements.forEach(([a, b], e) => {
+      (frame.elements || d.elements).forEach(([a, b], e) => {
         const u = frame.utilisation[e];
         umax = Math.max(umax, u);
         const t = mode === "diameter" ? (d1 > d0 ? (frame.D - d0) / (d1 - d0) : 0.5) : u;

@@ -110,7 +110,7 @@ def _frame(folder: Path, condition: str) -> dict | None:
     return {
         "D": float(model.section.D),
         "elements": np.asarray(model.elements, int).tolist(),
-        "utilisation": np.round(np.asarray(util, float), 3).tolist(),
+        "utilisation": np.round(np.asarray(util, float), 2).tolist(),
         "supports": np.flatnonzero(sup[:, 2] > 0).tolist(),
         "thrust": np.flatnonzero((sup[:, 0] > 0) & (sup[:, 1] > 0)).tolist(),
     }
@@ -127,10 +127,16 @@ def design_scene(folder: str | os.PathLike, conditions: list[str]) -> dict | Non
     data = load_json(path)
     xyz = np.asarray(data.get("vertices", []), float).reshape(-1, 3)
     frames = {c: f for c in conditions if (f := _frame(folder, c)) is not None}
+    # the conditions' frames share the pattern's members: keep them once, per design
+    elements = next((f["elements"] for f in frames.values() if "elements" in f), [])
+    for f in frames.values():
+        if f.get("elements") == elements:
+            del f["elements"]
     return {
         "xyz": np.round(xyz, 3).tolist(),
         "faces": [list(map(int, f)) for f in data.get("faces", [])],
         "singular": [int(i) for i in data.get("singular", [])],
+        "elements": elements,
         "frames": frames,
     }
 

@@ -138,7 +138,7 @@ def dense_scene(dense) -> dict:
     >>> s["kind"], len(s["faces"]), len(s["singular"])
     ('dense', 48, 8)
     """
-    return _polygon_scene("dense", dense.vertices, dense.faces(), dense.singular_vertices(), dense.poles)
+    return _polygon_scene("dense", dense.vertices, dense.faces, dense.singular_vertices(), dense.poles)
 
 
 def pattern_scene(pattern) -> dict:

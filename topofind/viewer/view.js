@@ -60,8 +60,15 @@
       const ib = [b[0] + s * (c[0] - b[0]), b[1] + s * (c[1] - b[1])];
       const t = 0.12, pa = [ia[0] + t * (ib[0] - ia[0]), ia[1] + t * (ib[1] - ia[1])];
       const pb = [ib[0] + t * (ia[0] - ib[0]), ib[1] + t * (ia[1] - ib[1])];
-      const line = el("line", {x1: fmt(pa[0]), y1: fmt(pa[1]), x2: fmt(pb[0]), y2: fmt(pb[1]), class: "he",
-                               "data-site": `(${u},${v})`, "data-strip": strip === null ? "" : strip}, gHe);
+      // a thin band (a polygon, so that it has an area to hover even when it is horizontal)
+      const dx = pb[0] - pa[0], dy = pb[1] - pa[1], l = Math.hypot(dx, dy) || 1;
+      const nx = -dy / l * size * 0.35, ny = dx / l * size * 0.35;
+      const band = [pa, pb, [pb[0] + nx, pb[1] + ny], [pa[0] + nx, pa[1] + ny]];
+      const c0 = [(pa[0] + pb[0]) / 2 + nx, (pa[1] + pb[1]) / 2 + ny];
+      if ((c0[0] - c[0]) ** 2 + (c0[1] - c[1]) ** 2 > ((pa[0] + pb[0]) / 2 - c[0]) ** 2 + ((pa[1] + pb[1]) / 2 - c[1]) ** 2)
+        band.splice(2, 2, [pb[0] - nx, pb[1] - ny], [pa[0] - nx, pa[1] - ny]); // grow towards the face centre
+      const line = el("polygon", {points: band.map(q => q.map(fmt).join(",")).join(" "), class: "he",
+                                  "data-site": `(${u},${v})`, "data-strip": strip === null ? "" : strip}, gHe);
       const info = {u, v, f, twin, strip, rules: sitesAt[u + "," + v] || []};
       line.addEventListener("mouseenter", () => showHalfedge(info, false));
       line.addEventListener("click", () => clickHalfedge(info));
@@ -257,13 +264,13 @@
   }
   function selectRule(name) {
     currentRule = name || null;
-    document.querySelectorAll("line.he").forEach(l => l.classList.remove("is-site"));
+    document.querySelectorAll("polygon.he").forEach(l => l.classList.remove("is-site"));
     document.querySelectorAll("#rules li").forEach(li => li.classList.toggle("selected", li.dataset.rule === name));
     if (!currentRule) return;
     const rule = DATA.scenes[0].rules[name];
     const sites = new Set(rule.sites.map(([u, v]) => `(${u},${v})`));
     if (rule.edge) rule.sites.forEach(([u, v]) => sites.add(`(${v},${u})`));
-    document.querySelectorAll("#plan-0 line.he").forEach(l => { if (sites.has(l.dataset.site)) l.classList.add("is-site"); });
+    document.querySelectorAll("#plan-0 polygon.he").forEach(l => { if (sites.has(l.dataset.site)) l.classList.add("is-site"); });
     document.getElementById("status").textContent = `${name}: ${rule.sites.length} sites; click one to add it`;
   }
   function ruleList(scene) {
