@@ -49,8 +49,11 @@ class Page:
         self.page.on("console", lambda m: self.errors.append(m.text) if m.type == "error" else None)
         self.page.on("pageerror", lambda e: self.errors.append(str(e)))
         self.page.on("request", lambda r: self.requests.append(r.url))
-        self.page.goto(path.resolve().as_uri())
-        self.page.wait_for_selector("body[data-ready='1']", timeout=30_000)
+        # generous: the machine may be shared (plotly's 4.6 MB of script take a while under load);
+        # the speed target is measured in bench/bench_view.py, never asserted here
+        self.page.set_default_timeout(240_000)
+        self.page.goto(path.resolve().as_uri(), timeout=240_000)
+        self.page.wait_for_selector("body[data-ready='1']", state="attached", timeout=240_000)
 
     def outside_requests(self):
         return [u for u in self.requests if not u.startswith(("file:", "data:", "blob:", "about:"))]
@@ -85,3 +88,9 @@ def coloured_fraction(png: bytes) -> float:
 @pytest.fixture
 def coloured():
     return coloured_fraction
+
+
+@pytest.fixture(scope="session")
+def load_page(browser):
+    """Open a page for a module-scoped fixture (closing it is the caller's)."""
+    return lambda path: Page(browser, path)

@@ -117,7 +117,8 @@
       marker: {size: 3, color: "#756bb1"}, hoverinfo: "name"});
     $("frame-info").textContent = info;
     Plotly.react(holder, traces, {margin: {l: 0, r: 0, t: 0, b: 0}, legend: {x: 0, y: 1},
-      scene: {aspectmode: "data"}, uirevision: "keep"}, {displaylogo: false, responsive: true});
+      scene: {aspectmode: "data"}, uirevision: "keep"}, {displaylogo: false, responsive: true})
+      .then(() => { holder.dataset.drawn = `${name}/${cond}/${mode}`; });
   }
 
   // ------------------------------------------------------------------ parallel coordinates, scatter
