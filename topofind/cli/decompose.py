@@ -30,6 +30,8 @@ def register(sub) -> None:
     p.add_argument("--spacing", metavar="S", type=number, help="boundary sample spacing (default: diagonal / 80)")
     p.add_argument("-o", "--output", metavar="OUT", help="write the coarse mesh (.json topofind JSON, .3dm Rhino)")
     p.add_argument("--draw", metavar="OUT", help="draw the Figure 3 sequence (.png or .svg)")
+    p.add_argument("--labels", nargs="?", const="vertices", choices=("vertices", "halfedges"), default=None,
+                   help="with --draw: write the coarse mesh's vertex keys (and, with 'halfedges', every half-edge u,v)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=run)
 
@@ -82,7 +84,7 @@ def run(args) -> int:
     if args.draw:
         from topofind.geometry.draw import draw_decomposition
 
-        draw_decomposition(dec, args.draw)
+        draw_decomposition(dec, args.draw, labels=args.labels)
     if args.output:
         if _ext(args.output) == ".3dm":
             from topofind.geometry.rhino import write_3dm

@@ -35,6 +35,8 @@ def register(sub) -> None:
     p.add_argument("--max-faces", type=integer, default=None, metavar="N", help="refuse more dense faces than N (default 2,000,000)")
     p.add_argument("-o", "--output", required=True, metavar="DENSE", help="output (.json dense mesh, .obj)")
     p.add_argument("--draw", metavar="FILE", help="draw the dense mesh (.png or .svg)")
+    p.add_argument("--labels", nargs="?", const="vertices", choices=("vertices",), default=None,
+                   help="with --draw: write the coarse vertex keys at their dense vertices")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=run)
 
@@ -57,11 +59,11 @@ def parse_strip_densities(items) -> dict:
     return out
 
 
-def _drawer(dense):
+def _drawer(dense, labels: bool = False):
     def draw(path):
         from topofind.dense.draw import draw_dense
 
-        draw_dense(dense, path)
+        draw_dense(dense, path, labels=labels)
 
     return draw
 
@@ -111,7 +113,7 @@ def run(args) -> int:
         max_faces=MAX_FACES if args.max_faces is None else args.max_faces,
     )
     seconds = time.perf_counter() - t0
-    write_outputs(args.output, lambda path: write_dense(dense, path), args.draw, _drawer(dense))
+    write_outputs(args.output, lambda path: write_dense(dense, path), args.draw, _drawer(dense, bool(args.labels)))
     summary = {
         "vertices": dense.number_of_vertices(),
         "edges": dense.number_of_edges(),

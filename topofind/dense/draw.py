@@ -46,6 +46,7 @@ def draw_mesh_views(
     shaded=None,
     overlay=(),
     title: str = "",
+    labels=(),
 ) -> None:
     """Plan + 3-D views of a polygon mesh given in compressed form, written atomically.
 
@@ -56,6 +57,7 @@ def draw_mesh_views(
     face_singular, vertex_singular : boolean arrays, drawn in magenta
     shaded : boolean face array, drawn in a light orange (pole fans)
     overlay : polylines ((k, 3) arrays) drawn thick over the mesh (coarse edges)
+    labels : (point, text) pairs written in the plan (the coarse vertex keys)
     path : .png or .svg
     """
     import matplotlib
@@ -98,6 +100,9 @@ def draw_mesh_views(
         ax.plot(pl[:, 0], pl[:, 1], color="#222222", lw=1.4, zorder=3)
     if vs.any():
         ax.scatter(V[vs, 0], V[vs, 1], s=18, color=MAGENTA, zorder=4, edgecolor="black", lw=0.3)
+    for p, text in labels:
+        ax.annotate(text, (p[0], p[1]), textcoords="offset points", xytext=(3, 3), fontsize=7, color="#08306b",
+                    zorder=6)
     lo, hi = V[:, :2].min(axis=0), V[:, :2].max(axis=0)
     pad = 0.03 * max(float(np.max(hi - lo)), 1e-9)
     ax.set_xlim(lo[0] - pad, hi[0] + pad)
@@ -133,11 +138,12 @@ def draw_mesh_views(
     plt.close(fig)
 
 
-def draw_dense(dense, path: str | os.PathLike, title: str | None = None) -> None:
+def draw_dense(dense, path: str | os.PathLike, title: str | None = None, labels: bool = False) -> None:
     """Render a `DenseMesh` to ``path`` (.png or .svg), atomically.
 
     Singular vertices (irregular valence or poles) are magenta; pole triangles are shaded; the
-    coarse edges (dense polyedges of ``coarse_edge_map``) are drawn thick.
+    coarse edges (dense polyedges of ``coarse_edge_map``) are drawn thick; with ``labels`` the
+    coarse vertex keys are written at their dense vertices.
     """
     indices, offsets = dense.face_offsets()
     shaded = np.zeros(dense.number_of_faces(), bool)
@@ -152,4 +158,5 @@ def draw_dense(dense, path: str | os.PathLike, title: str | None = None) -> None
     draw_mesh_views(
         dense.vertices, indices, offsets, path,
         vertex_singular=dense.vertex_singular(), shaded=shaded, overlay=overlay, title=title,
+        labels=[(dense.vertices[d], str(c)) for c, d in dense.coarse_vertex_map.items()] if labels else (),
     )

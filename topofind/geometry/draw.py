@@ -12,7 +12,10 @@ import numpy as np
 
 from topofind.errors import InputError
 
-__all__ = ["draw_decomposition"]
+__all__ = ["draw_decomposition", "draw_coarse_mesh", "label_coarse", "LABELS"]
+
+#: what ``--labels`` writes on a coarse mesh: vertex keys, or vertex keys and half-edges
+LABELS = ("vertices", "halfedges")
 
 _S = dict(color="#d62728", s=36, zorder=5)
 _B = dict(color="#1f77b4", s=18, zorder=5)
@@ -27,8 +30,91 @@ def _boundary(ax, dom):
         ax.scatter(dom.points[:, 0], dom.points[:, 1], color="black", marker="x", s=30, zorder=6)
 
 
-def draw_decomposition(dec, path: str | os.PathLike, title: str | None = None) -> None:
-    """Render the six stages of a `Decomposition` to ``path`` (.png or .svg), atomically."""
+def label_coarse(ax, mesh, labels: str | None) -> None:
+    """Write the vertex keys (``"vertices"``) and also every half-edge ``u,v`` inside its face
+    (``"halfedges"``) on a plan of a coarse mesh; nothing for None."""
+    if not labels:
+        return
+    if labels not in LABELS:
+        raise InputError(f"--labels {labels}: use one of {', '.join(LABELS)}")
+    for v in mesh.vertices():
+        p = mesh.vertex[v]["xyz"]
+        ax.annotate(str(v), (p[0], p[1]), textcoords="offset points", xytext=(3, 3), fontsize=7,
+                    color="#08306b", zorder=8)
+    if labels == "halfedges":
+        for f, cycle in mesh.face.items():
+            pts = np.array([mesh.vertex[v]["xyz"][:2] for v in cycle], float)
+            c = pts.mean(axis=0)
+            for i, (u, v) in enumerate(zip(cycle, cycle[1:] + cycle[:1])):
+                m = 0.5 * (pts[i] + pts[(i + 1) % len(cycle)])
+                q = m + 0.3 * (c - m)  # inside the face the half-edge belongs to
+                ax.text(q[0], q[1], f"{u},{v}", fontsize=5, color="#7f2704", ha="center", va="center", zorder=8)
+
+
+def draw_coarse_mesh(mesh, path: str | os.PathLike, labels: str | None = "vertices", title: str | None = None) -> None:
+    """A plan of a coarse mesh (faces, singularities by valence, poles) with its labels, atomically."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+
+    from topofind.formats.atomic import atomic_write
+
+    ext = os.path.splitext(os.fspath(path))[1].lower()
+    if ext not in (".png", ".svg"):
+        raise InputError(f"--draw {path}: use a .png or .svg file")
+    fig, ax = plt.subplots(figsize=(9, 9))
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    _coarse_panel(ax, mesh, labels)
+    ax.set_title(title or f"V={mesh.number_of_vertices()} E={mesh.number_of_edges()} F={mesh.number_of_faces()}, "
+                 f"chi={mesh.euler()}", fontsize=11)
+    fig.tight_layout()
+    with atomic_write(path, "wb") as fh:
+        fig.savefig(fh, format=ext[1:], dpi=130)
+    plt.close(fig)
+
+
+def _coarse_panel(ax, mesh, labels: str | None) -> None:
+    """Faces shaded, edges (curved where the mesh has them), singularities by valence, poles."""
+    from matplotlib.collections import LineCollection
+    from matplotlib.patches import Polygon as MPoly
+
+    from topofind.engine.topology import singularities
+
+    for fk in mesh.faces():
+        pts = np.array([mesh.vertex[v]["xyz"][:2] for v in mesh.face[fk]])
+        color = "#fde0c5" if mesh.is_pseudo_quad(fk) else "#dbe9f6"
+        ax.add_patch(MPoly(pts, closed=True, facecolor=color, edgecolor="none", zorder=1))
+    polys = [np.asarray(p) for p in mesh.attributes.get("edge_polylines", {}).values()]
+    if not polys:
+        polys = [np.array([mesh.vertex[u]["xyz"][:2], mesh.vertex[v]["xyz"][:2]]) for u, v in mesh.edges()]
+    ax.add_collection(LineCollection(polys, colors="#333333", lw=1.2, zorder=3))
+    V = np.array([mesh.vertex[v]["xyz"][:2] for v in mesh.vertices()])
+    ax.scatter(V[:, 0], V[:, 1], s=8, color="#333333", zorder=4)
+    palette = {2: "#2ca02c", 3: "#1f77b4", 5: "#d62728", 6: "#9467bd"}
+    for v, (where, k) in singularities(mesh).items():
+        p = mesh.vertex[v]["xyz"]
+        col = palette.get(k, "#e377c2")
+        ax.scatter([p[0]], [p[1]], s=60, color=col, zorder=6, edgecolor="black", lw=0.5)
+        if not labels:  # the valence where no key is written
+            ax.annotate(str(k), (p[0], p[1]), textcoords="offset points", xytext=(4, 4), fontsize=8, color=col, zorder=7)
+    for v in mesh.poles():
+        p = mesh.vertex[v]["xyz"]
+        ax.scatter([p[0]], [p[1]], s=70, color="#ff7f0e", marker="*", zorder=6, edgecolor="black", lw=0.5)
+    label_coarse(ax, mesh, labels)
+    lo, hi = V.min(axis=0), V.max(axis=0)
+    pad = 0.04 * max(float(np.max(hi - lo)), 1e-9)
+    ax.set_xlim(lo[0] - pad, hi[0] + pad)
+    ax.set_ylim(lo[1] - pad, hi[1] + pad)
+
+
+def draw_decomposition(dec, path: str | os.PathLike, title: str | None = None, labels: str | None = None) -> None:
+    """Render the six stages of a `Decomposition` to ``path`` (.png or .svg), atomically.
+
+    ``labels`` (``"vertices"`` or ``"halfedges"``) writes the coarse mesh's keys on panel (f).
+    """
     import matplotlib
 
     matplotlib.use("Agg", force=True)
@@ -90,28 +176,9 @@ def draw_decomposition(dec, path: str | os.PathLike, title: str | None = None) -
     d.legend(loc="upper right", fontsize=8, framealpha=0.8)
 
     # (f) the coarse mesh with its curved edges; faces shaded, singularities by valence
-    from matplotlib.patches import Polygon as MPoly
-
-    from topofind.engine.topology import singularities
-
-    for fk in mesh.faces():
-        pts = np.array([mesh.vertex[v]["xyz"][:2] for v in mesh.face[fk]])
-        color = "#fde0c5" if mesh.is_pseudo_quad(fk) else "#dbe9f6"
-        f.add_patch(MPoly(pts, closed=True, facecolor=color, edgecolor="none", zorder=1))
-    polys = [np.asarray(p) for p in mesh.attributes.get("edge_polylines", {}).values()]
-    f.add_collection(LineCollection(polys, colors="#333333", lw=1.2, zorder=3))
-    V = np.array([mesh.vertex[v]["xyz"][:2] for v in mesh.vertices()])
-    f.scatter(V[:, 0], V[:, 1], s=8, color="#333333", zorder=4)
-    sing = singularities(mesh)
-    palette = {2: "#2ca02c", 3: "#1f77b4", 5: "#d62728", 6: "#9467bd"}
-    for v, (where, k) in sing.items():
-        p = mesh.vertex[v]["xyz"]
-        col = palette.get(k, "#e377c2")
-        f.scatter([p[0]], [p[1]], s=60, color=col, zorder=6, edgecolor="black", lw=0.5)
-        f.annotate(str(k), (p[0], p[1]), textcoords="offset points", xytext=(4, 4), fontsize=8, color=col, zorder=7)
-    for v in mesh.poles():
-        p = mesh.vertex[v]["xyz"]
-        f.scatter([p[0]], [p[1]], s=70, color="#ff7f0e", marker="*", zorder=6, edgecolor="black", lw=0.5)
+    _coarse_panel(f, mesh, labels)
+    f.set_xlim(lo[0] - pad, hi[0] + pad)
+    f.set_ylim(lo[1] - pad, hi[1] + pad)
     nq = sum(1 for k in mesh.faces() if mesh.face_kind(k) == "quad")
     f.set_title(
         f"(f) extraction: V={mesh.number_of_vertices()} E={mesh.number_of_edges()} F={mesh.number_of_faces()} "
