@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test bench clean
+.PHONY: demo test bench docs clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -22,5 +22,13 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python bench/run_all.py
 
+# the documentation site (mkdocs + mkdocstrings, the `docs` extra) in site/
+docs: $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[docs]'
+	rm -rf build/docs-src && mkdir -p build/docs-src/topofind
+	for f in topofind/*; do ln -s ../../../$$f build/docs-src/topofind/; done
+	for d in engine grammar rules; do ln -s ../../../$$d build/docs-src/topofind/$$d; done
+	$(BIN)/python -m mkdocs build --clean
+
 clean:
-	rm -rf $(VENV) build *.egg-info
+	rm -rf $(VENV) build site *.egg-info
