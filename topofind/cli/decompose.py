@@ -35,6 +35,8 @@ def register(sub) -> None:
     p.add_argument("--draw", metavar="OUT", help="draw the Figure 3 sequence (.png or .svg)")
     p.add_argument("--renumber", choices=["none", "topology-0"], default="none",
                    help="renumber the mesh onto the built-in topology 0, whose keys Table 1's sites use")
+    p.add_argument("--labels", nargs="?", const="vertices", choices=("vertices", "halfedges"), default=None,
+                   help="with --draw: write the coarse mesh's vertex keys (and, with 'halfedges', every half-edge u,v)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     add_force_argument(p)
     p.set_defaults(func=run)
@@ -107,7 +109,7 @@ def run(args) -> int:
     if args.draw:
         from topofind.geometry.draw import draw_decomposition
 
-        draw_decomposition(dec, args.draw)
+        draw_decomposition(dec, args.draw, labels=args.labels)
     if args.output:
         if _ext(args.output) == ".3dm":
             from topofind.geometry.rhino import write_3dm
