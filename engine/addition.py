@@ -479,3 +479,38 @@ def _check_result(mesh, p, copies, new_faces, euler, n_loops):
         raise StripAdditionError(f"adding a strip along {name} would change chi from {euler} to {mesh.euler()}")
     if len(boundary_loops(mesh)) != n_loops:
         raise StripAdditionError(f"adding a strip along {name} would change the number of boundary loops")
+
+
+def straight_polyedges(mesh: QuadMesh) -> list[tuple[int, ...]]:
+    """The straight polyedges that can carry a strip: open ones from boundary to boundary through
+    regular vertices (boundary edges excluded), and closed straight loops, each once.
+
+    These are the sites a site-less ``S`` step ranges over.
+
+    Examples
+    --------
+    >>> from topofind.engine.examples import grid
+    >>> len(straight_polyedges(grid(3, 3)))   # the 2 + 2 inner grid lines
+    4
+    """
+    from .strips import polyedge
+
+    seen: set[frozenset] = set()
+    out = []
+    for u in sorted(mesh.halfedge):
+        for v in sorted(mesh.halfedge[u]):
+            if mesh.is_boundary_edge(u, v):
+                continue
+            start_ok = mesh.is_boundary_vertex(u)
+            if not start_ok and (mesh.valence(u) != 4 or mesh.is_pole(u)):
+                continue
+            p = polyedge(mesh, u, v)
+            closed = len(p) > 2 and p[0] == p[-1]
+            if not closed and not (start_ok and mesh.is_boundary_vertex(p[-1])):
+                continue
+            key = frozenset(frozenset(e) for e in zip(p, p[1:]))
+            if key in seen:
+                continue
+            seen.add(key)
+            out.append(tuple(p))
+    return out

@@ -20,7 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Sequence
 
-from topofind.errors import RuleRefused
+from topofind.errors import RewriteError, RuleRefused
 
 from .collapse import CollapseError
 from .mesh import MeshError, QuadMesh
@@ -53,12 +53,12 @@ def apply_batch(mesh: QuadMesh, steps: Sequence[tuple[CompiledRule, tuple[int, i
         exactly as it was (keys and key counters included).
     """
     v0, f0 = mesh.number_of_vertices(), mesh.number_of_faces()
-    label = " + ".join(f"{r.name}@({s[0]},{s[1]})" for r, s in steps)
+    label = " + ".join(f"{r.name}@({','.join(map(str, s))})" for r, s in steps)
     try:
         with mesh.transaction():
             dirty: list[int] = []
-            for rule, (u, v) in steps:
-                match = rule.match(mesh, u, v)
+            for rule, site in steps:
+                match = rule.match_site(mesh, site)
                 dirty.extend(rule.rewrite(mesh, match))
             regridded = propagate(mesh, dirty)
             leftover = [f for f, h in mesh.hanging.items() if h]
@@ -72,6 +72,8 @@ def apply_batch(mesh: QuadMesh, steps: Sequence[tuple[CompiledRule, tuple[int, i
         raise RuleRefused(f"{label}: {exc}", "collapse") from None
     except MeshError as exc:
         raise RuleRefused(f"{label}: the result would not be a valid mesh: {exc}", "invalid_result") from None
+    except RewriteError as exc:  # strip addition and deletion refusals (topofind.engine.addition, deletion)
+        raise RuleRefused(f"{label}: {exc}", "refused") from None
     return ApplyResult(
         tuple((r.name, s) for r, s in steps),
         regridded,

@@ -86,6 +86,9 @@ PREDICATE_FUNCTIONS: dict[str, Callable] = {
     "closed_strip": lambda mesh, a, b: strip_of_edge(mesh, a, b).closed,
     "strip_length": lambda mesh, a, b: len(strip_of_edge(mesh, a, b)),
     "adjacent": lambda mesh, a, b: mesh.has_edge(a, b),
+    "closed": lambda mesh, p: len(p) > 2 and p[0] == p[-1],
+    "ends_on_boundary": lambda mesh, p: p[0] != p[-1] and mesh.is_boundary_vertex(p[0]) and mesh.is_boundary_vertex(p[-1]),
+    "polyedge_length": lambda mesh, p: len(p) - 1,
 }
 
 _CMP = {
@@ -288,9 +291,38 @@ class CompiledRule:
 
     # -- matching ---------------------------------------------------------------
 
+    @property
+    def is_polyedge_rule(self) -> bool:
+        return self.rule.polyedge_rule
+
+    def match_site(self, mesh: QuadMesh, site: tuple[int, ...]) -> Match:
+        """Match at a site: a half-edge ``(u, v)``, or a polyedge for a polyedge rule."""
+        if self.is_polyedge_rule:
+            return self.match_polyedge(mesh, site)
+        if len(site) != 2:
+            raise NoMatch(f"rule {self.name}: its site is a half-edge (u,v), not {len(site)} keys")
+        return self.match(mesh, *site)
+
+    def match_polyedge(self, mesh: QuadMesh, keys) -> Match:
+        """Match a polyedge rule on the polyedge ``keys``; raise `NoMatch` with the reason."""
+        from .addition import PolyedgeError, check_polyedge
+
+        keys = tuple(int(k) for k in keys)
+        what = f"rule {self.name} at ({','.join(map(str, keys))})"
+        try:
+            check_polyedge(mesh, keys)
+        except PolyedgeError as exc:
+            raise NoMatch(f"{what}: {exc}") from None
+        env = {self.rule.anchor[0]: keys}
+        if self.condition is not None and not self.condition(mesh, env):
+            raise NoMatch(f"{what}: the condition 'where' does not hold")
+        return Match(self, keys, env, ())
+
     def match(self, mesh: QuadMesh, u: int, v: int) -> Match:
         """Match the rule with its anchor at half-edge ``u -> v``; raise `NoMatch` with the reason."""
         what = f"rule {self.name} at ({u}, {v})"
+        if self.is_polyedge_rule:
+            raise NoMatch(f"{what}: the site of rule {self.name} is a polyedge (k0,k1,...,kn), not a half-edge")
         if u not in mesh.vertex or v not in mesh.vertex or not mesh.has_edge(u, v):
             raise NoMatch(f"{what}: ({u}, {v}) is not a half-edge of the mesh")
         a, b = self.rule.anchor
@@ -324,6 +356,9 @@ class CompiledRule:
         One-face rules without blocks take a fast path: walk the faces (in key order) and their
         rotations instead of trying every half-edge; the result is the same set of matches.
         """
+        if self.is_polyedge_rule:
+            yield from self._polyedge_matches(mesh)
+            return
         if self._one_face:
             yield from self._one_face_matches(mesh)
             return
@@ -333,6 +368,16 @@ class CompiledRule:
         for u, v in self.sites(mesh):
             try:
                 yield self.match(mesh, u, v)
+            except NoMatch:
+                continue
+
+    def _polyedge_matches(self, mesh: QuadMesh) -> Iterator[Match]:
+        """Site-less polyedge steps range over the mesh's straight polyedges (boundary to boundary, or closed)."""
+        from .addition import straight_polyedges
+
+        for keys in straight_polyedges(mesh):
+            try:
+                yield self.match_polyedge(mesh, keys)
             except NoMatch:
                 continue
 
@@ -475,9 +520,18 @@ class CompiledRule:
 
         touched = []
         for action in self.rule.actions:
+            if action.name == "add_strip":
+                from .addition import add_strip
+
+                add_strip(mesh, env[action.args[0]])
+                continue
             a, b = (env[n] for n in action.args)
             if action.name == "collapse_strip":
                 collapse_strip(mesh, a, b)
+            elif action.name == "collapse_strip_keeping":
+                from .deletion import collapse_strip_keeping_boundaries
+
+                touched.extend(collapse_strip_keeping_boundaries(mesh, a, b))
             elif action.name == "split_strip":
                 if not mesh.has_edge(a, b):
                     raise NoMatch(f"rule {self.name}: {a}-{b} is not an edge")

@@ -56,6 +56,10 @@ def resolve_sequence(sequence: str | Sequence, library: dict[str, CompiledRule])
     seq = parse_sequence(sequence) if isinstance(sequence, str) else sequence
     for batch in seq.steps:
         for step in batch.items:
+            if step.lizard is not None:
+                if len(batch.items) > 1:
+                    raise InputError(f"sequence:1:{step.column}: a lizard step L[...] cannot share a bracket with other steps")
+                continue
             if step.rule not in library:
                 known = ", ".join(sorted(library))
                 raise InputError(f"sequence:1:{step.column}: unknown rule '{step.rule}' (known rules: {known})")
@@ -100,8 +104,11 @@ class Runner:
                         report.stop_reason = "face_limit"
                         report.message = f"stopped after {i} steps: {mesh.number_of_faces()} faces exceed the limit {self.face_limit}"
                         break
-                    steps = [(self.library[s.rule], s.site) for s in batch.items]
                     try:
+                        if batch.items[0].lizard is not None:
+                            report.applied.append(_walk_lizard(mesh, batch.items[0]))
+                            continue
+                        steps = [(self.library[s.rule], s.site) for s in batch.items]
                         report.applied.append(apply_batch(mesh, steps))
                     except RuleRefused as exc:
                         report.stop_reason, report.failed_step = "refused", i
@@ -116,6 +123,20 @@ class Runner:
 
 class _Abort(Exception):
     pass
+
+
+def _walk_lizard(mesh: QuadMesh, step) -> ApplyResult:
+    """A lizard step L[...]@(u,v): the walk, with its refusals as `RuleRefused`."""
+    from topofind.errors import RewriteError
+
+    from .lizard import run_lizard
+
+    v0, f0 = mesh.number_of_vertices(), mesh.number_of_faces()
+    try:
+        run_lizard(mesh, step.lizard, step.site)
+    except RewriteError as exc:
+        raise RuleRefused(str(exc), "lizard") from None
+    return ApplyResult((("L", step.site),), 0, mesh.number_of_vertices() - v0, mesh.number_of_faces() - f0)
 
 
 @dataclass

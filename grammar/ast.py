@@ -30,6 +30,8 @@ __all__ = [
     "SourceSpan",
     "FacePattern",
     "EdgePattern",
+    "PolyedgePattern",
+    "TopologyChange",
     "VertexType",
     "EdgeType",
     "Call",
@@ -47,6 +49,7 @@ __all__ = [
     "EDGE_TYPES",
     "PREDICATES",
     "ACTIONS",
+    "POLYEDGE_PREDICATES",
 ]
 
 
@@ -73,6 +76,29 @@ class FacePattern:
 class EdgePattern:
     u: str
     v: str
+    span: SourceSpan
+
+
+@dataclass(frozen=True)
+class PolyedgePattern:
+    """``polyedge p;``: the rule's site is a polyedge ``(k0, ..., kn)`` bound to ``p``."""
+
+    name: str
+    span: SourceSpan
+
+
+@dataclass(frozen=True)
+class TopologyChange:
+    """A declared change of topology: ``changes euler by -1;``, ``adds boundary;``, ``adds handle;``.
+
+    ``euler`` is the change of V - E + F, ``boundaries`` of the number of boundary loops and
+    ``genus`` of the genus (chi = 2 - 2 genus - boundaries). The soundness check accepts a rule
+    whose replacement changes the topology only if it declares exactly that change.
+    """
+
+    euler: int
+    boundaries: int | None
+    genus: int | None
     span: SourceSpan
 
 
@@ -162,7 +188,8 @@ class NewFace:
 
 @dataclass(frozen=True)
 class Action:
-    """A built-in strip-level operation: ``collapse strip (a, b);`` or ``split strip (a, b);``."""
+    """A built-in strip-level operation: ``collapse strip (a, b);``, ``split strip (a, b);``,
+    ``collapse strip (a, b) keeping boundaries;`` or ``add strip along p;``."""
 
     name: str  # one of ACTIONS
     args: tuple[str, ...]
@@ -182,6 +209,12 @@ class Rule:
     actions: tuple[Action, ...]
     span: SourceSpan
     source: str = field(default="", compare=False, repr=False)  # the rule's text, for listings
+    changes: TopologyChange | None = None  # a declared change of topology (openings, handles)
+
+    @property
+    def polyedge_rule(self) -> bool:
+        """Whether the site is a polyedge (the first match item is ``polyedge p;``)."""
+        return bool(self.match) and isinstance(self.match[0], PolyedgePattern)
 
     @property
     def anchor(self) -> tuple[str, str]:
@@ -189,6 +222,8 @@ class Rule:
         first = self.match[0]
         if isinstance(first, EdgePattern):
             return (first.u, first.v)
+        if isinstance(first, PolyedgePattern):
+            return (first.name,)
         assert isinstance(first, FacePattern)
         return (first.cycle[0], first.cycle[1])
 
@@ -208,5 +243,9 @@ PREDICATES: dict[str, tuple[tuple[int, ...], bool]] = {
     "closed_strip": ((2,), False),  # the strip through edge (a, b) is closed
     "strip_length": ((2,), True),  # number of faces of the strip through (a, b)
     "adjacent": ((2,), False),  # a and b are joined by an edge (anywhere in the mesh)
+    "closed": ((1,), False),  # the polyedge p is closed (k0 == kn)
+    "ends_on_boundary": ((1,), False),  # the polyedge p is open and both its ends are on the boundary
+    "polyedge_length": ((1,), True),  # the number of edges of the polyedge p
 }
-ACTIONS = ("collapse_strip", "split_strip")
+POLYEDGE_PREDICATES = ("closed", "ends_on_boundary", "polyedge_length")
+ACTIONS = ("collapse_strip", "split_strip", "collapse_strip_keeping", "add_strip")

@@ -50,6 +50,8 @@ from fractions import Fraction
 
 from .ast import (
     ACTIONS,
+    POLYEDGE_PREDICATES,
+    PolyedgePattern,
     EDGE_TYPES,
     PREDICATES,
     VERTEX_TYPES,
@@ -74,7 +76,8 @@ from .errors import DslSemanticError
 __all__ = ["check_rule", "normalise_rule", "RuleShape", "KEYWORDS", "MAX_CONDITION_DEPTH"]
 
 KEYWORDS = frozenset(
-    "rule match where forbid require replace face edge vertex on not and or collapse split strip".split()
+    "rule match where forbid require replace face edge vertex on not and or collapse split strip "
+    "polyedge add along keeping boundaries changes euler by adds handle".split()
 )
 MAX_CONDITION_DEPTH = 100
 COMPARISONS = ("==", "!=", "<", "<=", ">", ">=")
@@ -188,6 +191,7 @@ class _Checker:
         self.bound: dict[str, SourceSpan] = {}
         self.face_edges: dict[tuple[str, str], SourceSpan] = {}  # directed edges of matched faces
         self.walk: list[str] = []
+        self.polyedges: set[str] = set()  # names bound by `polyedge p;`
 
     # -- helpers --------------------------------------------------------------------------------
     def fail(self, span, message: str):
@@ -219,7 +223,7 @@ class _Checker:
                 self.block(block, kind)
         insertions = self.replace(edge_rule)
         first = rule.match[0]
-        anchor = (first.u, first.v) if isinstance(first, EdgePattern) else (first.cycle[0], first.cycle[1])
+        anchor = rule.anchor
         return RuleShape(anchor=anchor, boundary=tuple(self.walk), insertions=insertions)
 
     def header(self) -> None:
@@ -260,8 +264,10 @@ class _Checker:
         if not isinstance(rule.match, (tuple, list)) or not rule.match:
             self.fail(rule.span, "the match block is empty: it needs a face or an edge pattern first")
         first = rule.match[0]
-        if not isinstance(first, (FacePattern, EdgePattern)):
-            self.fail(getattr(first, "span", None), "the first match item must be a face or an edge pattern (it gives the anchor)")
+        if not isinstance(first, (FacePattern, EdgePattern, PolyedgePattern)):
+            self.fail(getattr(first, "span", None), "the first match item must be a face, an edge or a polyedge pattern (it gives the anchor)")
+        if isinstance(first, PolyedgePattern):
+            return self.polyedge_match()
         edge_rule = isinstance(first, EdgePattern)
         faces: list[FacePattern] = []
         typed: list = []
@@ -305,6 +311,8 @@ class _Checker:
             elif isinstance(item, (EdgeType, VertexType)):
                 self.typed_item(item, self.bound, "the match")
                 typed.append(item)
+            elif isinstance(item, PolyedgePattern):
+                self.fail(item.span, "`polyedge p;` may only be the first and only match item (the site is the polyedge)")
             else:
                 self.fail(getattr(item, "span", None), f"{type(item).__name__} cannot appear in a match")
         known = self._match_edges_undirected()
@@ -314,6 +322,18 @@ class _Checker:
         if faces:
             self.walk = _DiscCheck(self, faces, "the matched faces").boundary(start=faces[0].cycle)
         return edge_rule
+
+    def polyedge_match(self) -> bool:
+        first, *rest = self.rule.match
+        self.name(first.name, first.span, "a polyedge")
+        if rest:
+            self.fail(rest[0].span, "a polyedge rule matches only its polyedge; put conditions in `where` lines")
+        if self.rule.forbid or self.rule.require:
+            span = (self.rule.forbid or self.rule.require)[0].span
+            self.fail(span, "a polyedge rule has no forbid or require blocks; use `where closed(p);` and the like")
+        self.bound[first.name] = first.span
+        self.polyedges.add(first.name)
+        return True
 
     def typed_item(self, item, names: dict, where: str) -> None:
         if isinstance(item, VertexType):
@@ -375,6 +395,10 @@ class _Checker:
         for arg in node.args:
             if arg not in names:
                 self.fail(node.span, f"unknown name '{arg}' in {where}")
+            if (node.name in POLYEDGE_PREDICATES) != (arg in self.polyedges):
+                if arg in self.polyedges:
+                    self.fail(node.span, f"'{arg}' is a polyedge; {node.name}() takes vertices (polyedge predicates: {', '.join(POLYEDGE_PREDICATES)})")
+                self.fail(node.span, f"{node.name}() takes a polyedge, and '{arg}' is a vertex")
         return returns_int
 
     # -- application conditions -----------------------------------------------------------------
@@ -422,6 +446,20 @@ class _Checker:
     def replace(self, edge_rule: bool):
         rule = self.rule
         vertices, faces, actions = rule.new_vertices, rule.new_faces, rule.actions
+        if self.polyedges:
+            if vertices or faces or not actions:
+                self.fail((vertices + faces)[0].span if vertices or faces else rule.span,
+                          "a polyedge rule replaces with `add strip along p;` only")
+            for action in actions:
+                if action.name != "add_strip":
+                    self.fail(action.span, f"a polyedge rule can only add a strip along its polyedge, not {action.name}")
+                if len(action.args) != 1 or action.args[0] not in self.polyedges:
+                    self.fail(action.span, f"`add strip along {', '.join(action.args)};` needs the rule's polyedge name")
+            if rule.changes is not None:
+                self.fail(rule.changes.span, "adding a strip never changes the topology; remove the declaration")
+            return ()
+        if rule.changes is not None and (edge_rule or actions):
+            self.fail(rule.changes.span, "only a rule that rewrites faces can declare a change of topology")
         if edge_rule:
             if not actions:
                 self.fail(rule.span, "an edge-anchored rule must replace with `collapse strip (u, v);` or `split strip (u, v);`")
@@ -444,6 +482,8 @@ class _Checker:
             self.fail(getattr(action, "span", None), "not an action")
         if action.name not in ACTIONS:
             self.fail(action.span, f"unknown action '{action.name}' (known: {', '.join(ACTIONS)})")
+        if action.name == "add_strip":
+            self.fail(action.span, "`add strip along p;` needs a polyedge rule: `match { polyedge p; }`")
         if len(action.args) != 2:
             self.fail(action.span, f"{action.name} takes an edge (u, v), not {len(action.args)} name(s)")
         u, v = action.args
@@ -552,7 +592,7 @@ class _Checker:
             if n not in used:
                 self.fail(span, f"matched vertex '{n}' disappears: every matched vertex must appear in the replacement")
 
-        disc = _DiscCheck(self, list(faces), "the new faces")
+        disc = _DiscCheck(self, list(faces), "the new faces", rule.changes)
         got = disc.boundary(start=tuple(expected))
         self.compare_boundaries(expected, got, disc)
         return tuple(insertions)
@@ -585,8 +625,9 @@ class _Checker:
 class _DiscCheck:
     """Check that faces (ccw cycles, each directed edge at most once) tile a disc."""
 
-    def __init__(self, checker: _Checker, faces, what: str) -> None:
+    def __init__(self, checker: _Checker, faces, what: str, changes=None) -> None:
         self.checker = checker
+        self.changes = changes  # a declared TopologyChange: the faces tile a disc changed by it
         self.faces = faces
         self.what = what
         self.edge_span: dict[tuple[str, str], SourceSpan] = {}
@@ -617,9 +658,14 @@ class _DiscCheck:
             loop.append(nxt)
             if len(loop) > len(succ):  # pragma: no cover - succ is injective, so this cannot loop forever
                 break
-        if len(loop) != len(succ):
-            stray = next(u for u in succ if u not in set(loop))
-            self.fail(self.edge_span[(stray, succ[stray])], f"{what} do not form a disc: their boundary has more than one loop (a hole?)")
+        changes = self.changes
+        want_loops = 1 if changes is None else (None if changes.boundaries is None else 1 + changes.boundaries)
+        n_loops = self._count_loops(succ)
+        if want_loops is not None and n_loops != want_loops:
+            stray = next((u for u in succ if u not in set(loop)), loop[0])
+            if changes is None:
+                self.fail(self.edge_span[(stray, succ[stray])], f"{what} do not form a disc: their boundary has more than one loop (a hole?); declare it with `adds boundary;`")
+            self.fail(changes.span, f"{what} have {n_loops} boundary loop(s), but the declared change gives {want_loops}")
         # connected through shared edges
         parent = list(range(len(faces)))
 
@@ -667,6 +713,23 @@ class _DiscCheck:
                 self.fail(faces[idx[-1]].span, f"{what} do not form a disc: they only touch at vertex '{n}'")
         vertices = set(around)
         chi = len(vertices) - len(by_edge) + len(faces)
-        if chi != 1:
-            self.fail(faces[0].span, f"{what} do not form a disc: V - E + F = {chi}, a disc has 1")
+        if changes is not None:
+            if chi != 1 + changes.euler:
+                self.fail(changes.span, f"{what} have V - E + F = {chi}: a disc has 1, so they change chi by {chi - 1}, not by the declared {changes.euler}")
+        elif chi != 1:
+            self.fail(faces[0].span, f"{what} do not form a disc: V - E + F = {chi}, a disc has 1 (a rule that changes the topology declares it: `changes euler by {chi - 1};`)")
         return loop
+
+    @staticmethod
+    def _count_loops(succ: dict) -> int:
+        seen: set = set()
+        loops = 0
+        for start in succ:
+            if start in seen:
+                continue
+            loops += 1
+            u = start
+            while u not in seen:
+                seen.add(u)
+                u = succ[u]
+        return loops

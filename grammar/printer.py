@@ -31,6 +31,7 @@ from .ast import (
     Call,
     Compare,
     EdgePattern,
+    PolyedgePattern,
     EdgeType,
     FacePattern,
     NewFace,
@@ -110,6 +111,8 @@ def _pattern(item) -> str:
         return f"face {_cycle(item.cycle, item.pole)};"
     if isinstance(item, EdgePattern):
         return f"edge ({item.u} {item.v});"
+    if isinstance(item, PolyedgePattern):
+        return f"polyedge {item.name};"
     if isinstance(item, EdgeType):
         return f"edge ({item.u} {item.v}) : {item.kind};"
     if isinstance(item, VertexType):
@@ -134,6 +137,7 @@ def format_rule(rule: Rule) -> str:
     lines.append(f"{i1}}}")
     if rule.where is not None:
         lines.append(f"{i1}where {format_expr(rule.where)};")
+    lines += [f"{i1}{d}" for d in _declarations(rule.changes)]
     for block in rule.forbid:
         lines += _block("forbid", block, i1)
     for block in rule.require:
@@ -146,10 +150,24 @@ def format_rule(rule: Rule) -> str:
     for f in rule.new_faces:
         lines.append(f"{i2}face {_cycle(f.cycle, f.pole)};")
     for a in rule.actions:
-        lines.append(f"{i2}{_ACTION_WORDS.get(a.name, a.name)} ({', '.join(a.args)});")
+        if a.name == "add_strip":
+            lines.append(f"{i2}add strip along {a.args[0]};")
+        elif a.name == "collapse_strip_keeping":
+            lines.append(f"{i2}collapse strip ({', '.join(a.args)}) keeping boundaries;")
+        else:
+            lines.append(f"{i2}{_ACTION_WORDS.get(a.name, a.name)} ({', '.join(a.args)});")
     lines.append(f"{i1}}}")
     lines.append("}")
     return "\n".join(lines)
+
+
+def _declarations(changes) -> list[str]:
+    """The declarations of a topology change (`changes euler by`, `adds boundary`, `adds handle`)."""
+    if changes is None:
+        return []
+    if changes.boundaries is None:
+        return [f"changes euler by {changes.euler};"]
+    return ["adds boundary;"] * changes.boundaries + ["adds handle;"] * changes.genus
 
 
 def format_rules(rules) -> str:

@@ -3,17 +3,22 @@
 Syntax::
 
     sequence := step ("-" step)*
-    step     := RULE ["@" SITE] | "[" step ("+" step)* "]"
-    SITE     := "(" key "," key ")"
+    step     := RULE ["@" SITE] | "L[" LETTERS "]" ["@" SITE] | "[" step ("+" step)* "]"
+    SITE     := "(" key "," key ("," key)* ")"
 
 A site is a half-edge ``u -> v`` (its face is the one that traverses u -> v; for strip rules such
-as J only the edge matters). A bracket applies its steps together and propagates once. A step
+as J only the edge matters). For a polyedge rule such as S the site is a polyedge
+``(k0, k1, ..., kn)``: consecutive keys adjacent, ``k0 == kn`` if it is closed. A lizard step
+``L[atttpa]@(u,v)`` walks the lizard string from the half-edge ``u -> v`` (letters t, p, a, d;
+see `topofind.engine.lizard`). A bracket applies its steps together and propagates once. A step
 without a site means "every site".
 
 Examples
 --------
 >>> parse_sequence("K@(4,5)-[E@(0,1)+E@(9,8)]-J")
 Sequence(steps=(Batch(items=(Step(rule='K', site=(4, 5), column=1),)), Batch(items=(Step(rule='E', site=(0, 1), column=10), Step(rule='E', site=(9, 8), column=19))), Batch(items=(Step(rule='J', site=None, column=28),))))
+>>> str(parse_sequence("S@(10,11,12,13,14)-L[atttta]@(0,1)"))
+'S@(10,11,12,13,14)-L[atttta]@(0,1)'
 """
 
 from __future__ import annotations
@@ -22,6 +27,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 from lark import Lark, Transformer, UnexpectedInput, v_args
+from lark.exceptions import VisitError
 
 from topofind.errors import InputError
 
@@ -32,11 +38,21 @@ class SequenceSyntaxError(InputError):
     """A malformed sequence string; says the column and what was expected."""
 
 
+LIZARD_LETTERS = "tpad"
+
+
 @dataclass(frozen=True)
 class Step:
+    """One step: a rule at a site (a half-edge, or a polyedge for polyedge rules), or a lizard walk."""
+
     rule: str
-    site: tuple[int, int] | None
+    site: tuple[int, ...] | None
     column: int
+    lizard: str | None = None  # the letters of a lizard step L[...]
+
+    def __str__(self) -> str:
+        head = f"{self.rule}[{self.lizard}]" if self.lizard is not None else self.rule
+        return head + (f"@({','.join(map(str, self.site))})" if self.site else "")
 
 
 @dataclass(frozen=True)
@@ -46,7 +62,7 @@ class Batch:
     items: tuple[Step, ...]
 
     def __str__(self) -> str:
-        parts = [s.rule + (f"@({s.site[0]},{s.site[1]})" if s.site else "") for s in self.items]
+        parts = [str(s) for s in self.items]
         return parts[0] if len(parts) == 1 else "[" + "+".join(parts) + "]"
 
 
@@ -65,8 +81,24 @@ class _ToAst(Transformer):
         site = children[1] if len(children) > 1 else None
         return Step(rule, site, meta.column)
 
+    @v_args(meta=True)
+    def lizard(self, meta, children):
+        rule, letters = str(children[0]), children[1]
+        if rule != "L":
+            raise SequenceSyntaxError(f"sequence:1:{meta.column}: '{rule}[...]' is not a step; a lizard step is written L[letters]@(u,v)")
+        bad = [c for c in str(letters) if c not in LIZARD_LETTERS]
+        if bad:
+            col = letters.column + str(letters).index(bad[0])
+            raise SequenceSyntaxError(
+                f"sequence:1:{col}: unknown lizard letter '{bad[0]}' in L[{letters}] (the letters are t turn, p pivot, a add, d delete)"
+            )
+        site = children[2] if len(children) > 2 else None
+        if site is not None and len(site) != 2:
+            raise SequenceSyntaxError(f"sequence:1:{meta.column}: a lizard starts at a half-edge (u,v), not at {len(site)} keys")
+        return Step("L", site, meta.column, str(letters))
+
     def site(self, children):
-        return (int(children[0]), int(children[1]))
+        return tuple(int(c) for c in children)
 
     def batch(self, children):
         items = []
@@ -105,4 +137,7 @@ def parse_sequence(text: str) -> Sequence:
         if expected:
             msg += f", expected {' or '.join(expected)}"
         raise SequenceSyntaxError(f"{msg}\n  {text}\n  {' ' * (exc.column - 1)}^") from None
-    return _ToAst().transform(tree)
+    try:
+        return _ToAst().transform(tree)
+    except VisitError as exc:  # an error raised by the transformer (a bad lizard letter, ...)
+        raise exc.orig_exc from None

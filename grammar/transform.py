@@ -20,6 +20,8 @@ from .ast import (
     Call,
     Compare,
     EdgePattern,
+    PolyedgePattern,
+    TopologyChange,
     EdgeType,
     FacePattern,
     NewFace,
@@ -106,12 +108,15 @@ class AstBuilder(Transformer):
         wheres = list(match_wheres)
         forbid: list[Block] = []
         require: list[Block] = []
+        changes: list = []
         for clause in clauses:
             if isinstance(clause, _Where):
                 wheres.append(clause.expr)
                 continue
             kind, payload = clause
-            if kind == "forbid":
+            if kind == "changes":
+                changes.append(payload)
+            elif kind == "forbid":
                 forbid.append(payload)
             else:
                 require.append(payload)
@@ -132,6 +137,7 @@ class AstBuilder(Transformer):
             actions=actions,
             span=self._span(meta),
             source=source,
+            changes=_combine_changes(changes),
         )
 
     def match_block(self, meta, children):
@@ -168,6 +174,18 @@ class AstBuilder(Transformer):
             _, _, span = [r for r in refs if r[1]][1]
             raise DslSemanticError.at(span, "a face has at most one pole '@' (a pseudo-quad has one)")
         return cycle, (poles[0] if poles else None)
+
+    def polyedge_item(self, meta, children):
+        return PolyedgePattern(name=str(children[0]), span=self._span(meta))
+
+    def changes_euler(self, meta, children):
+        return ("changes", TopologyChange(int(str(children[0])), None, None, self._span(meta)))
+
+    def adds_boundary(self, meta, children):
+        return ("changes", TopologyChange(-1, 1, 0, self._span(meta)))
+
+    def adds_handle(self, meta, children):
+        return ("changes", TopologyChange(-2, 0, 1, self._span(meta)))
 
     def face_item(self, meta, children):
         cycle, pole = self._cycle(children)
@@ -244,5 +262,31 @@ class AstBuilder(Transformer):
     def collapse_strip(self, meta, children):
         return ("action", Action("collapse_strip", tuple(str(c) for c in children), self._span(meta)))
 
+    def collapse_strip_keeping(self, meta, children):
+        return ("action", Action("collapse_strip_keeping", tuple(str(c) for c in children), self._span(meta)))
+
+    def add_strip(self, meta, children):
+        return ("action", Action("add_strip", (str(children[0]),), self._span(meta)))
+
     def split_strip(self, meta, children):
         return ("action", Action("split_strip", tuple(str(c) for c in children), self._span(meta)))
+
+
+def _combine_changes(changes: list) -> "TopologyChange | None":
+    """One declared change from a rule's declarations; contradicting declarations are refused."""
+    if not changes:
+        return None
+    explicit = [c for c in changes if c.boundaries is None]
+    implied = [c for c in changes if c.boundaries is not None]
+    if len(explicit) > 1:
+        raise DslSemanticError.at(explicit[1].span, "`changes euler by` is declared twice")
+    euler = sum(c.euler for c in implied)
+    boundaries = sum(c.boundaries for c in implied) if implied else None
+    genus = sum(c.genus for c in implied) if implied else None
+    if explicit and implied and explicit[0].euler != euler:
+        raise DslSemanticError.at(
+            explicit[0].span,
+            f"`changes euler by {explicit[0].euler}` contradicts the other declarations, which change chi by {euler}",
+        )
+    span = (explicit or implied)[0].span
+    return TopologyChange(explicit[0].euler if explicit else euler, boundaries, genus, span)

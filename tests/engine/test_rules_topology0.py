@@ -163,6 +163,8 @@ def test_enumeration_equals_matching_at_every_half_edge(mesh_factory):
 
     m = mesh_factory()
     for name, rule in LIB.items():
+        if rule.is_polyedge_rule:
+            continue  # its sites are polyedges, not half-edges (tests/engine/test_addition.py)
         fast = sorted(x.site for x in rule.matches(m))
         slow = []
         for u in m.halfedge:

@@ -179,7 +179,7 @@ def test_byte_order_mark_and_bytes_input():
     "text, line, column, message",
     [
         ('rule K "x" { match { face (a b c d) } }', 1, 37, "expected ';', found '}'"),
-        ('rule K "x" {\n  match {\n    face (a b c d);\n  }\n}', 5, 1, "expected one of 'forbid', 'replace', 'require', 'where', found '}'"),
+        ('rule K "x" {\n  match {\n    face (a b c d);\n  }\n}', 5, 1, "expected one of 'adds', 'changes', 'forbid', 'replace', 'require', 'where', found '}'"),
         ('rule K "x" { match { face (a b c d); } replace { face (a b c d); }', 1, 67, "expected '}', found end of file"),
         ('rule K "x" { mach { } }', 1, 14, "expected 'match', found name 'mach'"),
         ("rule K {", 1, 8, "expected a one-line description in double quotes, found '{'"),
@@ -192,7 +192,7 @@ def test_byte_order_mark_and_bytes_input():
         ('rule K "x" { match { face (a, b c d); } }', 1, 29, "expected one of ')', '@', a name, found ','"),
         ('rule K "x" { match { face (a b c d); } where valence(a) = 2; }', 1, 57, "a comparison ('=='"),
         ('rule K "x" { match { face (a b c d); } where valence(a) < 2.5; }', 1, 60, "a comparison takes an integer"),
-        ('rule K "x" { match { face (a b c d); } replace { vertex e = [a:-1]; } }', 1, 64, "found character '-'"),
+        ('rule K "x" { match { face (a b c d); } replace { vertex e = [a:-1]; } }', 1, 64, "expected a weight (such as 2, 2/3 or 0.5), found '-1'"),
         ('rule K "x" { match { face (a b c d); } replace { vertex e = [a:1/0]; } }', 1, 64, "divides by zero"),
         ('rule K "x" { match { face (a b c d); } replace { face (a b c d); } } %', 1, 70, "expected 'rule' or end of file, found character '%'"),
         ("rule K \"x\" { match { face (a b c d); } where pole(a) \u00e9", 1, 54, "found character '\u00e9'"),

@@ -45,6 +45,7 @@ EXPECTED = {
     "FP": (13, 12, 4, "ab:2 bc:2 cd:2 da:2", UNIT),
     "PQS": (4, 3, 0, "ab:1 bc:1 ca:1", TRIANGLE),
     "Im1": (2, 4, 0, "fc:1 cg:1", PATCH_M1),
+    "S": (0, 0, 0, "", None),
 }
 
 # grammar.md's "new vertices in creation order"
