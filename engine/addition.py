@@ -514,3 +514,32 @@ def straight_polyedges(mesh: QuadMesh) -> list[tuple[int, ...]]:
             seen.add(key)
             out.append(tuple(p))
     return out
+
+
+def random_polyedge(mesh: QuadMesh, rng, max_length: int = 12) -> tuple[int, ...] | None:
+    """A random polyedge that can carry a strip: a walk from a boundary vertex that never reuses an
+    edge and stops on the boundary (open) or back at its start (closed); None if the walk fails.
+
+    ``rng`` is a `random.Random`. Used by the property tests and by `topofind verify`.
+    """
+    starts = sorted(v for v in mesh.vertex if mesh.is_boundary_vertex(v))
+    interior = sorted(set(mesh.vertex) - set(starts))
+    closed = not starts or (interior and rng.random() < 0.3)
+    start = rng.choice(interior if closed and interior else starts)
+    path = [start]
+    used: set[frozenset] = set()
+    for _ in range(max_length):
+        u = path[-1]
+        options = sorted(w for w in mesh.halfedge[u] if frozenset((u, w)) not in used)
+        if not options:
+            return None
+        w = rng.choice(options)
+        used.add(frozenset((u, w)))
+        path.append(w)
+        if w == start and len(path) > 3:
+            return tuple(path)
+        if w == start:
+            return None
+        if not closed and mesh.is_boundary_vertex(w) and len(path) > 1:
+            return tuple(path)
+    return None

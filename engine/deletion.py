@@ -73,16 +73,14 @@ def collapse_strip_keeping_boundaries(mesh: QuadMesh, u: int, v: int) -> list[in
 
     Call it inside `QuadMesh.transaction` (as `apply_batch` does).
     """
-    for _ in range(4):  # each round adds boundary edges; two rounds suffice in practice
+    for _ in range(8):  # one strip split per round, then plan again (two survivors may share a strip)
         plan = strips_to_split(mesh, u, v)
         if not plan:
             break
-        for (a, b), parts in plan:
-            x, y = a, b
-            for k in range(parts - 1):
-                t = 1.0 / (parts - k)
-                w = split_edge(mesh, x, y, t)
-                propagate(mesh, [f for f in mesh.vertex_faces(w)])
-                x = w
+        (x, y), parts = plan[0]
+        for k in range(parts - 1):
+            w = split_edge(mesh, x, y, 1.0 / (parts - k))
+            propagate(mesh, list(mesh.vertex_faces(w)))
+            x = w  # the next cut goes on the rest of the edge, w-y
     collapse_strip(mesh, u, v)
     return []

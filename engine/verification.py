@@ -45,7 +45,7 @@ __all__ = ["Counterexample", "VerificationResult", "verify_rule", "random_meshes
 @dataclass
 class Counterexample:
     mesh: QuadMesh  # the mesh before the application
-    site: tuple[int, int]
+    site: tuple[int, ...]
     problem: str
 
 
@@ -119,6 +119,10 @@ def _check(rule: CompiledRule, mesh: QuadMesh, site: tuple[int, int], context: t
     check many sites of it.
     """
     before, euler, loops = context or (mesh.state(), mesh.euler(), len(boundary_loops(mesh)))
+    changes = rule.rule.changes  # a declared change of topology (openings, handles)
+    if changes is not None:
+        euler += changes.euler
+        loops = None if changes.boundaries is None else loops + changes.boundaries
     work = mesh.copy()
     try:
         apply_rule(work, rule, site)
@@ -214,6 +218,14 @@ def verify_rule(
     @given(data=st.data(), mesh=random_meshes(library, extra=rule))
     def prop(data, mesh):
         sites = [m.site for m in rule.matches(mesh)]
+        if rule.is_polyedge_rule:  # straight polyedges, and random walks (kinks, U-turns, loops)
+            import random
+
+            from .addition import random_polyedge
+
+            rng = random.Random(data.draw(st.integers(0, 2**32 - 1), label="walk"))
+            walks = [random_polyedge(mesh, rng) for _ in range(8)]
+            sites += [w for w in walks if w is not None]
         if sites:
             site = data.draw(st.sampled_from(sites), label="site")
         else:

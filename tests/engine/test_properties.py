@@ -1,7 +1,7 @@
 """Property tests: every rule application keeps a valid quad mesh, or changes nothing.
 
-After every step: quads and pseudo-quads only, manifold, chi and the boundary count unchanged,
-index sum = chi; a refused application leaves the mesh bit-for-bit unchanged.
+After every step: quads and pseudo-quads only, manifold, chi and the boundary count unchanged
+(or changed exactly as the rule declares), index sum = chi; a refused application leaves the mesh bit-for-bit unchanged.
 """
 
 from hypothesis import given, note, strategies as st
@@ -35,6 +35,10 @@ class RandomEditing(RuleBasedStateMachine):
         try:
             apply_rule(self.mesh, LIBRARY[name], site)
             note(f"applied {name}@{site}")
+            changes = LIBRARY[name].rule.changes  # Open and Handle declare their change of topology
+            if changes is not None:
+                self.euler += changes.euler
+                self.boundaries += changes.boundaries
         except RuleRefused as exc:
             note(f"refused {name}@{site}: {exc}")
             assert self.mesh.state() == before, "a refused rule changed the mesh"

@@ -46,7 +46,11 @@ EXPECTED = {
     "PQS": (4, 3, 0, "ab:1 bc:1 ca:1", TRIANGLE),
     "Im1": (2, 4, 0, "fc:1 cg:1", PATCH_M1),
     "S": (0, 0, 0, "", None),
+    "Jb": (0, 0, 0, "", None),
+    "Open": (4, 4, 0, "", UNIT),
+    "Handle": (8, 12, 0, "", None),
 }
+ACTION_RULES = ("J", "Jb", "S")  # strip-level rules: no faces matched or made
 
 # grammar.md's "new vertices in creation order"
 POSITIONS = {
@@ -147,7 +151,7 @@ def test_one_file_per_rule_named_after_it_with_a_sketch():
         assert all(line.startswith("#") for line in header), path
         assert len(header) >= 8, f"{path.name}: a sketch and the parameters are expected"
         assert any(re.search(r"[-|]{3,}", line) for line in header), f"{path.name}: no ASCII sketch"
-        assert any("Valences" in line or "Valence" in line or "valence" in line for line in header) or rule.name == "J"
+        assert any("Valences" in line or "Valence" in line or "valence" in line for line in header) or rule.name in ("J", "Jb")
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
@@ -185,7 +189,7 @@ def test_faces_match_grammar_md(name):
     assert got == expected
 
 
-@pytest.mark.parametrize("name", sorted(n for n in EXPECTED if n != "J"))
+@pytest.mark.parametrize("name", sorted(n for n in EXPECTED if n not in ACTION_RULES + ("Handle",)))
 def test_every_face_is_counter_clockwise(name):
     rule = LIBRARY[name]
     pos = _position(rule, EXPECTED[name][4])
@@ -194,16 +198,27 @@ def test_every_face_is_counter_clockwise(name):
             assert _area(face.cycle, pos) > 0, (name, face.cycle)
     for face in rule.new_faces:
         assert _area(face.cycle, pos) > 0, (name, face.cycle)
-    # the new faces cover the matched region exactly
+    # the new faces cover the matched region exactly (an opening leaves its hole uncovered)
     matched = sum(_area(f.cycle, pos) for f in rule.match if isinstance(f, FacePattern))
-    assert sum(_area(f.cycle, pos) for f in rule.new_faces) == matched
+    if rule.changes is None:
+        assert sum(_area(f.cycle, pos) for f in rule.new_faces) == matched
+    else:
+        assert 0 < sum(_area(f.cycle, pos) for f in rule.new_faces) < matched
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
 def test_matches_and_anchors(name):
     rule = LIBRARY[name]
-    if name == "J":
-        assert rule.anchor == ("a", "b") and [a.name for a in rule.actions] == ["collapse_strip"]
+    if name in ("J", "Jb"):
+        action = {"J": "collapse_strip", "Jb": "collapse_strip_keeping"}[name]
+        assert rule.anchor == ("a", "b") and [a.name for a in rule.actions] == [action]
+        return
+    if name == "S":
+        assert rule.anchor == ("p",) and [a.name for a in rule.actions] == ["add_strip"]
+        return
+    if name == "Handle":
+        assert [(f.cycle, f.pole) for f in rule.match] == [(("a", "b", "c", "d"), None), (("b", "e", "f", "c"), None)]
+        assert rule.anchor == ("a", "b") and rule.changes.genus == 1 and rule.changes.euler == -2
         return
     expected = [_parse_face(f) for f in MATCHES.get(name, ["(a,b,c,d)"])]
     got = [(f.cycle, f.pole) for f in rule.match if isinstance(f, FacePattern)]
