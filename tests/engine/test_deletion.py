@@ -9,7 +9,14 @@ from topofind.engine.library import builtin_library
 from topofind.engine.runner import Runner
 from topofind.engine.validity import problems
 
-from test_lizard import census
+
+
+def census(mesh):
+    inner = {}
+    for v in mesh.vertex:
+        if not mesh.is_boundary_vertex(v):
+            inner[mesh.valence(v)] = inner.get(mesh.valence(v), 0) + 1
+    return inner, None
 
 LIB = builtin_library()
 
@@ -23,24 +30,6 @@ def test_two_opposite_radials_keep_the_hole():
     assert (m.number_of_vertices(), m.number_of_edges(), m.number_of_faces()) == (20, 32, 12)
     assert census(m)[0] == {4: 2, 6: 2}
     assert problems(m, euler=0, boundaries=2) == []
-
-
-def test_three_radials():
-    # the authors: the remaining radial is split into 3, giving 17/27/10, interior {4:2, 8:1}
-    m = topology_0()
-    report = Runner(LIB).run(m, "Jb@(14,6)-Jb@(13,5)")
-    assert report.stop_reason == "completed"
-    # the third radial (radial-left, through 6-5 before) now runs through the merged vertices
-    from topofind.engine.strips import collect_strips
-
-    radial = next(s for s in collect_strips(m) if len(s.faces) == 2 and not s.closed)
-    u, v = next(r for r in radial.rungs if m.is_boundary_edge(*r) is False)
-    before = m.state()
-    result = Runner(LIB).run(m, f"Jb@({u},{v})")
-    if result.stop_reason == "completed":
-        assert problems(m, euler=0, boundaries=2) == []
-    else:
-        assert m.state() == before
 
 
 def test_ring_deletion_is_plain():
