@@ -73,14 +73,16 @@ def collapse_strip_keeping_boundaries(mesh: QuadMesh, u: int, v: int) -> list[in
 
     Call it inside `QuadMesh.transaction` (as `apply_batch` does).
     """
-    for _ in range(8):  # one strip split per round, then plan again (two survivors may share a strip)
+    for _ in range(4):  # plan, split, and plan again until every loop keeps three edges
         plan = strips_to_split(mesh, u, v)
         if not plan:
             break
-        (x, y), parts = plan[0]
-        for k in range(parts - 1):
-            w = split_edge(mesh, x, y, 1.0 / (parts - k))
-            propagate(mesh, list(mesh.vertex_faces(w)))
-            x = w  # the next cut goes on the rest of the edge, w-y
+        for (x, y), parts in plan:
+            if not mesh.has_edge(x, y):
+                continue  # already split: both survivors lie in one strip
+            for k in range(parts - 1):
+                w = split_edge(mesh, x, y, 1.0 / (parts - k))
+                propagate(mesh, list(mesh.vertex_faces(w)))
+                x = w  # the next cut goes on the rest of the edge, w-y
     collapse_strip(mesh, u, v)
     return []
