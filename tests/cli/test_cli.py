@@ -29,8 +29,12 @@ def test_info_json_on_the_authors_compas_file(capsys):
     assert (info["vertices"], info["edges"], info["faces"], info["euler"], info["boundaries"]) == (20, 32, 12, 0, 2)
     assert info["singularities"] == {"interior": {"5": 4}, "boundary": {"2": 4}}
     assert set(info) == {"vertices", "edges", "faces", "euler", "boundaries", "quads", "pseudo_quads",
-                         "other_faces", "poles", "strips", "singularities", "valid", "problems"}
+                         "other_faces", "poles", "strips", "singularities", "valid", "problems",
+                         "two_colourable", "strip_colouring", "polyedges", "polyedge_colouring", "vertex_colouring"}
     assert info["valid"] and info["problems"] == [] and info["strips"] == 9
+    # topology 0: strips not two-colourable (an odd cycle), vertices two-colourable (strip-grammar.md §5)
+    assert info["two_colourable"] is False and info["strip_colouring"] is None
+    assert info["vertex_colouring"] is not None and len(info["polyedges"]) == 21
 
 
 def test_info_on_the_mesh_with_poles(capsys):
