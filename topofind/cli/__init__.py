@@ -24,6 +24,7 @@ COMMAND_MODULES = [
     "table1",
     "decompose",
     "densify",
+    "coarsen",
     "pattern",
     "relax",
     "formfind",
