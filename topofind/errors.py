@@ -59,6 +59,10 @@ class Refusal(StrEnum):
     """The strips cannot absorb the change."""
     COLLAPSE = "collapse"
     """A strip collapse would pinch or delete a boundary."""
+    STRIP = "strip"
+    """A strip addition, or a deletion that keeps the boundaries, cannot be carried out there."""
+    LIZARD = "lizard"
+    """A lizard walk leaves the mesh or one of its additions is refused."""
     INVALID_RESULT = "invalid_result"
     """The rewrite itself would have broken the mesh (a non-manifold edge, an edge drawn twice):
     the rule lacks a condition, and `topofind verify` reports it as a counterexample."""
