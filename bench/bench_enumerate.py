@@ -30,7 +30,7 @@ from topofind.engine.enumeration import batch_choices, enumerate_sequence, estim
 from topofind.engine.examples import grid, topology_0
 from topofind.engine.isomorphism import TopologySet, canonical_hash
 from topofind.engine.library import builtin_library
-from topofind.engine.store import FolderSink
+from topofind.formats.enumeration import FolderSink
 from topofind.grammar.sequence import parse_sequence
 
 LIBRARY = builtin_library()

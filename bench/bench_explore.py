@@ -15,7 +15,7 @@ import sys
 import tempfile
 import time
 
-from topofind.exploration.executors import SerialExecutor, open_executor
+from topofind.executors import SerialExecutor, open_executor
 from topofind.exploration.pipeline import GeometryTask, SizingTask, Structure, run_geometry, run_sizing
 from topofind.exploration.run import explore, start_topology
 from topofind.exploration.study import british_museum_study

@@ -308,7 +308,7 @@ def enumerate_sequence(
         counters = {"attempts": resume["attempts"], "refused": resume["refused"]}
         level0, parents_done, before = resume["level"], resume["parents_done"], resume.get("seconds", 0.0)
     if workers > 1 and executor is None:
-        from topofind.exploration.executors import open_executor
+        from topofind.executors import open_executor
 
         with open_executor("process", workers=workers) as (pool, _):
             return enumerate_sequence(mesh, seq, library, max_results, max_attempts, time_limit, sink, prune,

@@ -12,7 +12,7 @@ Examples
 >>> from topofind.engine.examples import topology_0
 >>> from topofind.engine.library import builtin_library
 >>> from topofind.engine.enumeration import enumerate_sequence
->>> from topofind.exploration.executors import SerialExecutor
+>>> from topofind.executors import SerialExecutor
 >>> a = enumerate_sequence(topology_0(), "G-G", builtin_library())
 >>> b = enumerate_sequence(topology_0(), "G-G", builtin_library(), executor=SerialExecutor())
 >>> a.histories == b.histories, b.count
@@ -74,7 +74,7 @@ def explore_task(rules: tuple, batch, parents: list, prune: bool, attempt_limit,
 
 def run_level_parallel(run, frontier, skip: int, workers: int, executor, progress) -> str:
     """Run one level over an executor; the same outcome as `_LevelRun.run_serial`."""
-    from topofind.exploration.executors import open_executor
+    from topofind.executors import open_executor
 
     if executor is not None:
         return _run(run, frontier, skip, executor, max(1, workers), progress)

@@ -6,7 +6,7 @@ from __future__ import annotations
 import pytest
 
 from support import write_study
-from topofind.exploration.executors import SerialExecutor
+from topofind.executors import SerialExecutor
 from topofind.exploration.run import explore
 from topofind.viewer.report import write_interactive_report
 

@@ -11,9 +11,9 @@ from topofind.engine.enumeration import MemorySink, enumerate_sequence, estimate
 from topofind.engine.examples import grid, topology_0
 from topofind.engine.isomorphism import TopologySet
 from topofind.engine.library import builtin_library
-from topofind.engine.store import FolderSink
+from topofind.formats.enumeration import FolderSink
 from topofind.errors import InputError, RuleRefused
-from topofind.exploration.executors import SerialExecutor
+from topofind.executors import SerialExecutor
 
 LIBRARY = builtin_library()
 

@@ -13,7 +13,7 @@ import pytest
 
 from topofind.errors import InputError
 from topofind.exploration import executors
-from topofind.exploration.executors import SerialExecutor, open_executor, run_is_alive
+from topofind.executors import SerialExecutor, open_executor, run_is_alive
 
 LINUX = sys.platform.startswith("linux")
 
@@ -63,7 +63,7 @@ def test_a_dead_or_reused_pid_is_not_the_run():
 
 RUN = textwrap.dedent("""
     import os, sys, time
-    from topofind.exploration.executors import open_executor
+    from topofind.executors import open_executor
 
     with open_executor("process", workers=2) as (ex, _):
         pids = {ex.submit(time.sleep, 0.5) and ex.submit(os.getpid).result() for _ in range(8)}
@@ -118,5 +118,5 @@ def test_a_worker_whose_run_is_gone_exits(monkeypatch):
 
 
 def test_docstring_examples():
-    result = doctest.testmod(importlib.import_module("topofind.exploration.executors"), optionflags=doctest.ELLIPSIS)
+    result = doctest.testmod(importlib.import_module("topofind.executors"), optionflags=doctest.ELLIPSIS)
     assert result.failed == 0 and result.attempted > 0

@@ -8,7 +8,7 @@ import pytest
 
 from topofind.engine.examples import grid
 from topofind.errors import InputError
-from topofind.exploration.executors import SerialExecutor, open_executor
+from topofind.executors import SerialExecutor, open_executor
 from topofind.exploration.records import DesignRecord, Status
 from topofind.exploration.run import explore
 from topofind.exploration.study import load_study
@@ -125,7 +125,7 @@ sys.path.insert(0, {tests!r})
 from pathlib import Path
 from distributed import LocalCluster
 from topofind.errors import InputError
-from topofind.exploration.executors import SerialExecutor, open_executor
+from topofind.executors import SerialExecutor, open_executor
 from topofind.exploration.records import DesignRecord, Status
 from topofind.exploration.run import explore
 from support import write_study

@@ -70,7 +70,7 @@ def run(args) -> int:
     seq = resolve_sequence(args.sequence, library)  # unknown rules refused before any file is written
     sink = None
     if args.output:
-        from topofind.engine.store import FolderSink
+        from topofind.formats.enumeration import FolderSink
 
         sink = FolderSink(args.output, mesh, str(seq), resume=args.resume, fresh=args.fresh)
     try:
@@ -87,7 +87,7 @@ def run(args) -> int:
 def _executor(args):
     from contextlib import nullcontext
 
-    from topofind.exploration.executors import open_executor
+    from topofind.executors import open_executor
 
     if args.executor == "serial" or args.workers == 1:
         return nullcontext((None, "in this process"))

@@ -80,7 +80,7 @@ def _interrupt(signum, frame):
 
 
 def run(args) -> int:
-    from topofind.exploration.executors import open_executor
+    from topofind.executors import open_executor
     from topofind.exploration.run import explore
     from topofind.exploration.study import british_museum_study, load_study
 

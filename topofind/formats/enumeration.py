@@ -36,8 +36,8 @@ from typing import Iterator
 
 from topofind.errors import InputError
 
-from .canonical import certificate
-from .mesh import QuadMesh
+from topofind.engine.canonical import certificate
+from topofind.engine.mesh import QuadMesh
 
 __all__ = ["FolderSink", "is_enumeration_folder"]
 
