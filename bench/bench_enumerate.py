@@ -26,11 +26,10 @@ import time
 from pathlib import Path
 
 from topofind.engine.canonical import canonical_form, certificate, default_backend
-from topofind.engine.enumeration import batch_choices, enumerate_sequence, estimate_count
+from topofind.engine.enumeration import batch_choices, enumerate_sequence
 from topofind.engine.examples import grid, topology_0
 from topofind.engine.isomorphism import TopologySet, canonical_hash
 from topofind.engine.library import builtin_library
-from topofind.engine.store import FolderSink
 from topofind.grammar.sequence import parse_sequence
 
 LIBRARY = builtin_library()
@@ -185,34 +184,34 @@ class _NullSink:
 
 
 def bench_long(limit: float, workers: int) -> None:
+    from topofind.cli import main as cli
+    from topofind.formats import write_mesh
+
     seq = "G-G-G-G-J-J"
-    print(f"\n4. {seq} from topology 0 into a folder, {workers} workers, --time-limit {limit:g} s")
-    out = Path(tempfile.mkdtemp()) / "run"
-    sink = FolderSink(out, topology_0(), seq)
+    print(f"\n4. topofind enumerate --sequence {seq} from topology 0, {workers} workers, --time-limit {limit:g} s")
+    tmp = Path(tempfile.mkdtemp())
+    write_mesh(topology_0(), tmp / "t0.json")
+    out = tmp / "run"
     first = {}
     t0 = time.perf_counter()
 
     def watch():
-        while "t" not in first and time.perf_counter() - t0 < limit + 60:
-            if (out / "result-00000.json").exists():
+        while "t" not in first and time.perf_counter() - t0 < 3 * limit + 60:
+            if (out / "result-00000.json").exists() or (out / "sample" / "result-00000.json").exists():
                 first["t"] = time.perf_counter() - t0
                 return
             time.sleep(0.05)
 
     threading.Thread(target=watch, daemon=True).start()
-    r = enumerate_sequence(topology_0(), seq, LIBRARY, time_limit=limit, sink=sink, workers=workers)
+    code = cli(["enumerate", str(tmp / "t0.json"), "--sequence", seq, "-o", str(out), "--time-limit", str(limit),
+                "--workers", str(workers), "--json"])
     t = time.perf_counter() - t0
     first_t = first.get("t")
-    print(f"   first result on disk after {first_t:.1f} s (target < 5 s)" if first_t is not None else "   no result on disk")
-    print("   levels: " + ", ".join(f"{lv.step} {lv.distinct} / {lv.attempts}" + ("" if lv.complete else " (cut)") for lv in r.levels))
-    if r.exhaustive:
-        print(f"   exhaustive: {r.count:,} distinct results in {t:.0f} s ({r.attempts:,} attempts)")
-    else:
-        est = estimate_count(topology_0(), seq, LIBRARY, r, sink, probes=300, seconds=20)
-        print(f"   stopped by the time limit at level {r.cut_level + 1} after {t:.0f} s: {r.count:,} results on disk "
-              f"(a valid sample), {r.attempts:,} attempts ({r.attempts / t:,.0f}/s)")
-        print(f"   Knuth estimate of the whole count: {est['count']:,.0f} +- {est['spread']:,.0f} ({est['probes']} probes; "
-              f"{est['paths']:,.0f} successful paths x {est['distinct_ratio']} distinct)")
+    print(f"   exit {code} after {t:.0f} s; first result on disk after {first_t:.1f} s (target < 5 s)"
+          if first_t is not None else f"   exit {code}; no result on disk")
+    sample = out / "sample" / "index.jsonl"
+    if sample.exists():
+        print(f"   random sample on disk: {len(sample.read_text().splitlines())} results in {out / 'sample'}")
     print(f"   folder: {out}")
 
 

@@ -39,7 +39,7 @@ from topofind.errors import InputError
 from .canonical import certificate
 from .mesh import QuadMesh
 
-__all__ = ["FolderSink", "is_enumeration_folder"]
+__all__ = ["FolderSink", "SampleFolder", "is_enumeration_folder"]
 
 STATE = "state.json"
 
@@ -225,3 +225,39 @@ def _write_atomic(path: Path, text: str) -> None:
     tmp = path.with_name(f".{path.name}.tmp")
     tmp.write_text(text, encoding="utf-8")
     os.replace(tmp, path)
+
+
+class SampleFolder:
+    """``DIR/sample/``: results drawn at random (`enumeration.sample_sequence`), streamed the same way.
+
+    An exhaustive run of a long sequence writes its results only at its last level; the sample
+    puts valid results on disk within seconds, and stays as the answer when a budget cuts the run
+    before its last level.
+    """
+
+    def __init__(self, folder) -> None:
+        self.folder = Path(folder)
+        if self.folder.exists():
+            shutil.rmtree(self.folder)
+        self.folder.mkdir(parents=True)
+        self.count = 0
+        self.seen: set = set()
+        self._index = open(self.folder / "index.jsonl", "a", encoding="utf-8")
+
+    def add(self, result, mesh: QuadMesh) -> bool:
+        """Write a result unless its certificate is already in the sample; True if written."""
+        from topofind.formats.topofind_json import mesh_to_dict
+
+        if result.certificate in self.seen:
+            return False
+        self.seen.add(result.certificate)
+        mesh.attributes["history"] = result.sequence
+        mesh.attributes["certificate"] = result.certificate
+        _write_atomic(self.folder / f"result-{self.count:05d}.json", json.dumps(mesh_to_dict(mesh)))
+        self._index.write(json.dumps({"n": self.count, **result.as_dict()}) + "\n")
+        self._index.flush()
+        self.count += 1
+        return True
+
+    def close(self) -> None:
+        self._index.close()

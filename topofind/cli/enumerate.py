@@ -20,6 +20,9 @@ from topofind.errors import InputError
 from ._common import add_rules_dir_argument, integer, load_library, number, read_mesh
 
 STOPPED = 1
+PREVIEW, PREVIEW_SECONDS = 20, 3.0  # results drawn into DIR/sample/ before a multi-level run
+SAMPLE = 200  # results drawn there when a budget cuts the run before its last level
+SAMPLE_FACES = 2000
 
 _BUDGET_NAMES = {"max_results": "--max", "max_attempts": "--max-attempts", "time_limit": "--time-limit"}
 
@@ -98,6 +101,10 @@ def _enumerate(args, mesh, seq, library, sink) -> int:
 
     resume = sink.resume_state if sink is not None else None
     store = sink if sink is not None else MemorySink()
+    sample = None
+    small = mesh.number_of_faces() <= SAMPLE_FACES  # a random walk on a huge mesh is no preview
+    if sink is not None and len(seq.steps) > 1 and resume is None and small:
+        sample = _draw_sample(args, mesh, seq, library, None, PREVIEW, PREVIEW_SECONDS)
     with _progress(args) as progress, _executor(args) as (executor, _):
         result = enumerate_sequence(
             mesh, seq, library, max_results=args.max, max_attempts=args.max_attempts, time_limit=args.time_limit,
@@ -106,6 +113,11 @@ def _enumerate(args, mesh, seq, library, sink) -> int:
     if not result.exhaustive:
         seconds = 5.0 if args.time_limit is None else max(0.5, min(5.0, args.time_limit / 2))
         result.estimate = estimate_count(mesh, seq, library, result, store, seed=args.seed, seconds=seconds)
+        if sink is not None and small and result.cut_level < len(seq.steps) - 1:  # nothing at the last level yet
+            sample = _draw_sample(args, mesh, seq, library, sample, SAMPLE, seconds)
+    if sample is not None:
+        sample.close()
+        args.sample_count = sample.count
     if sink is None:
         _print_results(args, result)
     else:
@@ -118,6 +130,20 @@ def _enumerate(args, mesh, seq, library, sink) -> int:
         print(_stop_message(args, result), file=sys.stderr)
         return STOPPED
     return 0
+
+
+def _draw_sample(args, mesh, seq, library, folder, n, seconds):
+    """Random results into DIR/sample/ (first results on disk within seconds; kept as the sample)."""
+    from pathlib import Path
+
+    from topofind.engine.enumeration import sample_sequence
+    from topofind.engine.store import SampleFolder
+
+    folder = folder or SampleFolder(Path(args.output) / "sample")
+    seed = args.seed + folder.count  # a second draw goes on with other random choices
+    for result, m in sample_sequence(mesh, seq, library, n, seed=seed, time_limit=seconds):
+        folder.add(result, m)
+    return folder
 
 
 def _print_results(args, result) -> None:
@@ -147,6 +173,8 @@ def _stop_message(args, result) -> str:
         text += f"; estimated whole count {est['count']:g} +- {est['spread']:g} (Knuth, {est['probes']} probes)"
     elif est is not None:
         text += "; no estimate (no probe finished in time)"
+    if getattr(args, "sample_count", None):
+        text += f"; a random sample of {args.sample_count} results is in {args.output}/sample"
     if args.output:
         text += f"; continue with --resume -o {args.output}"
     return text
