@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 
 import pytest
-
 from topofind.engine import apply_batch
 from topofind.engine.enumeration import MemorySink, enumerate_sequence, estimate_count, sample_sequence
 from topofind.engine.examples import grid, topology_0
