@@ -222,12 +222,13 @@ def _refuse_unwritable(out: Output, path: str) -> None:
     folder = os.path.abspath(start)
     while not os.path.exists(folder):  # missing folders are made when the output is written
         folder = os.path.dirname(folder)
+    what = "output folder" if out.kind == "folder" else "output"
     if not os.path.isdir(folder):
-        raise InputError(f"{out.option} {path}: {folder} is not a folder")
+        raise InputError(f"{out.option} {path}: cannot make the {what} there: {folder} is not a folder")
     try:  # a probe, not os.access: it sees read-only mounts, /proc and root's permissions alike
         fd, probe = tempfile.mkstemp(prefix=".topofind-probe-", dir=folder)
     except OSError as exc:
-        raise InputError(f"{out.option} {path}: cannot write in {folder}: {exc.strerror or exc}") from None
+        raise InputError(f"{out.option} {path}: cannot write the {what} in {folder}: {exc.strerror or exc}") from None
     os.close(fd)
     os.unlink(probe)
 
