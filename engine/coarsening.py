@@ -78,9 +78,9 @@ class _Dense:
         self.n_faces = len(sizes)
         self.sizes = sizes
         # one outgoing half-edge per vertex, and valences (distinct neighbours)
-        und = np.unique(np.sort(np.stack([tail, head], 1), axis=1), axis=0)
-        self.valence = np.bincount(und.ravel(), minlength=n_vertices)
         boundary_he = self.twin < 0
+        # distinct neighbours: the half-edges leaving v, plus the boundary half-edges reaching it
+        self.valence = np.bincount(tail, minlength=n_vertices) + np.bincount(head[boundary_he], minlength=n_vertices)
         self.boundary = np.zeros(n_vertices, bool)
         self.boundary[tail[boundary_he]] = True
         self.boundary[head[boundary_he]] = True
@@ -136,10 +136,12 @@ def coarsen_faces(vertices, quads, triangles=(), triangle_pole=()) -> QuadMesh:
     return _build(d, vertices, cut, poles, triangle_pole, len(quads))
 
 
-def _singular(d: _Dense, v: int, poles) -> bool:
-    if v in poles:
-        return True
-    return d.valence[v] != (3 if d.boundary[v] else 4)
+def _singular_mask(d: _Dense, poles) -> np.ndarray:
+    """Singular dense vertices: interior valence not 4, boundary valence not 3, and the poles."""
+    mask = d.valence != np.where(d.boundary, 3, 4)
+    if poles:
+        mask[np.fromiter(poles, np.int64)] = True
+    return mask & d.used
 
 
 def _opposite(d: _Dense, h: int) -> int:
@@ -171,7 +173,7 @@ def _trace(d: _Dense, h: int, stop, cut: np.ndarray) -> None:
 def _decomposition(d: _Dense, poles) -> np.ndarray:
     n_he = len(d.tail)
     cut = d.twin < 0  # every boundary half-edge
-    singular = np.array([_singular(d, v, poles) for v in range(d.n)]) & d.used
+    singular = _singular_mask(d, poles)
     stop = lambda v: singular[v]  # noqa: E731
     # chains leave every singular vertex along every edge that is not a boundary edge
     for h in np.nonzero(singular[d.tail])[0]:
@@ -257,7 +259,7 @@ def _build(d: _Dense, vertices, cut, poles, triangle_pole, n_quads) -> QuadMesh:
     cut_und = cut & ((d.twin < 0) | (np.arange(len(cut)) < np.maximum(d.twin, 0)) | (d.twin < 0))
     ends = np.concatenate([d.tail[cut_und], d.head[cut_und]])
     degree = np.bincount(ends, minlength=d.n)
-    singular = np.array([_singular(d, v, poles) for v in range(d.n)]) & d.used
+    singular = _singular_mask(d, poles)
     corner = (degree > 0) & ((degree != 2) | singular)
     # each patch's boundary: its cut half-edges form loops; walk the one through its first corner
     patch_he: dict[int, list[int]] = {}
@@ -297,9 +299,10 @@ def _build(d: _Dense, vertices, cut, poles, triangle_pole, n_quads) -> QuadMesh:
                 cycle.append(v)
             if steps > len(d.tail):  # pragma: no cover
                 raise CoarseningError("a patch boundary does not close")
-        patch_poles = [c for c in cycle if c in poles]
         faces_in = np.nonzero(label == p)[0]
-        has_tri = bool(np.any(faces_in >= n_quads))
+        tri = faces_in[faces_in >= n_quads] - n_quads
+        has_tri = len(tri) > 0
+        patch_poles = [c for c in cycle if c in set(int(x) for x in np.unique(triangle_pole[tri]))] if has_tri else []
         if len(cycle) == 4 and not has_tri:
             f = coarse.add_face(cycle)
         elif len(cycle) == 3 and has_tri and len(patch_poles) == 1:

@@ -94,11 +94,63 @@ def strip_graph(mesh: QuadMesh, strips: list[Strip] | None = None) -> dict[int, 
     return adj
 
 
+def _strip_pairs(mesh: QuadMesh):
+    """(number of strips, per face the pair of its strips), strips numbered as `collect_strips`
+    lists them (by their smallest edge), computed with one connected-components pass."""
+    import numpy as np
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    from .mesh import MeshError
+
+    edge_id: dict[tuple[int, int], int] = {}
+    for u, v in mesh.edges():
+        edge_id[(u, v)] = len(edge_id)
+
+    def eid(a, b):
+        return edge_id[(a, b) if a < b else (b, a)]
+
+    rows, cols, pairs = [], [], []
+    for f, c in mesh.face.items():
+        pole = mesh.face_pole.get(f)
+        if pole is None:
+            if len(c) != 4:
+                raise MeshError(f"face {f} has {len(c)} vertices: strips need quads and pseudo-quads")
+            e = [eid(c[0], c[1]), eid(c[1], c[2]), eid(c[2], c[3]), eid(c[3], c[0])]
+            rows += [e[0], e[1]]
+            cols += [e[2], e[3]]
+            pairs.append((e[0], e[1]))
+        else:
+            k = c.index(pole)
+            x, y = c[(k + 1) % 3], c[(k + 2) % 3]
+            px, xy, yp = eid(pole, x), eid(x, y), eid(y, pole)
+            rows.append(px)
+            cols.append(yp)
+            pairs.append((px, xy))
+    n = len(edge_id)
+    graph = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
+    k, label = connected_components(graph, directed=False)
+    first = np.full(k, n, np.int64)  # edge ids follow mesh.edges() order: the smallest edge of each strip
+    np.minimum.at(first, label, np.arange(n))
+    rank = np.empty(k, np.int64)
+    rank[np.argsort(first)] = np.arange(k)
+    p = np.asarray(pairs, np.int64).reshape(-1, 2)
+    return k, rank[label[p]]
+
+
 def strip_two_colouring(mesh: QuadMesh) -> dict[int, int] | None:
-    """Strip index -> colour 0/1 (crossing strips differ), or None if not two-colourable."""
-    strips = collect_strips(mesh)
-    adj = strip_graph(mesh, strips)
-    return _bipartite(range(len(strips)), adj)
+    """Strip index -> colour 0/1 (crossing strips differ), or None if not two-colourable.
+
+    Strip indices follow `collect_strips`. Vectorised: one connected-components pass for the
+    strips, then a breadth-first search on the strip graph.
+    """
+    k, pairs = _strip_pairs(mesh)
+    adj: dict[int, list[int]] = {}
+    for a, b in {(int(a), int(b)) for a, b in pairs}:
+        adj.setdefault(a, []).append(b)
+        if a != b:
+            adj.setdefault(b, []).append(a)
+    return _bipartite(range(k), adj)
 
 
 def polyedges(mesh: QuadMesh) -> list[tuple[int, ...]]:
