@@ -51,7 +51,6 @@ from dataclasses import dataclass
 from topofind.errors import RewriteError
 
 from .mesh import QuadMesh
-from .topology import boundary_loops
 from .validity import vertex_problem
 
 __all__ = ["PolyedgeError", "StripAdditionError", "StripAddition", "check_polyedge", "add_strip"]
@@ -370,7 +369,7 @@ def _plan_all(mesh, seq, occ, pass_of, bands, uturns, sides, pole_ends):
 
 
 def _build(mesh, p, closed, seq, bands, occ, pass_of, plans, pole_ends):
-    euler, n_loops = mesh.euler(), len(boundary_loops(mesh))
+    euler = mesh.euler()
     face_map: dict[int, dict[int, int]] = {}  # face -> {old vertex: copy}
     copy_of: dict[int, dict[int, int]] = {}  # vertex -> {sector class: copy key}
     copies: dict[int, list[int]] = {}
@@ -422,7 +421,7 @@ def _build(mesh, p, closed, seq, bands, occ, pass_of, plans, pole_ends):
     for v, (_, find, cuts, _, crossings) in plans.items():
         for quad in crossings:
             new_faces.append(mesh.add_face([copy_of[v][find(c)] for c in quad]))
-    _check_result(mesh, p, copies, new_faces, euler, n_loops)
+    _check_result(mesh, p, copies, new_faces, euler)
     return StripAddition(tuple(p), closed, tuple(rungs), {v: tuple(k) for v, k in copies.items()}, tuple(new_faces))
 
 
@@ -464,7 +463,10 @@ def _toward(mesh, pos, faces):
     return (pos[0] + 0.25 * (cx / k - pos[0]), pos[1] + 0.25 * (cy / k - pos[1]), pos[2] + 0.25 * (cz / k - pos[2]))
 
 
-def _check_result(mesh, p, copies, new_faces, euler, n_loops):
+def _check_result(mesh, p, copies, new_faces, euler):
+    """Local checks only (O(polyedge)): every touched vertex manifold, chi unchanged. The band is
+    glued all along the cut, so no boundary loop appears or vanishes (the property tests check
+    the boundary count)."""
     touched = set()
     for ks in copies.values():
         touched.update(ks)
@@ -477,8 +479,6 @@ def _check_result(mesh, p, copies, new_faces, euler, n_loops):
             raise StripAdditionError(f"adding a strip along {name} would break the mesh: {problem[1]}")
     if mesh.euler() != euler:
         raise StripAdditionError(f"adding a strip along {name} would change chi from {euler} to {mesh.euler()}")
-    if len(boundary_loops(mesh)) != n_loops:
-        raise StripAdditionError(f"adding a strip along {name} would change the number of boundary loops")
 
 
 def straight_polyedges(mesh: QuadMesh) -> list[tuple[int, ...]]:
