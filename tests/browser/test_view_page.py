@@ -38,6 +38,9 @@ def test_hovering_a_half_edge_shows_its_site_faces_and_strip(open_page, t0_page)
     p.page.hover('#plan-0 polygon.he[data-site="(1,5)"]')
     assert "half-edge (1,5)" in p.page.inner_text("#info")
     assert p.page.locator("#plan-0 polygon.face.in-strip").count() > 0  # the strip is highlighted
+    p.page.hover('#plan-1 polygon.he[data-site="(1,5)"]')  # in the result: its own strip, there only
+    assert p.page.locator("#plan-1 polygon.face.in-strip").count() > 0
+    assert p.page.locator("#plan-0 polygon.face.in-strip").count() == 0
 
 
 def test_clicking_a_site_of_the_chosen_rule_puts_it_in_the_sequence_box(open_page, t0_page):

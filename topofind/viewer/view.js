@@ -69,7 +69,7 @@
         band.splice(2, 2, [pb[0] - nx, pb[1] - ny], [pa[0] - nx, pa[1] - ny]); // grow towards the face centre
       const line = el("polygon", {points: band.map(q => q.map(fmt).join(",")).join(" "), class: "he",
                                   "data-site": `(${u},${v})`, "data-strip": strip === null ? "" : strip}, gHe);
-      const info = {u, v, f, twin, strip, rules: sitesAt[u + "," + v] || []};
+      const info = {u, v, f, twin, strip, rules: sitesAt[u + "," + v] || [], plan: holder.id, scene};
       line.addEventListener("mouseenter", () => showHalfedge(info, false));
       line.addEventListener("click", () => clickHalfedge(info));
     }
@@ -239,7 +239,7 @@
     }
     info.appendChild(rules);
     info.dataset.pinned = pinned ? "1" : "0";
-    highlightStrip(h.strip);
+    highlightStrip(h.strip, h.plan, h.scene);
   }
   function addStep(r) {
     const step = `${r.rule}@(${r.site[0]},${r.site[1]})`;
@@ -252,13 +252,12 @@
     else if (currentRule) document.getElementById("status").textContent = `${currentRule} does not match at (${h.u},${h.v})`;
     showHalfedge(h, true);
   }
-  function highlightStrip(index) {
+  function highlightStrip(index, plan, scene) {
     const want = document.getElementById("show-strips") && document.getElementById("show-strips").checked;
-    const scene = DATA.scenes[0];
-    document.querySelectorAll("#plan-0 polygon.face").forEach(p => p.classList.remove("in-strip"));
-    if (!want || index === null || index === undefined || !scene.strips[index]) return;
+    document.querySelectorAll("polygon.face.in-strip").forEach(p => p.classList.remove("in-strip"));
+    if (!want || index === null || index === undefined || !scene || !scene.strips[index]) return;
     const faces = new Set(scene.strips[index].faces.map(String));
-    document.querySelectorAll("#plan-0 polygon.face").forEach(p => {
+    document.querySelectorAll(`#${plan} polygon.face`).forEach(p => {
       if (faces.has(p.dataset.face)) p.classList.add("in-strip");
     });
   }
