@@ -7,7 +7,8 @@ import re
 from pathlib import Path
 
 from topofind.cli import main
-from topofind.dense import densify, write_dense_json
+from topofind.dense import densify
+from topofind.formats.dense import write_dense_json
 from topofind.engine.examples import topology_0
 
 DATA = Path(__file__).parents[1] / "data"

@@ -33,7 +33,7 @@ def _arrays(path):
     if str(path).lower().endswith(".json"):
         data = load_json(path)
         if isinstance(data, dict) and data.get("format") == "topofind/dense-mesh":
-            from topofind.dense.io import dense_from_dict
+            from topofind.formats.dense import dense_from_dict
 
             d = dense_from_dict(data, source=str(path))
             return d.vertices, d.quads, d.triangles, d.triangle_pole

@@ -138,7 +138,7 @@ def _draw_sample(args, mesh, seq, library, folder, n, seconds):
     from pathlib import Path
 
     from topofind.engine.enumeration import sample_sequence
-    from topofind.engine.store import SampleFolder
+    from topofind.formats.enumeration import SampleFolder
 
     folder = folder or SampleFolder(Path(args.output) / "sample")
     seed = args.seed + folder.count  # a second draw goes on with other random choices

@@ -110,10 +110,10 @@ def _thrust_network(data: dict, stem: Path) -> None:
 
 
 def _stages(design: dict, work: Path) -> None:
-    from topofind.dense import dense_to_dict, write_dense
+    from topofind.formats.dense import dense_to_dict, write_dense
     from topofind.dense.draw import draw_dense
     from topofind.formats import read_mesh, write_mesh
-    from topofind.patterns import pattern_to_dict, write_pattern
+    from topofind.formats.patterns import pattern_to_dict, write_pattern
     from topofind.patterns.draw import draw_pattern
 
     source = resolve_source(design.get("example"), design.get("domain"), design.get("surface"))

@@ -44,11 +44,11 @@ def read_viewable(path: str | os.PathLike):
         data = load_json(path)
         kind = data.get("format") if isinstance(data, dict) else None
         if kind == "topofind/dense-mesh":
-            from topofind.dense.io import dense_from_dict
+            from topofind.formats.dense import dense_from_dict
 
             return dense_from_dict(data, source=os.fspath(path))
         if kind == "topofind/pattern":
-            from topofind.patterns.io import pattern_from_dict
+            from topofind.formats.patterns import pattern_from_dict
 
             return pattern_from_dict(data, source=os.fspath(path))
     return read_mesh(path)
