@@ -91,3 +91,16 @@ def test_view_lifts_the_plan_onto_the_british_museum_roof(capsys, tmp_path):
     assert code == 0
     (scene,), _ = scenes(tmp_path / "v.html")
     assert min(p[2] for p in scene["xyz"]) > 15.0  # on the roof (about 20 m high), not at z = 0
+
+
+def test_a_study_designs_pattern_result_page(capsys, tmp_path):
+    pattern = {"format": "topofind/pattern-result", "vertices": [[0, 0, 1], [1, 0, 1], [1, 1, 2], [0, 1, 2]],
+               "faces": [[0, 1, 2, 3]], "singular": [2], "boundary": [0, 1, 2, 3], "thrust_points": {}}
+    (tmp_path / "pattern.json").write_text(json.dumps(pattern))
+    assert run(capsys, "view", tmp_path / "pattern.json", "-o", tmp_path / "p.html")[0] == 0
+    (scene,), _ = scenes(tmp_path / "p.html")
+    assert scene["kind"] == "pattern" and scene["singular"] == [2] and scene["faces"] == [[0, 1, 2, 3]]
+    pattern["faces"] = [[0, 1, 2, 9]]
+    (tmp_path / "pattern.json").write_text(json.dumps(pattern))
+    code, _, err = run(capsys, "view", tmp_path / "pattern.json", "-o", tmp_path / "q.html")
+    assert code == 2 and "not a readable pattern result" in err and not (tmp_path / "q.html").exists()

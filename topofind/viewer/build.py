@@ -51,7 +51,26 @@ def read_viewable(path: str | os.PathLike):
             from topofind.patterns.io import pattern_from_dict
 
             return pattern_from_dict(data, source=os.fspath(path))
+        if kind == "topofind/pattern-result":  # a study design's relaxed pattern (designs/NAME/)
+            return _pattern_result(data, os.fspath(path))
     return read_mesh(path)
+
+
+def _pattern_result(data: dict, source: str):
+    import numpy as np
+
+    from topofind.patterns.pattern import Pattern
+
+    try:
+        vertices = np.asarray(data["vertices"], float).reshape(-1, 3)
+        faces = [list(map(int, f)) for f in data["faces"]]
+        singular = np.zeros(len(vertices), bool)
+        singular[np.asarray(data.get("singular", []), np.int64)] = True
+        if any(not 0 <= i < len(vertices) for f in faces for i in f) or not np.isfinite(vertices).all():
+            raise ValueError("a face names an unknown vertex, or a coordinate is not finite")
+        return Pattern(vertices, faces, vertex_singular=singular, name="pattern-result")
+    except (KeyError, TypeError, ValueError, IndexError) as exc:
+        raise InputError(f"{source}: not a readable pattern result ({exc})") from None
 
 
 def build_view(mesh, library=None, surface=None, sequence: str | None = None) -> View:
