@@ -20,14 +20,13 @@ import tempfile
 import time
 from pathlib import Path
 
+from _timing import best_of  # noqa: E402 - bench/ is the script's folder
+
 from topofind.dense import densify
 from topofind.engine.library import builtin_library
-from topofind.examples.british_museum import british_museum_surface
+from topofind.examples.british_museum import british_museum_domain, british_museum_surface
 from topofind.geometry.decomposition import decompose
-from topofind.examples.british_museum import british_museum_domain
 from topofind.viewer import build_view, write_view
-
-from _timing import best_of  # noqa: E402 - bench/ is the script's folder
 
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
          "--disable-component-update", "--disable-sync", "--no-first-run"]

@@ -5,10 +5,11 @@ from __future__ import annotations
 
 import pytest
 
-from support import write_study
 from topofind.exploration.executors import SerialExecutor
 from topofind.exploration.run import explore
 from topofind.viewer.report import write_interactive_report
+
+from support import write_study
 
 
 @pytest.fixture(scope="module")

@@ -83,8 +83,6 @@ def test_a_dense_mesh_page(capsys, tmp_path):
 
 
 def test_view_lifts_the_plan_onto_the_british_museum_roof(capsys, tmp_path):
-    from topofind.cli.decompose import run as _  # noqa: F401  (the decompose command exists)
-
     code, _, _ = run(capsys, "decompose", "--example", "british-museum", "-o", tmp_path / "bm.json")
     assert code == 0
     code, _, _ = run(capsys, "view", tmp_path / "bm.json", "--example", "british-museum", "-o", tmp_path / "v.html")

@@ -7,11 +7,12 @@ import re
 
 import pytest
 
-from support import write_study
 from topofind.errors import InputError
 from topofind.exploration.executors import SerialExecutor
 from topofind.exploration.run import explore
 from topofind.viewer.report import REPORT_NAME, SIZE_BUDGET, read_table_csv, write_interactive_report
+
+from support import write_study
 
 
 @pytest.fixture(scope="module")
