@@ -14,6 +14,9 @@ nav:
   - File formats: formats.md
   - Domains and surfaces: domain-format.md
   - Architecture: architecture.md
+  - Algorithms: algorithms.md
+  - Structural methods: structural.md
+  - The British Museum example: british-museum.md
   - API reference:
       - topofind.engine: api/engine.md
       - topofind.grammar: api/grammar.md
