@@ -84,11 +84,22 @@ def test_a_dense_mesh_page(capsys, tmp_path):
 
 
 def test_view_lifts_the_plan_onto_the_british_museum_roof(capsys, tmp_path):
-    from topofind.cli.decompose import run as _  # noqa: F401  (the decompose command exists)
-
     code, _, _ = run(capsys, "decompose", "--example", "british-museum", "-o", tmp_path / "bm.json")
     assert code == 0
     code, _, _ = run(capsys, "view", tmp_path / "bm.json", "--example", "british-museum", "-o", tmp_path / "v.html")
     assert code == 0
     (scene,), _ = scenes(tmp_path / "v.html")
     assert min(p[2] for p in scene["xyz"]) > 15.0  # on the roof (about 20 m high), not at z = 0
+
+
+def test_a_study_designs_pattern_result_page(capsys, tmp_path):
+    pattern = {"format": "topofind/pattern-result", "vertices": [[0, 0, 1], [1, 0, 1], [1, 1, 2], [0, 1, 2]],
+               "faces": [[0, 1, 2, 3]], "singular": [2], "boundary": [0, 1, 2, 3], "thrust_points": {}}
+    (tmp_path / "pattern.json").write_text(json.dumps(pattern))
+    assert run(capsys, "view", tmp_path / "pattern.json", "-o", tmp_path / "p.html")[0] == 0
+    (scene,), _ = scenes(tmp_path / "p.html")
+    assert scene["kind"] == "pattern" and scene["singular"] == [2] and scene["faces"] == [[0, 1, 2, 3]]
+    pattern["faces"] = [[0, 1, 2, 9]]
+    (tmp_path / "pattern.json").write_text(json.dumps(pattern))
+    code, _, err = run(capsys, "view", tmp_path / "pattern.json", "-o", tmp_path / "q.html")
+    assert code == 2 and "not a readable pattern result" in err and not (tmp_path / "q.html").exists()
