@@ -194,6 +194,9 @@ def bench_long(limit: float, workers: int) -> None:
     out = tmp / "run"
     first = {}
     t0 = time.perf_counter()
+    parse_sequence(seq)  # lark builds the sequence grammar once per process: not the enumeration's time
+    print(f"   (building the sequence parser, once per process: {time.perf_counter() - t0:.1f} s)")
+    t0 = time.perf_counter()
 
     def watch():
         while "t" not in first and time.perf_counter() - t0 < 3 * limit + 60:

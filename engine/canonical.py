@@ -187,11 +187,10 @@ DENSE_LIMIT = 600
 
 @lru_cache(maxsize=None)
 def _available(module: str) -> bool:
-    try:
-        __import__(module)
-    except ImportError:
-        return False
-    return True
+    """Whether a module is installed, without importing it (igraph takes seconds to import)."""
+    from importlib.util import find_spec
+
+    return find_spec(module) is not None
 
 
 def default_backend(nodes: int = 0) -> str:

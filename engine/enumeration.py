@@ -35,10 +35,11 @@ import math
 import random
 import time
 from dataclasses import dataclass, field
-from typing import Callable, Iterable, Iterator
+from typing import Callable, Iterator
 
-from topofind.errors import InputError, RuleRefused
 from topofind.grammar.sequence import Batch, Sequence
+
+from topofind.errors import RuleRefused
 
 from .apply import apply_batch
 from .canonical import canonical_form, certificate
@@ -429,6 +430,10 @@ def estimate_count(mesh: QuadMesh, sequence: str | Sequence, library, enumeratio
     the numbers of classes met. Their mean estimates the number of successful paths; times the
     fraction of distinct results among the successes of the cut level, the number of distinct
     results. The spread is the standard error of the mean, scaled the same way.
+
+    The estimate runs high: repeats among the results of the levels after the cut are not seen
+    (``G-G-G`` from topology 0, cut in its second level, is estimated at 28,000-34,000 for an
+    exact 19,966), and the spread understates the uncertainty of deep trees.
     """
     from .runner import resolve_sequence
 

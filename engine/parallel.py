@@ -22,7 +22,6 @@ Examples
 from __future__ import annotations
 
 import itertools
-import time
 from collections import deque
 
 __all__ = ["run_level_parallel", "explore_task"]

@@ -8,7 +8,6 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from strategies import edited_meshes
-
 from topofind.engine import apply_rule
 from topofind.engine.canonical import BACKENDS, canonical_form, certificate
 from topofind.engine.examples import annulus, grid, topology_0
@@ -16,6 +15,7 @@ from topofind.engine.isomorphism import canonical_hash, is_isomorphic
 from topofind.engine.library import builtin_library
 from topofind.engine.mesh import QuadMesh
 from topofind.engine.symmetry import acts_on_strip, site_classes, site_orbits
+
 from topofind.errors import RuleRefused
 
 LIBRARY = builtin_library()

@@ -5,13 +5,13 @@ from __future__ import annotations
 import json
 
 import pytest
-
 from topofind.engine import apply_batch
 from topofind.engine.enumeration import MemorySink, enumerate_sequence, estimate_count, sample_sequence
 from topofind.engine.examples import grid, topology_0
 from topofind.engine.isomorphism import TopologySet
 from topofind.engine.library import builtin_library
 from topofind.engine.store import FolderSink
+
 from topofind.errors import InputError, RuleRefused
 from topofind.exploration.executors import SerialExecutor
 

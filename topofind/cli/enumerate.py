@@ -181,9 +181,9 @@ def _stop_message(args, result) -> str:
 
 
 def _sample(args, mesh, seq, library, sink) -> int:
-    from topofind.engine.enumeration import MemorySink, enumerate_sequence, sample_sequence
-
     import time
+
+    from topofind.engine.enumeration import MemorySink, enumerate_sequence, sample_sequence
 
     start = time.monotonic()
     drawn = []
