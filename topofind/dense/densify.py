@@ -309,6 +309,7 @@ def densify(
     curved: bool = False,
     use_surface: bool = True,
     max_faces: int = MAX_FACES,
+    curves=None,
 ) -> DenseMesh:
     """Subdivide every coarse face into a Coons lattice of its strips' densities.
 
@@ -325,6 +326,10 @@ def densify(
         Use the vertices' ``surface_xyz`` when every vertex has one, else ``xyz``.
     max_faces : int
         Refuse densities giving more dense faces than this.
+    curves : list of `topofind.geometry.curves.CurveLoop`, optional
+        The true boundary curves, in the plan of the positions: the dense vertices of every coarse
+        boundary edge are put on the nearest one (exact closest point in (x, y)) before the
+        faces are filled, so the boundary of the dense mesh is on the curves, not on chords.
 
     Returns
     -------
@@ -395,6 +400,10 @@ def densify(
         poly = polys.get((u, v))
         n_curved += poly is not None
         X[ids] = _edge_points(pos[u], pos[v], poly, n)
+        if curves and len(ids) and mesh.is_boundary_edge(u, v):
+            from topofind.geometry.curves import closest_on_loops
+
+            X[ids, :2] = closest_on_loops(X[ids, :2], curves)
         chain = np.concatenate([[vid[u]], ids, [vid[v]]])
         edge_map[(u, v)] = chain
         edge_map[(v, u)] = chain[::-1].copy()

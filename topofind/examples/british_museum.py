@@ -19,13 +19,28 @@ BM_C = 46.025  # north edge
 BM_D = 51.125  # south edge (y = -d)
 
 
-def british_museum_domain(n_circle: int = 360) -> Domain:
-    """The Great Court: rectangle x in [-b, b], y in [-d, c], minus the Reading Room circle."""
-    outer = [[-BM_B, -BM_D], [BM_B, -BM_D], [BM_B, BM_C], [-BM_B, BM_C]]
-    t = 2 * np.pi * np.arange(n_circle) / n_circle
-    hole = np.column_stack([BM_A * np.cos(t), BM_A * np.sin(t)])
+def british_museum_domain(n_circle: int = 360, exact: bool = True) -> Domain:
+    """The Great Court: rectangle x in [-b, b], y in [-d, c], minus the Reading Room circle.
+
+    With ``exact`` (the default) the loops are the true rectangle (four segments) and the true
+    circle (its polygon of ``n_circle`` vertices on it); without, they are the two polygons.
+
+    >>> d = british_museum_domain()
+    >>> import numpy as np
+    >>> float(d.boundary_curves()[1].distance(np.array([[BM_A * np.cos(0.3), BM_A * np.sin(0.3)]]))[0]) < 1e-12
+    True
+    """
+    corners = [[-BM_B, -BM_D], [BM_B, -BM_D], [BM_B, BM_C], [-BM_B, BM_C]]
+    if exact:
+        outer = [{"type": "line", "points": [corners[i], corners[(i + 1) % 4]]} for i in range(4)]
+        hole = {"type": "circle", "center": [0.0, 0.0], "radius": BM_A}
+        if n_circle != 360:
+            hole["vertices"] = int(n_circle)
+    else:
+        t = 2 * np.pi * np.arange(n_circle) / n_circle
+        outer, hole = corners, np.column_stack([BM_A * np.cos(t), BM_A * np.sin(t)]).tolist()
     return Domain.from_dict(
-        {"name": "british-museum", "units": "m", "outer": outer, "holes": [hole.tolist()]},
+        {"name": "british-museum", "units": "m", "outer": outer, "holes": [hole]},
         source="british-museum",
     )
 

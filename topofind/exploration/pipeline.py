@@ -71,7 +71,7 @@ def surface_and_curves(source: dict):
     if source.get("example") == "british-museum":
         from topofind.examples.british_museum import british_museum_domain, british_museum_surface
 
-        return british_museum_surface(), [np.asarray(loop, float) for loop in british_museum_domain().loops()]
+        return british_museum_surface(), british_museum_domain().boundary_curves()
     surface = curves = None
     if source.get("surface"):
         from topofind.geometry.surfaces import load_surface
@@ -80,9 +80,9 @@ def surface_and_curves(source: dict):
     if source.get("domain") and getattr(surface, "kind", None) != "nurbs":
         from topofind.geometry.domain import load_domain
 
-        curves = [np.asarray(loop, float) for loop in load_domain(source["domain"]).loops()]
+        curves = load_domain(source["domain"]).boundary_curves()
         if surface is None:  # relaxed in 3-D: the curves too
-            curves = [np.column_stack([c[:, :2], np.zeros(len(c))]) for c in curves]
+            curves = [np.column_stack([np.asarray(c)[:, :2], np.zeros(len(c))]) for c in curves]
     return surface, curves
 
 
@@ -171,11 +171,11 @@ def thrust_point_indices(vertices: np.ndarray, loops: list[np.ndarray], where, o
     return np.unique(candidates[d.argmin(axis=0)]).astype(np.int64)
 
 
-def _relax(vertices, faces, surface, curves, fixed, iterations: int, damping: float):
+def _relax(vertices, faces, surface, curves, fixed, iterations: int, damping: float, fold_guard: bool = True):
     from topofind.relaxation.smoothing import relax
 
     return relax(np.asarray(vertices, float), faces, surface, fixed=fixed, curves=curves,
-                 iterations=iterations, damping=damping).vertices
+                 iterations=iterations, damping=damping, fold_guard=fold_guard).vertices
 
 
 def run_geometry(task: dict) -> dict:
@@ -219,16 +219,26 @@ def run_geometry(task: dict) -> dict:
         from topofind.geometry.remap import fit_boundary
 
         mesh = fit_boundary(mesh, curves)
+    embedding = None
+    if task.get("embedding", "tutte") == "tutte":  # "rules": the paper-era rule-made positions
+        from topofind.geometry.embedding import embed
+
+        mesh, embedding = embed(mesh)
     if surface is not None:
         from topofind.geometry.surfaces import apply_surface
 
         apply_surface(mesh, surface)
     if task.get("density"):  # one subdivision count for every strip
-        dense = densify(mesh, density=int(task["density"]), curved=True)
+        dense = densify(mesh, density=int(task["density"]), curved=True, curves=_exact(curves))
     else:
-        dense = densify(mesh, float(task["target_length"]), curved=True)
+        dense = densify(mesh, float(task["target_length"]), curved=True, curves=_exact(curves))
+    guard = task.get("fold_guard", True)
+    if embedding is not None:  # a Coons patch may still fold next to a curved boundary: untangle it
+        from topofind.geometry.embedding import untangle
+
+        dense.vertices[:, :2], embedding.dense_folds, _ = untangle(dense.vertices, dense.faces, dense.boundary | dense.fixed)
     X = _relax(dense.vertices, dense.faces, surface, curves, np.flatnonzero(dense.fixed),
-               task["relax_iterations"], task["damping"])
+               task["relax_iterations"], task["damping"], guard)
     op = task.get("pattern", "quad")
     if op == "quad":
         faces = dense.faces
@@ -242,10 +252,10 @@ def run_geometry(task: dict) -> dict:
         pattern = apply_operator(op, base)
         faces = pattern.faces.tolist()
         vertex_singular = pattern.vertex_singular
-        X = _relax(pattern.vertices, faces, surface, curves, None, task["relax_iterations"], task["damping"])
+        X = _relax(pattern.vertices, faces, surface, curves, None, task["relax_iterations"], task["damping"], guard)
     fm = fabrication_metrics(X, faces, planarity=task.get("planarity", "segments"))
     loops = _boundary_loops(X, faces)
-    outline = max(curves, key=lambda c: abs(signed_area(c)))[:, :2] if curves else _coarse_outline(mesh)
+    outline = np.asarray(max(curves, key=lambda c: abs(signed_area(np.asarray(c)))))[:, :2] if curves else _coarse_outline(mesh)
     edges = _edges(faces)
     coarse = mesh_to_dict(mesh)
     ckeys = sorted(mesh.vertex)
@@ -268,6 +278,7 @@ def run_geometry(task: dict) -> dict:
         "dense_vertices": int(len(X)), "dense_faces": int(len(faces)), "beams": int(len(edges)),
         "poles": len(mesh.poles()), "singularities": len(drawing["coarse"]["singular"]),
     }
+    counts.update(_quality(X, faces, curves, surface, embedding))
     return {
         "coarse": coarse, "vertices": X, "faces": faces, "edges": edges,
         "metrics": {k: float(getattr(fm, k)) for k in ("C", "S", "L", "L_relative")},
@@ -277,6 +288,25 @@ def run_geometry(task: dict) -> dict:
         "boundary": np.unique(np.concatenate(loops)), "counts": counts, "drawing": drawing,
         "seconds": time.perf_counter() - t0,
     }
+
+
+def _exact(curves):
+    """The true boundary curves, when the domain gives some (else None: densify follows the polylines)."""
+    return curves if curves and any(getattr(c, "exact", False) for c in curves) else None
+
+
+def _quality(X, faces, curves, surface, embedding) -> dict:
+    """The design's quality figures (`topofind.geometry.quality.plan_quality`) and what the
+    embedding of its coarse mesh had to repair."""
+    from topofind.geometry.quality import plan_quality
+
+    height = surface if getattr(surface, "kind", None) == "height" else None
+    q = plan_quality(X, faces, curves=[c for c in curves if np.asarray(c).shape[1] == 2] if curves else None,
+                     surface=height)
+    if embedding is not None:
+        q["coarse_folds"], q["coarse_folds_repaired"] = embedding.folded, embedding.folded_before_repair - embedding.folded
+        q["dense_folds_repaired"] = getattr(embedding, "dense_folds", 0)
+    return q
 
 
 def _inverted_faces(X: np.ndarray, faces) -> int:

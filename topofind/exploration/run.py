@@ -304,7 +304,7 @@ def explore(study: Study, output, executor, *, quick: bool = False, progress=Non
             "start": start_dict, "sequence": d.sequence, "rules_dirs": study.rules_dirs,
             "rules_digest": rules_digest, "source": study.source,
             "target_length": settings["target_length"], "density": settings["density"], "pattern": study.pattern,
-            "relax_iterations": study.relax_iterations,
+            "relax_iterations": study.relax_iterations, "embedding": study.embedding, "fold_guard": study.fold_guard,
             "damping": study.damping, "planarity": study.planarity, "conditions": study.conditions,
             "structure": {"thickness": study.thickness, "deflection_limit": study.deflection_limit,
                           "utilisation": study.utilisation, "D_max": study.D_max},

@@ -53,7 +53,7 @@ SCHEMA: dict[str, dict[str, object]] = {
               "spacing": NUMBER, "rules_dirs": list, "reference": str},
     "densify": {"target_length": NUMBER, "density": int, "quick_target_length": NUMBER},
     "pattern": {"operator": str},
-    "relax": {"iterations": int, "damping": NUMBER},
+    "relax": {"iterations": int, "damping": NUMBER, "embedding": str, "fold_guard": bool},
     "metrics": {"planarity": str, "fabrication": list},
     "structure": {"thickness": NUMBER, "deflection_limit": NUMBER, "utilisation": str, "D_max": NUMBER,
                   "conditions": dict},
@@ -63,6 +63,7 @@ EXAMPLES = ("british-museum",)
 RENUMBER = ("none", "topology-0")
 REFERENCES = ("paper-table-2",)
 PLANARITY = ("segments", "lines")
+EMBEDDING = ("tutte", "rules")  # the coarse mesh re-placed by a convex-combination map, or as the rules left it
 UTILISATION = ("linear", "ec3")
 NAMED_THRUST = ("boundary", "corners", "corners+midpoints")
 DEFAULT_CONDITIONS = {"M1": "boundary", "M2": "corners+midpoints", "M3": "corners"}
@@ -103,6 +104,8 @@ class Study:
     pattern: str = "quad"
     relax_iterations: int = 100
     damping: float = 0.5
+    embedding: str = "tutte"
+    fold_guard: bool = True
     planarity: str = "segments"
     fabrication: list = field(default_factory=lambda: ["C", "S", "L"])
     thickness: float = 0.040
@@ -135,6 +138,7 @@ class Study:
             "renumber": self.renumber, "target_length": self.quick_target_length if quick else self.target_length,
             "density": None if quick else self.density,
             "pattern": self.pattern, "relax_iterations": self.relax_iterations, "damping": self.damping,
+            "embedding": self.embedding, "fold_guard": self.fold_guard,
             "planarity": self.planarity, "thickness": self.thickness, "deflection_limit": self.deflection_limit,
             "utilisation": self.utilisation, "D_max": self.D_max, "conditions": self.conditions,
         }
@@ -273,7 +277,10 @@ def parse_study(text: str, source: str = "<study>", base: Path | None = None) ->
         if not 0 < v <= 1:
             raise errors.at(("relax",), None, "damping", f"[relax] damping must be in (0, 1], got {v!r}")
         kwargs["damping"] = float(v)
-    for (table, key, allowed, name) in (("metrics", "planarity", PLANARITY, "planarity"),
+    if ("relax", "fold_guard") in values:
+        kwargs["fold_guard"] = values[("relax", "fold_guard")]
+    for (table, key, allowed, name) in (("relax", "embedding", EMBEDDING, "embedding"),
+                                         ("metrics", "planarity", PLANARITY, "planarity"),
                                          ("structure", "utilisation", UTILISATION, "utilisation")):
         if (table, key) in values:
             if values[(table, key)] not in allowed:

@@ -67,6 +67,25 @@ class Domain:
     corner_index: list = field(default_factory=list)
     name: str = "domain"
     extra: dict = field(default_factory=dict)
+    loop_curves: list = field(default_factory=list)
+
+    def boundary_curves(self) -> list:
+        """The loops as `topofind.geometry.curves.CurveLoop` (outer first): the true curves where
+        the domain gives them, the polygon itself (``exact`` False) for a polyline loop."""
+        from .curves import CurveLoop, Polyline
+
+        out = []
+        for i, loop in enumerate(self.loops()):
+            c = self.loop_curves[i] if i < len(self.loop_curves) else None
+            if c is None:
+                c = CurveLoop([Polyline(np.vstack([loop, loop[:1]]))], exact=False)
+                c.polygon = np.asarray(loop, float).copy()
+            out.append(c)
+        return out
+
+    def is_exact(self) -> bool:
+        """Whether some loop is given as true curves (arcs, circles, NURBS, segments)."""
+        return any(c is not None for c in self.loop_curves)
 
     # ------------------------------------------------------------------ queries
 
@@ -106,9 +125,10 @@ class Domain:
         return self.diagonal() / 80.0
 
     def to_dict(self) -> dict:
-        out = {"name": self.name, "outer": self.outer.tolist()}
+        curves = self.loop_curves + [None] * (1 + len(self.holes) - len(self.loop_curves))
+        out = {"name": self.name, "outer": curves[0].to_json() if curves[0] is not None else self.outer.tolist()}
         if self.holes:
-            out["holes"] = [h.tolist() for h in self.holes]
+            out["holes"] = [c.to_json() if c is not None else h.tolist() for c, h in zip(curves[1:], self.holes)]
         pts = [None] * (len(self.point_index) + len(self.corner_index))
         for i, p in zip(self.point_index, self.points):
             pts[i] = p.tolist()
@@ -143,14 +163,21 @@ class Domain:
             raise InputError(f"{source}: a domain is a JSON object with an 'outer' loop")
         if "outer" not in data:
             raise InputError(f"{source}: missing 'outer' (the outer boundary loop)")
-        outer = _loop(data["outer"], "outer loop")
+        tolerance = data.get("tolerance")
+        outer, outer_curve = _true_loop(data["outer"], "outer loop", tolerance)
         holes_raw = data.get("holes") or []
         if not isinstance(holes_raw, list):
             raise InputError(f"{source}: 'holes' must be a list of loops")
-        holes = [_loop(h, f"hole {i}") for i, h in enumerate(holes_raw)]
+        parsed = [_true_loop(h, f"hole {i}", tolerance) for i, h in enumerate(holes_raw)]
+        holes = [h for h, _ in parsed]
+        loop_curves = [outer_curve] + [c for _, c in parsed]
         if signed_area(outer) < 0:
             outer = outer[::-1].copy()
-        holes = [h if signed_area(h) < 0 else h[::-1].copy() for h in holes]
+            loop_curves[0] = loop_curves[0] and loop_curves[0].reversed()
+        for i, h in enumerate(holes):
+            if signed_area(h) > 0:
+                holes[i] = h[::-1].copy()
+                loop_curves[i + 1] = loop_curves[i + 1] and loop_curves[i + 1].reversed()
 
         shell = Polygon(outer)
         for i, h in enumerate(holes):
@@ -228,6 +255,7 @@ class Domain:
             corner_index=c_idx,
             name=str(data.get("name", source)),
             extra={k: v for k, v in data.items() if k not in ("outer", "holes", "points", "curves")},
+            loop_curves=loop_curves if any(c is not None for c in loop_curves) else [],
         )
         dom._snap_corners()
         return dom
@@ -321,6 +349,20 @@ def _loop(raw, what: str) -> np.ndarray:
     if abs(signed_area(arr)) <= 1e-12 * scale * scale:
         raise InputError(f"{what}: zero area")
     return arr
+
+
+def _true_loop(raw, what: str, tolerance=None):
+    """A loop of the contract: a list of points (a polygon, no curve), or true curve pieces
+    (`topofind.geometry.curves.parse_loop`, validated, then as their polygon)."""
+    from .curves import is_curve_loop, parse_loop
+
+    if not is_curve_loop(raw):
+        return _loop(raw, what), None
+    if tolerance is not None and (isinstance(tolerance, bool) or not isinstance(tolerance, (int, float))
+                                  or not math.isfinite(tolerance) or tolerance <= 0):
+        raise InputError(f"tolerance: must be a positive length, got {tolerance!r}")
+    curve = parse_loop(raw, what, tolerance)
+    return _loop(curve.polygon.tolist(), what), curve
 
 
 def _polyline(raw, what: str) -> np.ndarray:

@@ -472,7 +472,17 @@ class CurveConstraint:
         k = np.argmin(d2, axis=1)
         rows = np.arange(self.n)
         self.cur = seg[rows, k]
-        return Q[rows, k]
+        out = Q[rows, k]
+        exact = getattr(self, "exact", None)
+        if exact:  # from the polyline onto the true curve: exact closest point, next to it
+            which = getattr(self, "which", None)
+            for ci, c in enumerate(exact):
+                if c is None:
+                    continue
+                sel = which == ci
+                if sel.any():
+                    out[sel, :2] = c.closest(out[sel, :2])
+        return out
 
     @classmethod
     def from_loops(cls, loops, P0: np.ndarray, fixed: np.ndarray, window: int = 3) -> "CurveConstraint":
@@ -583,4 +593,5 @@ class CurveConstraint:
         out = cls(A, B, cat(idx), cat(lo), cat(hi), cat(cyc), cat(cur), window)
         out.curves = polys
         out.closed = flags
+        out.which = np.searchsorted(offs, out.lo, side="right") - 1  # the curve of each vertex
         return out

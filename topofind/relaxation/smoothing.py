@@ -46,7 +46,7 @@ from topofind.errors import InputError
 from .constraints import CurveConstraint, _turning_points, detect_corners, make_space
 from .mesh import PolyMesh
 
-__all__ = ["relax", "RelaxResult", "RelaxationError", "AreaSmoother", "CentroidSmoother"]
+__all__ = ["relax", "RelaxResult", "RelaxationError", "AreaSmoother", "CentroidSmoother", "FoldGuard"]
 
 
 class RelaxationError(ComputationError):
@@ -62,7 +62,9 @@ class RelaxResult:
     vertices : (n, 3) relaxed positions
     parameters : (n, d) constraint-space coordinates ((x, y) plan, (u, v), or xyz)
     iterations : int, iterations run
-    stop_reason : "tolerance" or "iterations"
+    stop_reason : "tolerance" or "iterations", followed by "; fold guard held back N vertex moves
+        in K iterations" when the fold guard had to hold back
+    held_back : int, vertex moves the fold guard refused (0: it never had to)
     max_move : float, largest vertex displacement of the last iteration
     history : (iterations,) largest displacement of every iteration
     fixed, boundary, surface : index arrays of the three constraint classes
@@ -80,6 +82,7 @@ class RelaxResult:
     surface: np.ndarray
     seconds: float = 0.0
     curve: CurveConstraint | None = field(default=None, repr=False)
+    held_back: int = 0
 
     def summary(self) -> dict:
         return {
@@ -90,6 +93,7 @@ class RelaxResult:
             "boundary": int(len(self.boundary)),
             "surface": int(len(self.surface)),
             "seconds": round(float(self.seconds), 4),
+            "held_back": int(self.held_back),
         }
 
 
@@ -271,6 +275,87 @@ class CentroidSmoother(_Smoother):
         return np.stack([Mj @ XT[c] for c in range(3)])
 
 
+class FoldGuard:
+    """Keeps the plan embedding: a face of positive signed area (in the constraint plane: plan
+    (x, y), or (u, v)) never turns non-positive.
+
+    `hold_back` is the step-size control: after an iteration, the vertices of every face it would
+    invert go back to where they were (a zero step for them), until no face is inverted; a face
+    inverted from the start is left to the smoothing (it may come right) and guarded from then on.
+
+    >>> from topofind.relaxation.mesh import PolyMesh
+    >>> m = PolyMesh.grid(2, 2)
+    >>> g = FoldGuard(m, m.vertices[:, :2].T)
+    >>> Y = m.vertices[:, :2].T.copy(); Y[:, 4] = (2.5, 2.5)     # the centre thrown outside
+    >>> held = g.hold_back(Y, m.vertices[:, :2].T)
+    >>> held, Y[:, 4].tolist()
+    (1, [0.5, 0.5])
+    """
+
+    def __init__(self, mesh: PolyMesh, PT: np.ndarray) -> None:
+        self.groups = [(idx, [np.ascontiguousarray(mesh.faces[idx, i]) for i in range(int(mesh.face_sizes[idx[0]]))])
+                       for idx in mesh.size_groups()]
+        self.m = mesh.n_faces
+        area = self.areas(PT)
+        self.sign = 1.0 if area.sum() >= 0 else -1.0
+        self.sound = self.sign * area > 0
+
+    def areas(self, PT: np.ndarray) -> np.ndarray:
+        """Twice the signed areas of the faces, from the first two rows of ``PT`` (d, n)."""
+        x, y = PT[0], PT[1]
+        out = np.empty(self.m)
+        for idx, cols in self.groups:
+            if len(cols) == 4:  # the cross product of the diagonals
+                out[idx] = (x[cols[2]] - x[cols[0]]) * (y[cols[3]] - y[cols[1]]) - \
+                           (x[cols[3]] - x[cols[1]]) * (y[cols[2]] - y[cols[0]])
+            else:
+                a = np.zeros(len(idx))
+                for i in range(len(cols)):
+                    j = cols[(i + 1) % len(cols)]
+                    a += x[cols[i]] * y[j] - x[j] * y[cols[i]]
+                out[idx] = a
+        return out
+
+    def folded(self, PT: np.ndarray) -> np.ndarray:
+        """Sound faces that ``PT`` inverts (indices); newly sound faces join the guarded ones."""
+        positive = self.sign * self.areas(PT) > 0
+        bad = np.flatnonzero(self.sound & ~positive)
+        self.sound |= positive
+        return bad
+
+    def hold_back(self, PT: np.ndarray, PT_prev: np.ndarray, XT=None, XT_prev=None, rounds: int = 50) -> int:
+        """Put back (in place) the vertices of faces ``PT`` would invert; returns how many."""
+        held = np.zeros(PT.shape[1], bool)
+        for _ in range(rounds):
+            bad = self.folded(PT)
+            if not len(bad):
+                break
+            verts = np.unique(np.concatenate([_face_vertices(*item) for item in _by_group(self.groups, bad)]))
+            held[verts[(PT[:, verts] != PT_prev[:, verts]).any(axis=0)]] = True
+            PT[:, verts] = PT_prev[:, verts]
+            if XT is not None:
+                XT[:, verts] = XT_prev[:, verts]
+        else:  # still folding: the whole step is refused
+            PT[:] = PT_prev
+            if XT is not None:
+                XT[:] = XT_prev
+            held[:] = True
+        return int(held.sum())
+
+
+def _by_group(groups, faces: np.ndarray):
+    """The positions, within each size group, of the faces ``faces``."""
+    out = []
+    for idx, cols in groups:
+        pos = np.flatnonzero(np.isin(idx, faces))
+        out.append((cols, pos))
+    return out
+
+
+def _face_vertices(cols, pos) -> np.ndarray:
+    return np.concatenate([c[pos] for c in cols]) if len(pos) else np.zeros(0, np.int64)
+
+
 def _check_int(name, value, minimum=1):
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
         raise InputError(f"{name} must be an integer, got {value!r}")
@@ -316,6 +401,7 @@ def relax(
     damping: float = 0.5,
     callback=None,
     threads: int | None = None,
+    fold_guard: bool = True,
 ) -> RelaxResult:
     """Relax a mesh on a surface with the paper's constraints (grammar.md §6).
 
@@ -356,6 +442,9 @@ def relax(
         Called after every iteration with its number and the positions (n, 3) (a view).
     threads : int, optional
         Worker threads for meshes of 20,000 vertices or more (default: CPU count, at most 8).
+    fold_guard : bool
+        Keep the plan embedding (`FoldGuard`): a step that would invert a face is held back for
+        that face's vertices; the stop reason then says how often. False: the paper-era smoothing.
 
     Returns
     -------
@@ -431,6 +520,9 @@ def relax(
             fixed_mask[detect_corners(XT.T, loops, corner_angle)] = True
             curve = CurveConstraint.from_loops(loops, P, fixed_mask)
         else:
+            # true curves (`topofind.geometry.curves.CurveLoop`): slide on their polygon, then
+            # onto the curve itself by exact closest point
+            exact = [c if getattr(c, "exact", False) and hasattr(c, "closest") else None for c in curves]
             curves = [np.asarray(c, float) for c in curves]
             bidx = np.flatnonzero(bmask)
             pinned = []
@@ -448,6 +540,8 @@ def relax(
             be = mesh.boundary_edges()
             elen = float(np.linalg.norm(P[be[:, 0]] - P[be[:, 1]], axis=1).max()) if len(be) else None
             curve = CurveConstraint.from_curves(curves, loops, P, fixed_mask, closed=closed, edge_length=elen)
+            if any(c is not None for c in exact) and dim == 2:
+                curve.exact = exact
             if pinned:
                 pinned = np.asarray(pinned)
                 PT[:, pinned] = P[pinned].T
@@ -494,10 +588,14 @@ def relax(
         XT[:, lo:hi] = Xn
         return Q, d2
 
+    guard = FoldGuard(mesh, PT if dim == 2 else XT) if fold_guard and mesh.n_faces else None
+    held_moves = held_iterations = 0
     t0 = time.perf_counter()
     k = 0
     move = 0.0
     for k in range(1, iterations + 1):
+        if guard is not None:
+            XT_prev, PT_prev = XT.copy(), PT.copy()
         smoother.prepare(XT)
         _run(pool, [lambda lo=lo, hi=hi: step_a(lo, hi) for lo, hi in smoother.vranges])
         YT[:, fixed_idx] = XT_fixed
@@ -523,6 +621,11 @@ def relax(
             )
         XT[:, fixed_idx] = XT_fixed
         PT[:, fixed_idx] = PT_fixed
+        if guard is not None:
+            held = guard.hold_back(PT, PT_prev, XT, XT_prev) if dim == 2 else guard.hold_back(XT, XT_prev, PT, PT_prev)
+            if held:
+                held_moves += held
+                held_iterations += 1
         history[k - 1] = move
         if callback is not None:
             callback(k, XT.T)
@@ -530,6 +633,8 @@ def relax(
             stop = "tolerance"
             break
     seconds = time.perf_counter() - t0
+    if held_iterations:
+        stop = f"{stop}; fold guard held back {held_moves} vertex moves in {held_iterations} iterations"
     return RelaxResult(
         vertices=np.ascontiguousarray(XT.T),
         parameters=np.ascontiguousarray(PT.T),
@@ -542,4 +647,5 @@ def relax(
         surface=on_surface,
         seconds=seconds,
         curve=curve,
+        held_back=held_moves,
     )
