@@ -13,11 +13,15 @@ keeps their shape where it is sound), or ``"uniform"`` (Tutte 1963). Both are po
 Guarantee: when the mesh has a single boundary loop pinned on a convex curve in order, every
 interior vertex is a strict convex combination, and the graph is 3-connected, Tutte's theorem
 (Floater's for any positive weights) says the map is an embedding: no face folds. With holes, or a
-non-convex outer loop, the pinned holes may still fold faces next to them. They are detected (a
-face of non-positive signed area in plan) and repaired: the folded region (the faces' vertices and
-one ring around) is re-solved with uniform weights, then with mean-value weights taken on the
-current positions, up to `REPAIR_ROUNDS` times. What is left is counted in the `Embedding`
-report, never hidden.
+non-convex outer loop, the pinned holes may still fold faces next to them. They are detected
+(`folded_faces`: a non-positive signed area in plan, or a quad crossing itself) and repaired: the
+folded region (the faces' vertices and one ring around) is re-solved with uniform weights, then
+with mean-value weights taken on the current positions, up to `REPAIR_ROUNDS` times, then
+untangled by optimisation (`untangle`). What is left is counted in the `Embedding` report,
+never hidden.
+
+Mean-value weights have linear precision: a vertex lying inside the polygon of its neighbours is
+reproduced where the rules put it, so the map moves what is tangled and little else.
 
 Examples
 --------
@@ -45,7 +49,7 @@ import scipy.sparse.linalg as spla
 
 from topofind.errors import InputError
 
-__all__ = ["embed", "embed_positions", "untangle", "Embedding", "plan_folds", "face_signed_areas", "WEIGHTS", "REPAIR_ROUNDS"]
+__all__ = ["embed", "embed_positions", "untangle", "folded_faces", "Embedding", "plan_folds", "face_signed_areas", "WEIGHTS", "REPAIR_ROUNDS"]
 
 WEIGHTS = ("mean-value", "uniform")
 REPAIR_ROUNDS = 8
@@ -57,7 +61,7 @@ class Embedding:
 
     Attributes
     ----------
-    folded : faces of non-positive signed area in plan after the repair (0 on success)
+    folded : faces folded in plan after the repair (`folded_faces`; 0 on success)
     folded_before_repair : the same straight after the convex-combination solve
     repair_rounds : re-solves of folded regions
     min_area : the smallest signed face area in plan after the repair
@@ -90,6 +94,29 @@ def face_signed_areas(XY: np.ndarray, faces) -> np.ndarray:
     x, y = XY[Fi, 0], XY[Fi, 1]
     xn, yn = XY[nxt, 0], XY[nxt, 1]
     return 0.5 * np.where(valid, x * yn - xn * y, 0.0).sum(axis=1)
+
+
+def folded_faces(XY: np.ndarray, faces, sign: float = 1.0) -> np.ndarray:
+    """Mask of the faces folded in plan: a non-positive signed area, or a quad crossing itself (a
+    bow-tie, whose area may still be positive): a quad (a, b, c, d) is sound when one of its
+    diagonals splits it into two positive triangles (corners b and d, or a and c, positive).
+
+    >>> XY = np.array([[0, 0], [1, 0], [1, 1], [0, 1], [2, 0.5]], float)
+    >>> folded_faces(XY, [[0, 1, 2, 3], [0, 4, 3, 2], [0, 3, 2, 1]]).tolist()   # sound, bow-tie, inverted
+    [False, True, True]
+    """
+    XY = np.asarray(XY, float)
+    F = _padded(faces)
+    bad = sign * face_signed_areas(XY, F) <= 0
+    quads = np.flatnonzero((F >= 0).sum(axis=1) == 4)
+    if len(quads):
+        P = XY[F[quads, :4]]  # (q, 4, 2)
+        e_in = P - np.roll(P, 1, axis=1)
+        e_out = np.roll(P, -1, axis=1) - P
+        corner = sign * (e_in[..., 0] * e_out[..., 1] - e_in[..., 1] * e_out[..., 0]) > 0
+        simple = (corner[:, 1] & corner[:, 3]) | (corner[:, 0] & corner[:, 2])
+        bad[quads] |= ~simple
+    return bad
 
 
 def _padded(faces) -> np.ndarray:
@@ -177,8 +204,9 @@ def plan_folds(mesh) -> tuple[int, float]:
     keys = sorted(mesh.vertex)
     index = {k: i for i, k in enumerate(keys)}
     XY = np.array([mesh.xyz(k)[:2] for k in keys], float)
-    area = face_signed_areas(XY, [[index[v] for v in mesh.face[f]] for f in sorted(mesh.face)])
-    return int((area <= 0).sum()), float(area.min()) if len(area) else 0.0
+    faces = [[index[v] for v in mesh.face[f]] for f in sorted(mesh.face)]
+    area = face_signed_areas(XY, faces)
+    return int(folded_faces(XY, faces).sum()), float(area.min()) if len(area) else 0.0
 
 
 def embed(mesh, weights: str = "mean-value", pinned=None):
@@ -199,13 +227,17 @@ def embed(mesh, weights: str = "mean-value", pinned=None):
     for k in pinned or ():
         fixed[index[k]] = True
     new = embed_positions(XY, faces, fixed, weights)
-    area = face_signed_areas(new, faces)
-    before = int((area <= 0).sum())
+    folded = folded_faces(new, faces)
+    before = int(folded.sum())
     rounds = 0
-    while (area <= 0).any() and rounds < REPAIR_ROUNDS:
-        new = _repair(new, faces, fixed, area <= 0, "uniform" if rounds % 2 == 0 else "mean-value")
-        area = face_signed_areas(new, faces)
+    while folded.any() and rounds < REPAIR_ROUNDS:
+        new = _repair(new, faces, fixed, folded, "uniform" if rounds % 2 == 0 else "mean-value")
+        folded = folded_faces(new, faces)
         rounds += 1
+    if folded.any():
+        new = _untangle_corners(new, faces, fixed, 1.0)
+        folded = folded_faces(new, faces)
+    area = face_signed_areas(new, faces)
     out = mesh.copy()
     moved = np.flatnonzero(np.linalg.norm(new - XY, axis=1) > 1e-12 * max(1.0, float(np.abs(XY).max())))
     for i in moved:
@@ -218,7 +250,7 @@ def embed(mesh, weights: str = "mean-value", pinned=None):
     out.attributes.pop("edge_polylines_3d", None)
     for k in out.vertex:
         out.vertex[k].pop("surface_xyz", None)
-    report = Embedding(folded=int((area <= 0).sum()), folded_before_repair=before, repair_rounds=rounds,
+    report = Embedding(folded=int(folded.sum()), folded_before_repair=before, repair_rounds=rounds,
                        min_area=float(area.min()) if len(area) else 0.0, moved=int((~fixed).sum()),
                        seconds=time.perf_counter() - t0)
     return out, report
@@ -239,18 +271,17 @@ def untangle(XY, faces, pinned, rounds: int = REPAIR_ROUNDS) -> tuple[np.ndarray
     XY = np.asarray(XY, float)[:, :2].copy()
     F = _padded(faces)
     pinned = np.asarray(pinned, bool)
-    area = face_signed_areas(XY, F)
-    sign = 1.0 if area.sum() >= 0 else -1.0
-    before = int((sign * area <= 0).sum())
-    folded = sign * area <= 0
+    sign = 1.0 if face_signed_areas(XY, F).sum() >= 0 else -1.0
+    folded = folded_faces(XY, F, sign)
+    before = int(folded.sum())
     grow = 1
     while folded.any() and grow <= rounds:
         XY = _repair(XY, F, pinned, folded, "uniform", rings=grow)
-        folded = sign * face_signed_areas(XY, F) <= 0
+        folded = folded_faces(XY, F, sign)
         grow += 1
     if folded.any():  # pinned holes (or a concave outline) can fold any linear map: optimise
         XY = _untangle_corners(XY, F, pinned, sign)
-        folded = sign * face_signed_areas(XY, F) <= 0
+        folded = folded_faces(XY, F, sign)
     return XY, before, int(folded.sum())
 
 

@@ -1,7 +1,8 @@
 """Quality figures of a relaxed pattern: is it embedded in plan, and is it on its curves and surface?
 
 `plan_quality` gives, for one design, the four figures its ``design.json`` and the report carry:
-the number of faces inverted in plan (non-positive signed area; a folded pattern cannot be built)
+the number of faces folded in plan (non-positive signed area, or a quad crossing itself:
+`topofind.geometry.embedding.folded_faces`; a folded pattern cannot be built)
 and the smallest signed area, the largest distance of a boundary vertex to its boundary curve (the
 true curve when the domain gives one, else its polygon), and the largest distance of an interior
 vertex to the surface (vertical, on a height field).
@@ -22,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .embedding import face_signed_areas
+from .embedding import face_signed_areas, folded_faces
 
 __all__ = ["plan_quality", "boundary_distance", "surface_distance"]
 
@@ -86,7 +87,7 @@ def plan_quality(X, faces, curves=None, surface=None, boundary=None) -> dict:
     bd = boundary_distance(X, bidx, curves) if curves else None
     sd = surface_distance(X, interior, surface) if surface is not None and X.shape[1] > 2 else None
     return {
-        "inverted_faces": int((area <= 0).sum()),
+        "inverted_faces": int(folded_faces(X[:, :2], faces).sum()),
         "min_signed_area": float(area.min()) if len(area) else 0.0,
         "max_boundary_distance": None if bd is None else float(bd.max(initial=0.0)),
         "max_surface_distance": None if sd is None or np.isnan(sd).any() else float(sd.max(initial=0.0)),

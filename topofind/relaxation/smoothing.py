@@ -276,8 +276,8 @@ class CentroidSmoother(_Smoother):
 
 
 class FoldGuard:
-    """Keeps the plan embedding: a face of positive signed area (in the constraint plane: plan
-    (x, y), or (u, v)) never turns non-positive.
+    """Keeps the plan embedding: a sound face (in the constraint plane: plan (x, y), or (u, v)) —
+    a positive signed area, and for a quad no crossing of itself — never folds.
 
     `hold_back` is the step-size control: after an iteration, the vertices of every face it would
     invert go back to where they were (a zero step for them), until no face is inverted; a face
@@ -296,29 +296,47 @@ class FoldGuard:
         self.groups = [(idx, [np.ascontiguousarray(mesh.faces[idx, i]) for i in range(int(mesh.face_sizes[idx[0]]))])
                        for idx in mesh.size_groups()]
         self.m = mesh.n_faces
-        area = self.areas(PT)
-        self.sign = 1.0 if area.sum() >= 0 else -1.0
-        self.sound = self.sign * area > 0
+        self.sign = 1.0 if self.areas(PT).sum() >= 0 else -1.0
+        self.sound = self.positive(PT)
 
     def areas(self, PT: np.ndarray) -> np.ndarray:
         """Twice the signed areas of the faces, from the first two rows of ``PT`` (d, n)."""
         x, y = PT[0], PT[1]
         out = np.empty(self.m)
         for idx, cols in self.groups:
-            if len(cols) == 4:  # the cross product of the diagonals
-                out[idx] = (x[cols[2]] - x[cols[0]]) * (y[cols[3]] - y[cols[1]]) - \
-                           (x[cols[3]] - x[cols[1]]) * (y[cols[2]] - y[cols[0]])
-            else:
+            a = np.zeros(len(idx))
+            for i in range(len(cols)):
+                j = cols[(i + 1) % len(cols)]
+                a += x[cols[i]] * y[j] - x[j] * y[cols[i]]
+            out[idx] = a
+        return out
+
+    def positive(self, PT: np.ndarray) -> np.ndarray:
+        """Faces unfolded in ``PT``: a positive area, and a quad not crossing itself (one of its
+        diagonals splits it into two positive triangles; `topofind.geometry.embedding.folded_faces`)."""
+        x, y = PT[0], PT[1]
+        out = np.empty(self.m, bool)
+        s = self.sign
+        for idx, cols in self.groups:
+            if len(cols) != 4:
                 a = np.zeros(len(idx))
                 for i in range(len(cols)):
                     j = cols[(i + 1) % len(cols)]
                     a += x[cols[i]] * y[j] - x[j] * y[cols[i]]
-                out[idx] = a
+                out[idx] = s * a > 0
+                continue
+            X = [x[c] for c in cols]
+            Y = [y[c] for c in cols]
+            ex = [X[(i + 1) % 4] - X[i] for i in range(4)]  # edge i: from vertex i to i + 1
+            ey = [Y[(i + 1) % 4] - Y[i] for i in range(4)]
+            corner = [s * (ex[i - 1] * ey[i] - ey[i - 1] * ex[i]) > 0 for i in range(4)]
+            area = s * ((X[2] - X[0]) * (Y[3] - Y[1]) - (X[3] - X[1]) * (Y[2] - Y[0])) > 0
+            out[idx] = area & ((corner[1] & corner[3]) | (corner[0] & corner[2]))
         return out
 
     def folded(self, PT: np.ndarray) -> np.ndarray:
-        """Sound faces that ``PT`` inverts (indices); newly sound faces join the guarded ones."""
-        positive = self.sign * self.areas(PT) > 0
+        """Sound faces that ``PT`` folds (indices); newly sound faces join the guarded ones."""
+        positive = self.positive(PT)
         bad = np.flatnonzero(self.sound & ~positive)
         self.sound |= positive
         return bad
