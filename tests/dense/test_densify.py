@@ -318,3 +318,29 @@ def test_partial_pole_adds_the_edges_of_its_quads():
     # fan spokes 3 + 4 + 1 (open fan on the boundary), plus the quad's edge along 1-2
     assert d.valence()[d.coarse_vertex_map[1]] == 3 + 4 + 1 + 1
     assert len(d.triangles) == 3 + 4 and d.euler() == 1
+
+
+def test_boundary_vertices_on_the_true_curves():
+    """With ``curves``, the dense vertices of coarse boundary edges lie on the true curves (the
+    circle of the Reading Room, not chords nor its 360-gon)."""
+    from topofind.examples.british_museum import BM_A, british_museum_domain
+    from topofind.engine.library import builtin_library
+    from topofind.engine.relabel import relabel_like
+    from topofind.engine.runner import Runner
+    from topofind.geometry.decomposition import decompose
+    from topofind.geometry.remap import fit_boundary
+
+    domain = british_museum_domain()
+    mesh = relabel_like(decompose(domain).mesh, topology_0())
+    Runner(builtin_library()).run(mesh, "[K@(9,8)+K@(10,11)]-J@(8,10)-J@(11,9)")  # 4 vertices on the circle
+    curves = domain.boundary_curves()
+    fitted = fit_boundary(mesh, curves)
+    polyline = densify(fitted, 4.0, curved=True, use_surface=False)
+    exact = densify(fitted, 4.0, curved=True, use_surface=False, curves=curves)
+    for dense, worst in ((polyline, 1e-7), (exact, 1e-9)):
+        b = dense.vertices[dense.boundary]
+        r = np.hypot(b[:, 0], b[:, 1])
+        near = r < BM_A + 1.0
+        assert near.sum() > 20
+        err = np.abs(r[near] - BM_A).max()
+        assert (err < worst) if dense is exact else (err > worst)

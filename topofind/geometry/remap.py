@@ -74,8 +74,9 @@ def fit_boundary(mesh, loops, tolerance: float | None = None):
     Parameters
     ----------
     mesh : QuadMesh
-    loops : list of (k, 2) arrays
+    loops : list of (k, 2) arrays, or of `topofind.geometry.curves.CurveLoop`
         The domain's boundary loops, in the coordinates of the mesh's ``xyz`` (plan, or (u, v)).
+        On a true curve the vertices go to their exact closest point on it.
     tolerance : float, optional
         A coarse boundary loop whose vertices lie, on average, further than this from its nearest
         domain loop is left as it is (default: 25 % of the domain's size). Each mesh boundary goes
@@ -90,6 +91,7 @@ def fit_boundary(mesh, loops, tolerance: float | None = None):
     """
     from topofind.engine.topology import boundary_loops
 
+    exact = [lp if getattr(lp, "exact", False) else None for lp in loops]  # true curves (CurveLoop)
     loops = [np.asarray(lp, float)[:, :2] for lp in loops]
     if not loops:
         return mesh.copy()
@@ -111,6 +113,8 @@ def fit_boundary(mesh, loops, tolerance: float | None = None):
         Q, s, d = f[j]
         if d.mean() > tol:
             continue
+        if exact[j] is not None:  # from the loop's polygon onto the curve itself
+            Q = exact[j].closest(Q)
         loop = loops[j]
         perimeter = float(np.linalg.norm(np.roll(loop, -1, axis=0) - loop, axis=1).sum())
         # the direction along the domain loop in which the mesh's boundary goes round once
@@ -126,6 +130,7 @@ def fit_boundary(mesh, loops, tolerance: float | None = None):
         for i in range(n):
             u, v = cycle[i], cycle[(i + 1) % n]
             arc = _arc(loop, s[i], s[(i + 1) % n], direction)
+            arc[0], arc[-1] = Q[i], Q[(i + 1) % n]
             a, b = (u, v) if u < v else (v, u)
             pts = arc if u < v else arc[::-1]
             polylines[f"{a}-{b}"] = pts.tolist()  # plan points, as the decomposition writes them

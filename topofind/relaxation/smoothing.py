@@ -325,13 +325,24 @@ class FoldGuard:
                     a += x[cols[i]] * y[j] - x[j] * y[cols[i]]
                 out[idx] = s * a > 0
                 continue
-            X = [x[c] for c in cols]
-            Y = [y[c] for c in cols]
+            X = [x.take(c) for c in cols]
+            Y = [y.take(c) for c in cols]
             ex = [X[(i + 1) % 4] - X[i] for i in range(4)]  # edge i: from vertex i to i + 1
             ey = [Y[(i + 1) % 4] - Y[i] for i in range(4)]
-            corner = [s * (ex[i - 1] * ey[i] - ey[i - 1] * ex[i]) > 0 for i in range(4)]
-            area = s * ((X[2] - X[0]) * (Y[3] - Y[1]) - (X[3] - X[1]) * (Y[2] - Y[0])) > 0
-            out[idx] = area & ((corner[1] & corner[3]) | (corner[0] & corner[2]))
+
+            def corner(i):  # the corner at vertex i turns left (for s > 0)
+                a = ex[i - 1] * ey[i]
+                a -= ey[i - 1] * ex[i]
+                return a > 0 if s > 0 else a < 0
+
+            # positive corners at 1 and 3 (or 0 and 2): two positive triangles on one diagonal,
+            # hence a positive area too
+            ok = corner(1)
+            ok &= corner(3)
+            other = corner(0)
+            other &= corner(2)
+            ok |= other
+            out[idx] = ok
         return out
 
     def folded(self, PT: np.ndarray) -> np.ndarray:
