@@ -40,3 +40,26 @@ def edited_meshes(draw, library, max_steps: int = 3):
         if mesh.number_of_faces() > 400:
             break
     return mesh
+
+
+@st.composite
+def rule_sequences(draw, start, max_rules=6):
+    """A valid sequence of up to ``max_rules`` rules from topology 0, applied one by one (refused
+    applications are skipped, so every kept step applied)."""
+    from topofind.engine import apply_rule
+    from topofind.engine.library import builtin_library
+    from topofind.errors import RuleRefused, RewriteError
+
+    library = builtin_library()
+    names = sorted(library)
+    mesh = start.copy()
+    for _ in range(draw(st.integers(1, max_rules))):
+        rule = library[draw(st.sampled_from(names))]
+        site = draw(st.sampled_from(sorted((u, v) for u in mesh.halfedge for v in mesh.halfedge[u])))
+        try:
+            apply_rule(mesh, rule, site)
+        except (RuleRefused, RewriteError):
+            pass
+        if mesh.number_of_faces() > 300:
+            break
+    return mesh

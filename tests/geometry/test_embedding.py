@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
+from strategies import rule_sequences
 from topofind.engine.examples import grid
 from topofind.errors import InputError
 from topofind.geometry.embedding import embed, embed_positions, face_signed_areas, plan_folds, untangle
@@ -131,29 +132,6 @@ def _sound(counts):
     assert counts["inverted_faces"] == 0, counts
     assert counts["max_boundary_distance"] <= 1e-6, counts
     assert counts["max_surface_distance"] <= 1e-9, counts
-
-
-@st.composite
-def rule_sequences(draw, start, max_rules=6):
-    """A valid sequence of up to ``max_rules`` rules from topology 0, applied one by one (refused
-    applications are skipped, so every kept step applied)."""
-    from topofind.engine import apply_rule
-    from topofind.engine.library import builtin_library
-    from topofind.errors import RuleRefused, RewriteError
-
-    library = builtin_library()
-    names = sorted(library)
-    mesh = start.copy()
-    for _ in range(draw(st.integers(1, max_rules))):
-        rule = library[draw(st.sampled_from(names))]
-        site = draw(st.sampled_from(sorted((u, v) for u in mesh.halfedge for v in mesh.halfedge[u])))
-        try:
-            apply_rule(mesh, rule, site)
-        except (RuleRefused, RewriteError):
-            pass
-        if mesh.number_of_faces() > 300:
-            break
-    return mesh
 
 
 @given(data=st.data())

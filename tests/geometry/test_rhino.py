@@ -62,3 +62,29 @@ def test_unreadable_file(tmp_path):
     p.write_bytes(b"garbage")
     with pytest.raises(InputError, match="cannot read this .3dm file"):
         read_3dm(p)
+
+
+def test_read_plan_curves_as_true_curves(tmp_path):
+    """Closed curves without a surface: a plan domain, the curves read as they are."""
+    from topofind.geometry.curves import CurveLoop
+
+    model = rhino3dm.File3dm()
+    pl = rhino3dm.Polyline(5)
+    for x, y in [(-10, -8), (10, -8), (10, 8), (-10, 8), (-10, -8)]:
+        pl.Add(x, y, 0)
+    model.Objects.AddPolyline(pl)
+    model.Objects.AddCurve(rhino3dm.ArcCurve.CreateFromCircle(rhino3dm.Circle(rhino3dm.Point3d(1, 0.5, 0), 3.0)))
+    ellipse = rhino3dm.NurbsCurve.CreateFromCircle(rhino3dm.Circle(rhino3dm.Point3d(-6, 0, 0), 1.5))
+    model.Objects.AddCurve(ellipse)
+    path = tmp_path / "plan.3dm"
+    model.Write(str(path), 7)
+    domain, srf = read_3dm(path)
+    assert srf is None and len(domain.holes) == 2 and domain.is_exact()
+    kinds = sorted(p.kind for c in domain.loop_curves[1:] for p in c.pieces)
+    assert kinds == ["circle", "nurbs"]
+    circle = next(c for c in domain.loop_curves[1:] if c.pieces[0].kind == "circle")
+    P = np.array([[5.0, 0.5], [1.0, 9.0]])
+    assert np.allclose(np.hypot(*(circle.closest(P) - (1, 0.5)).T), 3.0, atol=1e-12)
+    nurbs = next(c for c in domain.loop_curves[1:] if c.pieces[0].kind == "nurbs")
+    assert np.abs(np.hypot(*(nurbs.polygon - (-6, 0)).T) - 1.5).max() < 1e-9  # a rational circle, exactly
+    assert isinstance(nurbs, CurveLoop)

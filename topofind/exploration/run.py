@@ -181,6 +181,8 @@ def _record(design, geometry: dict | None, sizing: dict, conditions: list[str], 
         c: s["thrust_points"] for c, s in sizing.items() if s.get("thrust_points")})
     rec["seconds"]["geometry"] = round(geometry["seconds"], 3)
     bad = []
+    if rec["counts"].get("inverted_faces"):  # a folded pattern cannot be built: say so in its row
+        bad.append(f"folded ({rec['counts']['inverted_faces']} faces inverted in plan)")
     for c in conditions:
         s = sizing.get(c)
         if s is None:

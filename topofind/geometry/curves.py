@@ -220,7 +220,6 @@ class Nurbs(Piece):
             raise InputError(f"nurbs: bad knots: the inner knot {inner[counts.argmax()]:g} is repeated {counts.max()} times (at most {p})")
         self.p, self.U, self.C, self.w = int(p), U, C, w
         self.spline = BSpline(U, np.column_stack([C * w[:, None], w]), int(p))
-        self.d1, self.d2 = self.spline.derivative(1), self.spline.derivative(2)
         spans = np.unique(U[p : -p])
         self.t_grid = np.unique(np.concatenate([np.linspace(a, b, 33)[:-1] for a, b in zip(spans[:-1], spans[1:])] + [[U[-1]]]))
         self.grid = self.evaluate(self.t_grid)
@@ -241,10 +240,10 @@ class Nurbs(Piece):
         C = x / w
         if not derivatives:
             return C
-        H1 = self.d1(t)
+        H1 = self.spline(t, nu=1)  # piecewise derivatives: inner knots of multiplicity p are fine
         x1, w1 = H1[:, :2], H1[:, 2:3]
         C1 = (x1 - w1 * C) / w
-        H2 = self.d2(t)
+        H2 = self.spline(t, nu=2) if self.p >= 2 else np.zeros_like(H1)
         C2 = (H2[:, :2] - 2 * w1 * C1 - H2[:, 2:3] * C) / w
         return C, C1, C2
 

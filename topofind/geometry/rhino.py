@@ -1,5 +1,9 @@
 """Rhino .3dm input and output through rhino3dm (the optional ``rhino`` extra).
 
+Reading a plan domain: without any surface, the file's closed curves are the loops (the largest
+the outer one, the others holes), read as the curves they are (`curve_pieces`: lines, arcs and
+circles, polylines, NURBS curves, poly-curves of them), point objects the point features.
+
 Reading: the first trimmed surface (a Brep face) or surface of the file gives the surface (as a
 `NurbsSurface`) and the domain in its parameter space: the loops' edge curves are sampled and
 mapped to (u, v) by closest point (rhino3dm exposes neither the trims' 2-D curves nor a closest
@@ -19,7 +23,7 @@ import numpy as np
 
 from topofind.errors import InputError
 
-__all__ = ["read_3dm", "write_3dm", "require_rhino3dm"]
+__all__ = ["read_3dm", "write_3dm", "require_rhino3dm", "curve_pieces"]
 
 
 def require_rhino3dm():
@@ -91,6 +95,60 @@ def _sample_curve(crv, n: int = 48) -> np.ndarray:
     return np.array([_xyzw(crv.PointAt(t))[:3] for t in ts], float)
 
 
+def curve_pieces(crv, what: str = "curve") -> list:
+    """The pieces (`topofind.geometry.curves`) of a plan Rhino curve, as the curves they are: a
+    line, an arc or circle, a polyline, a NURBS curve, or a poly-curve of those (z dropped)."""
+    import rhino3dm
+
+    from .curves import Arc, Circle, Nurbs, Polyline, Segment
+
+    if isinstance(crv, rhino3dm.PolyCurve):
+        return [p for i in range(crv.SegmentCount) for p in curve_pieces(crv.SegmentCurve(i), what)]
+    if isinstance(crv, rhino3dm.LineCurve):
+        a, b = crv.PointAtStart, crv.PointAtEnd
+        return [Segment((a.X, a.Y), (b.X, b.Y))]
+    if isinstance(crv, rhino3dm.ArcCurve):
+        arc = crv.Arc
+        c = arc.Center
+        if crv.IsCompleteCircle:
+            return [Circle((c.X, c.Y), arc.Radius)]
+        a, b = crv.PointAtStart, crv.PointAtEnd
+        ccw = arc.Plane.ZAxis.Z >= 0  # the arc turns counter-clockwise about its plane's normal
+        return [Arc((c.X, c.Y), (a.X, a.Y), (b.X, b.Y), ccw=ccw)]
+    if isinstance(crv, rhino3dm.PolylineCurve):
+        return [Polyline(_sample_curve(crv)[:, :2])]
+    ncrv = crv if isinstance(crv, rhino3dm.NurbsCurve) else crv.ToNurbsCurve()
+    if ncrv is None:
+        raise InputError(f"{what}: a curve without a NURBS form")
+    pts = [ncrv.Points[i] for i in range(len(ncrv.Points))]
+    w = [getattr(p, "W", 1.0) for p in pts]
+    xy = [[p.X / wi, p.Y / wi] if ncrv.IsRational else [p.X, p.Y] for p, wi in zip(pts, w)]
+    knots = [ncrv.Knots[i] for i in range(len(ncrv.Knots))]
+    return [Nurbs(ncrv.Order - 1, knots, xy, w if ncrv.IsRational else None)]
+
+
+def _plan_domain(curves, points, name: str):
+    """A plan domain from closed Rhino curves: the one of largest area is the outer loop, the
+    others holes; every loop as its true curves."""
+    from .curves import CurveLoop
+    from .domain import Domain, signed_area
+
+    loops = []
+    for i, crv in enumerate(curves):
+        try:
+            loops.append(CurveLoop(curve_pieces(crv, f"curve {i}")))
+        except InputError as exc:
+            raise InputError(f"{name}: curve {i}: {exc}") from None
+    if not loops:
+        raise InputError(f"{name}: no surface, trimmed surface or closed curve in the file")
+    order = sorted(range(len(loops)), key=lambda i: -abs(signed_area(loops[i].polygon)))
+    data = {"outer": loops[order[0]].to_json(), "holes": [loops[i].to_json() for i in order[1:]]}
+    if points:
+        data["points"] = [p[:2] for p in points]
+    data["name"] = os.path.splitext(os.path.basename(name))[0]
+    return Domain.from_dict(data, source=name)
+
+
 def read_3dm(path: str | os.PathLike):
     """(Domain, NurbsSurface) from a .3dm file.
 
@@ -109,18 +167,20 @@ def read_3dm(path: str | os.PathLike):
     if model is None:
         raise InputError(f"{name}: cannot read this .3dm file (not a Rhino file, or damaged)")
     face = brep = surface = None
-    points = []
+    points, curves = [], []
     for obj in model.Objects:
         geo = obj.Geometry
-        if isinstance(geo, rhino3dm.Brep) and brep is None and len(geo.Faces):
+        if isinstance(geo, rhino3dm.Curve) and geo.IsClosed:
+            curves.append(geo)
+        elif isinstance(geo, rhino3dm.Brep) and brep is None and len(geo.Faces):
             brep, face = geo, geo.Faces[0]
         elif isinstance(geo, rhino3dm.Surface) and surface is None:
             surface = geo
         elif isinstance(geo, rhino3dm.Point):
             loc = geo.Location
             points.append([loc.X, loc.Y, loc.Z])
-    if face is None and surface is None:
-        raise InputError(f"{name}: no surface or trimmed surface in the file")
+    if face is None and surface is None:  # a plan domain drawn as closed curves
+        return _plan_domain(curves, points, name), None
     base = face.UnderlyingSurface() if face is not None else surface
     ns = base.ToNurbsSurface()
     if ns is None:
