@@ -74,6 +74,8 @@ class GeometryTask:
     pattern: str = "quad"
     relax_iterations: int = 100
     damping: float = 0.5
+    embedding: str = "tutte"  # "rules": the paper-era positions the rules left
+    fold_guard: bool = True
     planarity: str = "segments"
 
     def key_fields(self) -> dict:
@@ -147,39 +149,49 @@ def edit_coarse(start, sequence: str, library):
     return start
 
 
-def place_on_source(mesh, source: Source):
+def place_on_source(mesh, source: Source, embedding: str = "tutte"):
     """The edited coarse mesh on the design: its boundary refitted on the source's curves (the
-    rules move boundary vertices), then mapped onto the surface."""
+    rules move boundary vertices), its vertices re-placed by a convex-combination (Tutte) map
+    (``embedding="tutte"``, fold-free; ``"rules"`` keeps the positions the rules left, as in the
+    paper), then mapped onto the surface. Returns ``(mesh, Embedding or None)``."""
     curves = source.curves()
     if curves:
         from topofind.geometry.remap import fit_boundary
 
         mesh = fit_boundary(mesh, curves)
+    placed = None
+    if embedding == "tutte":
+        from topofind.geometry.embedding import embed
+
+        mesh, placed = embed(mesh)
     if source.surface is not None:
         from topofind.geometry.surfaces import apply_surface
 
         apply_surface(mesh, source.surface)
-    return mesh
+    return mesh, placed
 
 
-def densify_coarse(mesh, target_length: float | None = None, density: int | None = None):
-    """The dense quad mesh (curved edges followed), at ``density`` for every strip or by ``target_length``."""
+def densify_coarse(mesh, target_length: float | None = None, density: int | None = None, curves=None):
+    """The dense quad mesh (curved edges followed, boundary vertices on the true ``curves`` when
+    given), at ``density`` for every strip or by ``target_length``."""
     from topofind.dense.densify import densify
 
     if density:
-        return densify(mesh, density=int(density), curved=True)
-    return densify(mesh, float(target_length), curved=True)
+        return densify(mesh, density=int(density), curved=True, curves=curves)
+    return densify(mesh, float(target_length), curved=True, curves=curves)
 
 
-def relax_on_source(vertices, faces, source: Source, fixed, iterations: int, damping: float):
-    """Relaxed on the source's surface, the boundary sliding on its curves (a `RelaxResult`)."""
+def relax_on_source(vertices, faces, source: Source, fixed, iterations: int, damping: float, fold_guard: bool = True):
+    """Relaxed on the source's surface, the boundary sliding on its curves, no face inverted in
+    plan with ``fold_guard`` (a `RelaxResult`)."""
     from topofind.relaxation.smoothing import relax
 
     return relax(np.asarray(vertices, float), faces, source.surface, fixed=fixed, curves=source.curves(),
-                 iterations=iterations, damping=damping)
+                 iterations=iterations, damping=damping, fold_guard=fold_guard)
 
 
-def pattern_of(dense, X: np.ndarray, op: str, source: Source, iterations: int, damping: float):
+def pattern_of(dense, X: np.ndarray, op: str, source: Source, iterations: int, damping: float,
+               fold_guard: bool = True):
     """The pattern of operator(s) ``op`` on the dense mesh at the relaxed positions ``X``, and its
     own relaxation: ``(Pattern, RelaxResult)``."""
     from topofind.patterns import apply_operator
@@ -188,7 +200,8 @@ def pattern_of(dense, X: np.ndarray, op: str, source: Source, iterations: int, d
     base = as_pattern(dense)
     base.vertices = X
     pattern = apply_operator(op, base)
-    return pattern, relax_on_source(pattern.vertices, pattern.faces.tolist(), source, None, iterations, damping)
+    return pattern, relax_on_source(pattern.vertices, pattern.faces.tolist(), source, None, iterations, damping,
+                                    fold_guard)
 
 
 @dataclass
@@ -200,19 +213,26 @@ class DesignGeometry:
     dense: object
     relaxed: object
     patterns: dict
+    embedding: object = None  # what the Tutte embedding had to repair (None: the rules' positions kept)
 
 
 def design_geometry(start, source: Source, *, sequence: str = "", library=None, target_length=None,
-                    density=None, patterns=(), relax_iterations: int = 20, damping: float = 0.5) -> DesignGeometry:
+                    density=None, patterns=(), relax_iterations: int = 20, damping: float = 0.5,
+                    embedding: str = "tutte", fold_guard: bool = True) -> DesignGeometry:
     """One design through the geometry stages (see the module docstring); ``start`` is edited in place."""
     if library is None:
         library = rule_library()
-    mesh = place_on_source(edit_coarse(start, sequence, library), source)
-    dense = densify_coarse(mesh, target_length, density)
+    mesh, placed = place_on_source(edit_coarse(start, sequence, library), source, embedding)
+    dense = densify_coarse(mesh, target_length, density, source.exact_curves())
+    if placed is not None:  # a Coons patch may still fold next to a curved boundary: untangle it
+        from topofind.geometry.embedding import untangle
+
+        dense.vertices[:, :2], placed.dense_folds, _ = untangle(dense.vertices, dense.faces, dense.boundary | dense.fixed)
     relaxed = relax_on_source(dense.vertices, dense.faces, source, np.flatnonzero(dense.fixed), relax_iterations,
-                              damping)
-    out = {op: pattern_of(dense, relaxed.vertices, op, source, relax_iterations, damping) for op in patterns}
-    return DesignGeometry(mesh, dense, relaxed, out)
+                              damping, fold_guard)
+    out = {op: pattern_of(dense, relaxed.vertices, op, source, relax_iterations, damping, fold_guard)
+           for op in patterns}
+    return DesignGeometry(mesh, dense, relaxed, out, placed)
 
 
 # ------------------------------------------------------------------------------------ geometry
@@ -322,7 +342,8 @@ def run_geometry(task: GeometryTask) -> GeometryResult:
     stages = design_geometry(mesh_from_dict(task.start, "start topology"), source, sequence=task.sequence,
                              library=rule_library(task.rules_dirs, task.rules_digest) if task.sequence else None,
                              target_length=task.target_length, density=task.density, patterns=ops,
-                             relax_iterations=task.relax_iterations, damping=task.damping)
+                             relax_iterations=task.relax_iterations, damping=task.damping,
+                             embedding=task.embedding, fold_guard=task.fold_guard)
     mesh, dense = stages.coarse, stages.dense
     if ops:
         pattern, relaxed = stages.patterns[task.pattern]
@@ -332,7 +353,8 @@ def run_geometry(task: GeometryTask) -> GeometryResult:
     fm = fabrication_metrics(X, faces, planarity=task.planarity)
     loops = _boundary_loops(X, faces)
     curves = source.curves()
-    outline = max(curves, key=lambda c: abs(signed_area(c)))[:, :2] if curves else _coarse_outline(mesh)
+    outline = (np.asarray(max(curves, key=lambda c: abs(signed_area(np.asarray(c)))))[:, :2] if curves
+               else _coarse_outline(mesh))
     edges = _edges(faces)
     drawing = _drawing(mesh, X, edges, vertex_singular)
     counts = {
@@ -341,6 +363,7 @@ def run_geometry(task: GeometryTask) -> GeometryResult:
         "dense_vertices": int(len(X)), "dense_faces": int(len(faces)), "beams": int(len(edges)),
         "poles": len(mesh.poles()), "singularities": len(drawing["coarse"]["singular"]),
     }
+    counts.update(_quality(X, faces, curves, source.surface, stages.embedding))
     return GeometryResult(
         coarse=mesh_to_dict(mesh), vertices=X, faces=[list(map(int, f)) for f in faces], edges=edges,
         metrics={k: float(getattr(fm, k)) for k in ("C", "S", "L", "L_relative")},
@@ -350,6 +373,20 @@ def run_geometry(task: GeometryTask) -> GeometryResult:
         boundary=np.unique(np.concatenate(loops)), counts=counts, drawing=drawing,
         seconds=time.perf_counter() - t0,
     )
+
+
+def _quality(X, faces, curves, surface, embedding) -> dict:
+    """The design's quality figures (`topofind.geometry.quality.plan_quality`) and what the
+    embedding of its coarse mesh had to repair."""
+    from topofind.geometry.quality import plan_quality
+
+    height = surface if getattr(surface, "kind", None) == "height" else None
+    q = plan_quality(X, faces, curves=[c for c in curves if np.asarray(c).shape[1] == 2] if curves else None,
+                     surface=height)
+    if embedding is not None:
+        q["coarse_folds"], q["coarse_folds_repaired"] = embedding.folded, embedding.folded_before_repair - embedding.folded
+        q["dense_folds_repaired"] = getattr(embedding, "dense_folds", 0)
+    return q
 
 
 def _drawing(mesh, X: np.ndarray, edges: np.ndarray, vertex_singular) -> dict:

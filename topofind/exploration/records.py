@@ -51,6 +51,7 @@ class Status(Enum):
     FAILED = "failed"  # a design or a stage: refused (its message says why)
     INFEASIBLE = "infeasible"  # a condition: no diameter up to D_max meets every constraint
     MECHANISM = "mechanism"  # a condition: the supports leave the frame free to move
+    FOLDED = "folded"  # a design: faces of its relaxed pattern inverted in plan (cannot be built; not ranked)
 
     def text(self, message: str = "") -> str:
         """``"ok"``, or ``"kind: message"`` (the table's status cells)."""

@@ -173,6 +173,10 @@ def _record(design, geometry: GeometryResult | None, sizing: dict, conditions: l
     rec = rec.with_outcome()
     if missing:
         rec.status, rec.message = Status.PARTIAL, "; ".join(missing + ([rec.message] if rec.message else []))
+    folds = rec.counts.get("inverted_faces", 0)
+    if folds:  # a folded pattern cannot be built: its row says so and it is not ranked
+        rec.status, rec.message = Status.FOLDED, "; ".join([f"{folds} faces inverted in plan"]
+                                                           + ([rec.message] if rec.message else []))
     return rec
 
 
@@ -256,7 +260,7 @@ def _tasks(study: Study, quick: bool, start_dict: dict, rules_digest: str) -> di
         start=start_dict, sequence=d.sequence, rules_dirs=tuple(study.rules_dirs), rules_digest=rules_digest,
         source=study.source, target_length=settings["target_length"], density=settings["density"],
         pattern=study.pattern, relax_iterations=study.relax_iterations, damping=study.damping,
-        planarity=study.planarity) for d in study.designs}
+        embedding=study.embedding, fold_guard=study.fold_guard, planarity=study.planarity) for d in study.designs}
 
 
 class _Run:

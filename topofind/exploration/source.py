@@ -42,10 +42,16 @@ class Source:
         surface (its domain is in (u, v))."""
         if self.domain is None or getattr(self.surface, "kind", None) == "nurbs":
             return None
-        curves = [np.asarray(loop, float) for loop in self.domain.loops()]
+        curves = self.domain.boundary_curves()  # the true curves (segments, arcs, circles, NURBS) or polylines
         if self.surface is None:
-            curves = [np.column_stack([c[:, :2], np.zeros(len(c))]) for c in curves]
+            curves = [np.column_stack([np.asarray(c)[:, :2], np.zeros(len(c))]) for c in curves]
         return curves
+
+    def exact_curves(self):
+        """The true boundary curves, when the domain gives some (else None: densification follows
+        the coarse mesh's polylines)."""
+        curves = self.curves()
+        return curves if curves and any(getattr(c, "exact", False) for c in curves) else None
 
     def decompose(self, spacing: float | None = None):
         """The medial-axis decomposition of the domain (of a NURBS surface's parameter rectangle
