@@ -31,6 +31,7 @@ COMMAND_MODULES = [
     "design",
     "explore",
     "metrics",
+    "search",
 ]
 
 

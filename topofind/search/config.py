@@ -1,0 +1,144 @@
+"""The ``[search]`` table of a study file: what `topofind search` may do to the start topology.
+
+::
+
+    [search]
+    alphabet = ["A", "B", ..., "K"]   # the rules a step may use (default: every rule of the study)
+    max_steps = 6                     # steps in a genome (a step may be off)
+    objectives = ["S", "M2"]          # any of the study's metrics (C, S, L, L_relative, one mass
+                                      # per support condition), faces, poles, singularities
+    population = 20                   # designs per generation (NSGA-II), per batch otherwise
+    seed_with_study = true            # evaluate the study's own designs first (they count)
+    [search.constraints]
+    max_faces = 80                    # coarse faces; larger designs are refused before any stage
+    # two_colourable = true           # refused until the metric exists
+
+The table is read here from the raw TOML (the study's own parser does not know it), with the
+file and line of each bad key. Command-line options override it.
+
+Examples
+--------
+>>> cfg = parse_search_table('[study]\\nexample = "british-museum"\\n[search]\\nmax_steps = 4\\n', "s.toml")
+>>> cfg.max_steps, cfg.objectives, cfg.seed_with_study
+(4, ('S', 'M2'), True)
+>>> parse_search_table('[search]\\nmax_step = 4\\n', "s.toml")
+Traceback (most recent call last):
+...
+topofind.errors.InputError: s.toml:2: [search] has an unknown key 'max_step' (known: alphabet, max_steps, objectives, population, seed_with_study, constraints)
+"""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from dataclasses import dataclass, field, replace
+
+from topofind.errors import InputError
+
+__all__ = ["SearchConfig", "parse_search_table", "strip_search_table", "COUNT_OBJECTIVES", "PENDING_OBJECTIVES"]
+
+SCHEMA = {"alphabet": list, "max_steps": int, "objectives": list, "population": int, "seed_with_study": bool,
+          "constraints": dict}
+CONSTRAINTS = {"max_faces": int, "two_colourable": bool}
+#: objectives counted on the coarse mesh (cheap: known before any stage runs)
+COUNT_OBJECTIVES = ("faces", "poles", "singularities")
+#: objectives the issue names that topofind does not compute yet
+PENDING_OBJECTIVES = ("two_colourable",)
+MAX_STEPS = 20
+
+
+@dataclass(frozen=True)
+class SearchConfig:
+    """The search's settings (defaults: the British Museum search of the README)."""
+
+    alphabet: tuple | None = None  # None: every rule of the study's library
+    max_steps: int = 6
+    objectives: tuple = ("S", "M2")
+    population: int = 20
+    seed_with_study: bool = True
+    max_faces: int | None = None
+    two_colourable: bool | None = None
+    path: str = "<study>"
+
+    def with_options(self, **options) -> "SearchConfig":
+        """A copy with the command line's options (None: keep the file's)."""
+        return replace(self, **{k: v for k, v in options.items() if v is not None})
+
+
+_HEADER = re.compile(r"^\s*\[\[?\s*([^\]]+?)\s*\]\]?")
+_KEY = re.compile(r"^\s*([A-Za-z0-9_\-]+)\s*=")
+
+
+def _lines(text: str) -> dict:
+    """``(table, key) -> line`` for ``[search]`` and ``[search.constraints]``."""
+    out, table = {}, None
+    for number, line in enumerate(text.splitlines(), 1):
+        m = _HEADER.match(line)
+        if m:
+            table = m.group(1).strip()
+            out.setdefault((table, None), number)
+            continue
+        m = _KEY.match(line)
+        if m and table in ("search", "search.constraints"):
+            out.setdefault((table, m.group(1)), number)
+    return out
+
+
+def strip_search_table(text: str) -> str:
+    """The study text with ``[search]`` and its sub-tables blanked (line numbers kept), for the
+    study's parser, which refuses tables it does not know."""
+    out, inside = [], False
+    for line in text.splitlines():
+        m = _HEADER.match(line)
+        if m:
+            inside = m.group(1).strip().split(".")[0].strip().strip('"') == "search"
+        out.append("" if inside else line)
+    return "\n".join(out) + "\n"
+
+
+def parse_search_table(text: str, source: str = "<study>") -> SearchConfig:
+    """The ``[search]`` table of a study's TOML text (defaults when there is none)."""
+    lines = _lines(text)
+
+    def err(table, key, message):
+        line = lines.get((table, key)) or lines.get((table, None))
+        return InputError(f"{source}:{line}: {message}" if line else f"{source}: {message}")
+
+    try:
+        raw = tomllib.loads(text).get("search", {})
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{source}: not valid TOML: {exc}") from None
+    if not isinstance(raw, dict):
+        raise err("search", None, "search must be a table [search]")
+    values = {}
+    for key, value in raw.items():
+        if key not in SCHEMA:
+            raise err("search", key, f"[search] has an unknown key '{key}' (known: {', '.join(SCHEMA)})")
+        kind = SCHEMA[key]
+        if not isinstance(value, kind) or (isinstance(value, bool) and kind is not bool):
+            what = {list: "a list", int: "an integer", bool: "true or false", dict: "a table"}[kind]
+            raise err("search", key, f"[search] {key} = {value!r} has the wrong type: expected {what}")
+        values[key] = value
+    for key in ("alphabet", "objectives"):
+        if key in values:
+            v = values[key]
+            if not v or not all(isinstance(x, str) and x for x in v) or len(set(v)) != len(v):
+                raise err("search", key, f"[search] {key} = {v!r}: a non-empty list of distinct names")
+            values[key] = tuple(v)
+    if "max_steps" in values and not 1 <= values["max_steps"] <= MAX_STEPS:
+        raise err("search", "max_steps", f"[search] max_steps must be between 1 and {MAX_STEPS}, got {values['max_steps']}")
+    if "population" in values and values["population"] < 2:
+        raise err("search", "population", f"[search] population must be at least 2, got {values['population']}")
+    for key, value in values.pop("constraints", {}).items():
+        table = "search.constraints"
+        if key not in CONSTRAINTS:
+            raise err(table, key, f"[search.constraints] has an unknown key '{key}' (known: {', '.join(CONSTRAINTS)})")
+        kind = CONSTRAINTS[key]
+        if not isinstance(value, kind) or (isinstance(value, bool) and kind is not bool):
+            raise err(table, key, f"[search.constraints] {key} = {value!r} has the wrong type")
+        if key == "max_faces" and value < 1:
+            raise err(table, key, f"[search.constraints] max_faces must be at least 1, got {value}")
+        if key == "two_colourable":
+            raise err(table, key, "[search.constraints] two_colourable: topofind does not compute two-colourability yet")
+        values[key] = value
+    return SearchConfig(path=source, **values)

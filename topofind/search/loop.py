@@ -1,0 +1,278 @@
+"""The search loop: seeds, then batches asked of the sampler, evaluated, told; resumable.
+
+`prepare` checks everything before anything is written (objectives, alphabet, the budget, the
+seeds' sequences, a storage URL given); `search` runs the loop and writes the outputs
+(`topofind.search.outputs`). Trials live in Optuna's storage (SQLite in DIR by default): each
+trial keeps its record (sequence with sites, every step's fate, certificate, metrics, status) as
+user attributes, so a second run resumes from the storage and the stage cache.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from topofind.errors import InputError
+
+from .config import COUNT_OBJECTIVES, PENDING_OBJECTIVES
+from .evaluate import Evaluator
+from .genome import SiteMemo, decode, genome_of_sequence
+from .pareto import hypervolume, non_dominated, normaliser
+from .samplers import genome_from_params, genome_space, make_sampler, open_storage, params_from_genome, require_optuna
+
+__all__ = ["Plan", "prepare", "search", "SearchOutcome", "front_of", "study_objectives"]
+
+
+def study_objectives(study) -> list[str]:
+    """The objectives a study computes: its metrics and masses, and the coarse mesh's counts."""
+    return ["C", "S", "L", "L_relative", *study.conditions, *COUNT_OBJECTIVES]
+
+
+@dataclass
+class Plan:
+    """A checked search: the study, its settings and what the loop needs."""
+
+    study: object
+    config: object
+    alphabet: list
+    library: dict
+    start: object
+    seeds: list  # (design name, sequence, coarse mesh)
+    storage_url: str | None
+    sampler: str
+    seed: int
+    budget: int
+    quick: bool
+    rules_digest: str = ""
+
+    @property
+    def study_name(self) -> str:
+        return f"{self.study.name}-{'-'.join(self.config.objectives)}-{self.sampler}-seed{self.seed}" + \
+            ("-quick" if self.quick else "")
+
+
+def prepare(study, config, *, sampler="nsga2", seed=0, budget=200, quick=True, storage=None) -> Plan:
+    """Check the search; raise InputError (nothing written) on what cannot run."""
+    from topofind.engine.runner import Runner
+    from topofind.exploration.pipeline import rule_library
+    from topofind.exploration.run import _rule_digests, start_topology
+    from topofind.exploration.cache import content_hash
+
+    if not isinstance(budget, int) or isinstance(budget, bool) or budget < 1:
+        raise InputError(f"--budget must be a positive number of evaluations, got {budget!r}")
+    known = study_objectives(study)
+    for o in config.objectives:
+        if o in PENDING_OBJECTIVES:
+            raise InputError(f"{config.path}: objective {o!r}: topofind does not compute it yet")
+        if o not in known:
+            raise InputError(f"{config.path}: objective {o!r} is not computed by the study "
+                             f"(known: {', '.join(known)})")
+    digest = content_hash(_rule_digests(study))
+    library = rule_library(study.rules_dirs, digest)
+    alphabet = list(config.alphabet or sorted(library))
+    for r in alphabet:
+        if r not in library:
+            raise InputError(f"{config.path}: [search] alphabet: unknown rule '{r}' (known: {', '.join(sorted(library))})")
+    if storage is not None:
+        open_storage(storage)
+    start, _ = start_topology(study)
+    seeds = []
+    if config.seed_with_study:
+        runner = Runner(library)
+        for d in study.designs:
+            mesh = start.copy()
+            try:
+                report = runner.run(mesh, d.sequence) if d.sequence else None
+            except InputError as exc:
+                raise InputError(f"{study.path}: seed design {d.name}: {exc}") from None
+            if report is not None and report.stop_reason != "completed":
+                raise InputError(f"{study.path}: seed design {d.name}: {d.sequence!r} does not apply: {report.message}")
+            seeds.append((d.name, d.sequence, mesh))
+    return Plan(study, config, alphabet, library, start, seeds, storage, sampler, seed, budget, quick, digest)
+
+
+@dataclass
+class SearchOutcome:
+    """The trials (in evaluation order), the front's indices, the normaliser's baseline, the
+    hypervolume after each evaluation and the files written."""
+
+    trials: list
+    front: list
+    baseline: list
+    history: list = field(default_factory=list)
+    files: dict = field(default_factory=dict)
+    seconds: float = 0.0
+    stages: dict = field(default_factory=dict)
+    resumed: int = 0
+
+    @property
+    def front_trials(self) -> list:
+        return [self.trials[i] for i in self.front]
+
+
+def front_of(trials) -> list[int]:
+    """Indices of the feasible, non-duplicate trials that no other one dominates."""
+    ok = [i for i, t in enumerate(trials) if t["values"] is not None and t["status"] == "ok" and not t.get("duplicate_of")]
+    keep = non_dominated([trials[i]["values"] for i in ok])
+    return [ok[k] for k in keep]
+
+
+def hypervolume_history(trials, baseline) -> list[float]:
+    """The normalised hypervolume of the feasible trials after each evaluation."""
+    if not baseline:
+        return [0.0] * len(trials)
+    scale, ref = normaliser(baseline)
+    out, pts = [], []
+    for t in trials:
+        if t["values"] is not None and t["status"] == "ok":
+            pts.append(t["values"])
+        out.append(hypervolume(scale(pts), ref) if pts else 0.0)
+    return out
+
+
+def _baseline(trials) -> list:
+    seeds = [t["values"] for t in trials if t["origin"] == "study" and t["values"] is not None]
+    return seeds or [t["values"] for t in trials if t["values"] is not None]
+
+
+def _candidate(plan, name, sequence, mesh, origin, genome=None, steps=None) -> dict:
+    from topofind.engine.isomorphism import canonical_hash
+    from .genome import Decoded
+
+    d = Decoded(sequence, steps or [], mesh, canonical_hash(mesh))
+    return {"name": name, "origin": origin, "sequence": sequence, "genome": genome, "steps": d.steps,
+            "certificate": d.certificate, "counts": d.counts, "mesh": mesh}
+
+
+def _restore(plan, evaluator, ostudy, memo) -> list[dict]:
+    """The trials already in the storage (a resumed run), in evaluation order; the certificate
+    cache learns them again."""
+    from topofind.engine.runner import Runner
+
+    optuna = require_optuna()
+    runner = Runner(plan.library)
+    done = []
+    for t in ostudy.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)):
+        rec = t.user_attrs.get("record")
+        if rec is None:
+            continue
+        done.append(rec)
+    for rec in ostudy.user_attrs.get("extra_records", []):
+        done.append(rec)
+    done.sort(key=lambda r: r["order"])
+    for rec in done:
+        if rec.get("duplicate_of") is None:
+            mesh = plan.start.copy()
+            if rec["sequence"]:
+                runner.run(mesh, rec["sequence"])
+            evaluator.remember(mesh, rec)
+    return done
+
+
+def _violation(rec) -> float:
+    return rec["violation"] if rec["values"] is not None else max(rec["violation"], 1.0)
+
+
+def _tell(ostudy, trial, rec, k: int) -> None:
+    values = rec["values"] if rec["values"] is not None else [1e12] * k  # infeasible: the violation decides
+    trial.set_constraint("violation", _violation(rec))
+    trial.set_user_attr("record", rec)
+    ostudy.tell(trial, values)
+
+
+def search(plan: Plan, output, executor, *, progress=None, run_study=None) -> SearchOutcome:
+    """Run (or resume) the search of ``plan`` into ``output``; write the outputs."""
+    from .outputs import write_outputs
+
+    optuna = require_optuna()
+    t0 = time.perf_counter()
+    folder = Path(output)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"output folder {folder}: {exc.strerror or exc}") from None
+    storage = open_storage(plan.storage_url or f"sqlite:///{(folder / 'search.db').resolve()}")
+    config = plan.config
+    k = len(config.objectives)
+    ostudy = optuna.create_study(study_name=plan.study_name, storage=storage, directions=["minimize"] * k,
+                                 load_if_exists=True)
+    space = genome_space(plan.alphabet, config.max_steps)
+    memo = SiteMemo()
+    evaluator = Evaluator(plan.study, config.objectives, folder, executor, quick=plan.quick,
+                          max_faces=config.max_faces, run_study=run_study, start=plan.start)
+    trials = _restore(plan, evaluator, ostudy, memo)
+    resumed = len(trials)
+
+    def report(batch):
+        trials.extend(batch)
+        if progress is not None:
+            base = _baseline(trials)
+            front = front_of(trials)
+            hv = hypervolume_history([trials[i] for i in front], base)[-1] if front and base else 0.0
+            progress(len(trials), plan.budget, len(front), hv)
+
+    if plan.seeds and not ostudy.user_attrs.get("seeded"):
+        _seed(plan, evaluator, ostudy, space, memo, report, len(trials))
+    in_flight = ostudy.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,))
+    if in_flight:  # asked by a run that stopped: evaluate them as they were asked
+        _batch(plan, evaluator, ostudy, [_reopen(ostudy, t) for t in in_flight],
+               memo, report, len(trials))
+    while len(trials) < plan.budget:
+        n = min(config.population, plan.budget - len(trials))
+        ostudy.sampler = make_sampler(plan.sampler, plan.seed * 1_000_003 + len(trials), config.population)
+        asked = [ostudy.ask(space) for _ in range(n)]
+        _batch(plan, evaluator, ostudy, asked, memo, report, len(trials))
+    baseline = _baseline(trials)
+    outcome = SearchOutcome(trials, front_of(trials), baseline, hypervolume_history(trials, baseline),
+                            stages=dict(evaluator.stages), resumed=resumed)
+    outcome.files = write_outputs(plan, folder, outcome)
+    outcome.seconds = time.perf_counter() - t0
+    return outcome
+
+
+def _reopen(ostudy, frozen):
+    """A RUNNING trial of the storage as a live Trial, to tell its result."""
+    import optuna
+
+    return optuna.trial.Trial(ostudy, frozen._trial_id)
+
+
+def _seed(plan, evaluator, ostudy, space, memo, report, order: int) -> None:
+    """Evaluate the study's own designs; those a genome can express are told to the sampler."""
+    from optuna.trial import create_trial
+
+    cands = []
+    for name, sequence, mesh in plan.seeds:
+        genome = genome_of_sequence(plan.start, sequence, plan.library, plan.config.max_steps, memo)
+        if genome is not None and any(r not in plan.alphabet and r != "-" for r, _ in genome):
+            genome = None
+        cands.append(_candidate(plan, f"study-{name}", sequence, mesh, "study", genome))
+    records = evaluator.evaluate(cands)
+    extra = []
+    for i, rec in enumerate(records):
+        rec["order"] = order + i
+        if rec["genome"] is None:
+            extra.append(rec)
+            continue
+        values = rec["values"] if rec["values"] is not None else [1e12] * len(plan.config.objectives)
+        ostudy.add_trial(create_trial(params=params_from_genome(rec["genome"]), distributions=space, values=values,
+                                      user_attrs={"record": rec},
+                                      system_attrs={"constraints:violation": _violation(rec)}))
+    ostudy.set_user_attr("extra_records", extra)
+    ostudy.set_user_attr("seeded", True)
+    report(records)
+
+
+def _batch(plan, evaluator, ostudy, asked, memo, report, order: int) -> None:
+    cands = []
+    for trial in asked:
+        genome = genome_from_params(trial.params, plan.config.max_steps)
+        d = decode(plan.start, genome, plan.library, memo)
+        cands.append(dict(_candidate(plan, f"t{trial.number:04d}", d.sequence, d.mesh, "search", genome, d.steps)))
+    records = evaluator.evaluate(cands)
+    for i, (trial, rec) in enumerate(zip(asked, records)):
+        rec["order"] = order + i
+        rec["genome"] = [list(g) for g in rec["genome"]]
+        _tell(ostudy, trial, rec, len(plan.config.objectives))
+    report(records)
