@@ -25,7 +25,7 @@ from topofind.errors import RuleRefused
 from topofind.engine.isomorphism import canonical_hash
 from topofind.engine.topology import is_singular
 
-from .sites import mesh_key, site_classes, site_key, stable_colours
+from .sites import mesh_key, result_hash, site_classes, site_key, stable_colours
 
 __all__ = ["OFF", "Decoded", "decode", "genome_of_sequence", "SiteMemo"]
 
@@ -54,7 +54,11 @@ class SiteMemo:
     def key_of(self, mesh, rule, site) -> tuple:
         """The class key of ``rule`` at ``site`` (NoMatch if it does not match there)."""
         colours = self.colours.get(mesh_key(mesh)) or stable_colours(mesh)
-        return site_key(colours, rule.match(mesh, *site))
+        base = site_key(colours, rule.match(mesh, *site))
+        keys = [k for k, _ in self(mesh, rule) if k[:-1] == base]
+        if len(keys) == 1:
+            return keys[0]
+        return base + (result_hash(mesh, rule, site),)
 
 
 @dataclass

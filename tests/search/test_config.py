@@ -1,0 +1,42 @@
+import pytest
+
+from topofind.errors import InputError
+from topofind.search.config import parse_search_table, strip_search_table
+from topofind.search.study_file import load_search_study
+
+STUDY = '[study]\nexample = "british-museum"\n'
+
+
+def test_defaults_without_a_table():
+    cfg = parse_search_table(STUDY, "s.toml")
+    assert (cfg.alphabet, cfg.max_steps, cfg.objectives, cfg.population, cfg.max_faces) == (None, 6, ("S", "M2"), 20, None)
+
+
+def test_every_key():
+    cfg = parse_search_table(STUDY + '[search]\nalphabet = ["G", "J"]\nmax_steps = 3\nobjectives = ["C", "M3"]\n'
+                             'population = 8\nseed_with_study = false\n[search.constraints]\nmax_faces = 40\n', "s.toml")
+    assert (cfg.alphabet, cfg.max_steps, cfg.objectives, cfg.population, cfg.seed_with_study, cfg.max_faces) == \
+        (("G", "J"), 3, ("C", "M3"), 8, False, 40)
+
+
+@pytest.mark.parametrize("table, message", [
+    ('[search]\nmax_steps = "4"\n', r"s.toml:5: \[search\] max_steps = '4' has the wrong type"),
+    ('[search]\nmax_steps = 0\n', r"s.toml:5: \[search\] max_steps must be between 1 and 20"),
+    ('[search]\nobjectives = []\n', r"s.toml:5: \[search\] objectives = \[\]: a non-empty list"),
+    ('[search]\nalphabet = ["G", "G"]\n', r"s.toml:5: \[search\] alphabet .*distinct"),
+    ('[search]\npopulation = 1\n', r"s.toml:5: \[search\] population must be at least 2"),
+    ('[search]\n[search.constraints]\nmax_face = 3\n', r"s.toml:6: \[search.constraints\] has an unknown key 'max_face'"),
+    ('[search]\n[search.constraints]\nmax_faces = 0\n', r"s.toml:6: .*max_faces must be at least 1"),
+    ('[search]\n[search.constraints]\ntwo_colourable = true\n', r"s.toml:6: .*does not compute two-colourability yet"),
+])
+def test_bad_keys_name_the_file_and_line(table, message):
+    with pytest.raises(InputError, match=message):
+        parse_search_table(STUDY + "\n" + table, "s.toml")
+
+
+def test_the_study_parser_reads_the_file_without_the_table(tmp_path):
+    text = STUDY + '[search]\nmax_steps = 2\n[search.constraints]\nmax_faces = 9\n[[design]]\nname = "a"\n'
+    assert strip_search_table(text).count("\n") == text.count("\n")  # line numbers kept
+    (tmp_path / "s.toml").write_text(text)
+    study, cfg = load_search_study(tmp_path / "s.toml")
+    assert [d.name for d in study.designs] == ["a"] and cfg.max_steps == 2 and cfg.max_faces == 9

@@ -1,0 +1,76 @@
+import random
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from topofind.engine.examples import topology_0
+from topofind.engine.isomorphism import is_isomorphic
+from topofind.engine.library import builtin_library
+from topofind.engine.mesh import QuadMesh
+from topofind.engine.runner import Runner
+from topofind.search.genome import OFF, decode, genome_of_sequence
+from topofind.search.sites import candidate_sites
+
+LIBRARY = builtin_library()
+ALPHABET = ["A", "B", "D", "G", "H", "I", "J", "K"]
+
+
+def relabelled(mesh, seed):
+    """The same mesh with its vertex and face keys permuted (and new key counters)."""
+    rng = random.Random(seed)
+    vkeys = list(mesh.vertex)
+    new = rng.sample(range(100, 100 + 3 * len(vkeys)), len(vkeys))
+    vmap = dict(zip(vkeys, new))
+    fkeys = list(mesh.face)
+    fnew = rng.sample(range(50, 50 + 3 * len(fkeys)), len(fkeys))
+    faces = {fn: [vmap[v] for v in mesh.face[f]] for f, fn in zip(fkeys, fnew)}
+    poles = {fn: vmap[mesh.face_pole[f]] for f, fn in zip(fkeys, fnew) if f in mesh.face_pole}
+    return QuadMesh.from_vertices_and_faces({vmap[v]: mesh.xyz(v) for v in vkeys}, faces, poles=poles)
+
+
+genes = st.lists(st.tuples(st.sampled_from([OFF, *ALPHABET]), st.floats(0, 0.999)), min_size=1, max_size=4)
+
+
+@settings(max_examples=25, deadline=None)
+@given(genes, st.integers(0, 1000))
+def test_the_same_genome_on_a_relabelled_mesh_gives_an_isomorphic_design(genome, seed):
+    start = topology_0()
+    a = decode(start, genome, LIBRARY)
+    b = decode(relabelled(start, seed), genome, LIBRARY)
+    assert is_isomorphic(a.mesh, b.mesh)
+    assert [s["status"] == "applied" for s in a.steps] == [s["status"] == "applied" for s in b.steps]
+    assert a.certificate == b.certificate
+
+
+def test_decoding_is_deterministic_and_the_sequence_replays_the_design():
+    start = topology_0()
+    genome = [("G", 0.1), ("J", 0.7), (OFF, 0.2), ("K", 0.5)]
+    a, b = decode(start, genome, LIBRARY), decode(start, genome, LIBRARY)
+    assert a.sequence == b.sequence and a.mesh.state() == b.mesh.state()
+    replay = start.copy()
+    assert Runner(LIBRARY).run(replay, a.sequence).stop_reason == "completed"
+    assert replay.state() == a.mesh.state()  # the same keys: explore sees the same mesh
+
+
+def test_a_step_that_is_refused_is_skipped_and_kept_in_the_record():
+    start = topology_0()
+    d = decode(start, [("PQS", 0.5), ("J", 0.0)], LIBRARY)  # PQS needs a pseudo-quad: there is none
+    assert d.steps[0]["status"].startswith("skipped: rule PQS applies nowhere")
+    assert d.steps[1]["status"] == "applied" and d.sequence.startswith("J@")
+
+
+def test_sites_are_one_per_symmetry_class_in_a_key_free_order():
+    start = topology_0()
+    for name in ALPHABET:
+        sites = candidate_sites(start, LIBRARY[name])
+        assert len(set(sites)) == len(sites) <= len(list(LIBRARY[name].matches(start)))
+
+
+def test_a_study_sequence_becomes_a_genome_that_decodes_to_it():
+    start = topology_0()
+    genome = genome_of_sequence(start, "J@(5,8)", LIBRARY, 3)
+    assert genome is not None and len(genome) == 3 and genome[1][0] == OFF
+    mesh = start.copy()
+    Runner(LIBRARY).run(mesh, "J@(5,8)")
+    assert is_isomorphic(decode(start, genome, LIBRARY).mesh, mesh)
+    assert genome_of_sequence(start, "J@(5,8)-J@(0,1)", LIBRARY, 1) is None  # more steps than genes
