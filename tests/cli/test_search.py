@@ -1,0 +1,59 @@
+"""`topofind search`: a small search from the command line, and its refusals (exit 2, nothing written)."""
+
+import csv
+
+import pytest
+
+from topofind.cli import main
+from support import write_study
+
+SEARCH = '[search]\nalphabet = ["G", "J"]\nmax_steps = 2\nobjectives = ["S", "M1"]\npopulation = 3\n'
+
+
+def with_search_table(tmp_path, table=SEARCH, designs=None):
+    write_study(tmp_path, designs=designs)
+    path = tmp_path / "study.toml"
+    path.write_text(path.read_text() + "\n" + table)
+    return path
+
+
+def test_a_small_search_writes_its_outputs_and_resumes(tmp_path, capsys):
+    study = with_search_table(tmp_path)
+    out = tmp_path / "out"
+    argv = ["search", str(study), "-o", str(out), "--executor", "serial", "--budget", "5", "--quick"]
+    assert main(argv) == 0
+    printed = capsys.readouterr().out
+    assert "5 evaluations (0 resumed" in printed and f"report: {out / 'report.html'}" in printed
+    rows = list(csv.DictReader(open(out / "front.csv")))
+    assert rows and set(rows[0]) >= {"design", "sequence", "S", "M1", "status", "certificate"}
+    assert main(argv[:-2] + ["--budget", "7", "--quick"]) == 0  # a larger budget goes on from the storage
+    assert "7 evaluations (5 resumed" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("extra, table, message", [
+    (["--objectives", "S,Q"], SEARCH, "objective 'Q' is not computed by the study"),
+    (["--objectives", "M2"], SEARCH, "objective 'M2' is not computed by the study"),  # the study has M1 and M3
+    (["--objectives", "two_colourable"], SEARCH, "does not compute it yet"),
+    ([], SEARCH.replace('["G", "J"]', '["G", "Z"]'), "alphabet: unknown rule 'Z'"),
+    (["--budget", "0"], SEARCH, "--budget '0': expected a positive whole number"),
+    (["--budget", "many"], SEARCH, "--budget 'many': expected a positive whole number"),
+    (["--storage", "nosuchdb://x"], SEARCH, "--storage nosuchdb://x: cannot open the storage"),
+    ([], SEARCH.replace("max_steps = 2", "max_steps = 0"), "study.toml:.*max_steps must be between 1 and 20"),
+])
+def test_bad_input_is_refused_with_nothing_written(extra, table, message, tmp_path, capsys):
+    study = with_search_table(tmp_path, table)
+    out = tmp_path / "out"
+    assert main(["search", str(study), "-o", str(out), "--executor", "serial", *extra]) == 2
+    err = capsys.readouterr().err
+    assert pytest.importorskip("re").search(message, err), err
+    assert not out.exists()
+
+
+def test_a_seed_design_that_does_not_apply_is_refused(tmp_path, capsys):
+    study = with_search_table(tmp_path, designs=[("plain", ""), ("wrong", "J@(0,99)")])
+    out = tmp_path / "out"
+    assert main(["search", str(study), "-o", str(out), "--executor", "serial"]) == 2
+    assert "seed design wrong" in capsys.readouterr().err and not out.exists()
+    # without seeding, the study's designs are not used
+    assert main(["search", str(study), "-o", str(out), "--executor", "serial", "--budget", "2",
+                 "--no-seed-designs"]) == 0

@@ -1,0 +1,110 @@
+"""The search loop on a small study (a 3 x 2 grid on a surface): resume, front.toml, Dask."""
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from support import write_study
+from topofind.exploration.executors import SerialExecutor
+from topofind.exploration.run import explore
+from topofind.exploration.study import load_study
+from topofind.search.config import SearchConfig
+from topofind.search.loop import prepare, search
+
+CONFIG = SearchConfig(alphabet=("G", "J", "K"), max_steps=2, objectives=("S", "M1"), population=3)
+
+
+def plan_for(tmp_path, budget=9, config=CONFIG):
+    study = write_study(tmp_path)
+    return prepare(study, config, sampler="nsga2", seed=3, budget=budget, quick=True)
+
+
+def front_of(outcome):
+    return [(t["name"], t["sequence"], t["values"]) for t in outcome.front_trials]
+
+
+def test_a_resumed_search_gives_the_front_of_an_uninterrupted_one(tmp_path):
+    whole = search(plan_for(tmp_path), tmp_path / "whole", SerialExecutor())
+    assert len(whole.trials) == 9 and whole.front
+    assert [t["origin"] for t in whole.trials[:3]] == ["study"] * 3  # the study's designs seed it
+
+    calls = []
+
+    def stop_in_the_third_batch(sub):
+        calls.append(len(sub.designs))
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return explore(sub, tmp_path / "cut", SerialExecutor(), quick=True, report=False).records
+
+    with pytest.raises(KeyboardInterrupt):
+        search(plan_for(tmp_path), tmp_path / "cut", SerialExecutor(), run_study=stop_in_the_third_batch)
+    resumed = search(plan_for(tmp_path), tmp_path / "cut", SerialExecutor())
+    assert resumed.resumed == 6  # the seeds and one batch were kept; the batch in flight ran again
+    assert front_of(resumed) == front_of(whole)
+    assert [t["sequence"] for t in resumed.trials] == [t["sequence"] for t in whole.trials]
+
+
+def test_front_toml_re_evaluated_by_explore_gives_the_same_objectives(tmp_path):
+    outcome = search(plan_for(tmp_path, budget=6), tmp_path / "s", SerialExecutor())
+    for name in ("front.csv", "trials.csv", "front.toml", "report.html", "search.db"):
+        assert (tmp_path / "s" / name).is_file()
+    assert all((tmp_path / "s" / "designs" / t["name"] / "design.json").is_file() for t in outcome.front_trials)
+    study = load_study(tmp_path / "s" / "front.toml")
+    again = explore(study, tmp_path / "again", SerialExecutor(), quick=True, report=False)
+    by_name = {r["design"]: r for r in again.records}
+    for t in outcome.front_trials:
+        assert [by_name[t["name"]][o] for o in ("S", "M1")] == pytest.approx(t["values"], rel=1e-12)
+    rows = (tmp_path / "s" / "trials.csv").read_text().splitlines()
+    assert len(rows) == 1 + len(outcome.trials) and rows[0].startswith("evaluation,design,origin,sequence")
+
+
+def test_isomorphic_candidates_reuse_results_and_big_ones_are_violations(tmp_path):
+    config = SearchConfig(alphabet=("K",), max_steps=2, objectives=("C", "S"), population=4, max_faces=8)
+    outcome = search(plan_for(tmp_path, budget=12, config=config), tmp_path / "s", SerialExecutor())
+    dupes = [t for t in outcome.trials if t["duplicate_of"]]
+    assert dupes, "K on a 3 x 2 grid has few distinct results: some candidates repeat"
+    by_name = {t["name"]: t for t in outcome.trials}
+    assert all(t["values"] == by_name[t["duplicate_of"]]["values"] for t in dupes)
+    big = [t for t in outcome.trials if t["counts"]["faces"] > 8]
+    assert all(t["status"].startswith("violates:") and t["values"] is None for t in big)
+    assert all(t["status"] == "ok" for t in outcome.front_trials)
+
+
+DASK_PROBE = """
+import json, sys
+sys.path.insert(0, {tests!r})
+from pathlib import Path
+from distributed import LocalCluster
+from topofind.exploration.executors import SerialExecutor, open_executor
+from topofind.search.config import SearchConfig
+from topofind.search.loop import prepare, search
+from support import write_study
+
+folder = Path({folder!r})
+config = SearchConfig(alphabet=("G", "J", "K"), max_steps=2, objectives=("S", "M1"), population=3)
+def plan():
+    return prepare(write_study(folder), config, seed=3, budget=6, quick=True)
+out = {{}}
+out["serial"] = [[t["sequence"], t["values"]] for t in search(plan(), folder / "serial", SerialExecutor()).front_trials]
+with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+    with open_executor("dask", scheduler=cluster.scheduler_address) as (ex, where):
+        out["dask"] = [[t["sequence"], t["values"]] for t in search(plan(), folder / "dask", ex).front_trials]
+print(json.dumps(out))
+"""
+
+
+def test_a_dask_cluster_finds_the_front_of_the_serial_run(tmp_path):
+    import importlib.util
+
+    if importlib.util.find_spec("distributed") is None:
+        pytest.skip("dask[distributed] is not installed")
+    script = DASK_PROBE.format(tests=os.path.dirname(os.path.dirname(__file__)), folder=str(tmp_path))
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    out = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert out["dask"] and [s for s, _ in out["dask"]] == [s for s, _ in out["serial"]]
+    for (_, a), (_, b) in zip(out["dask"], out["serial"]):
+        assert a == pytest.approx(b, rel=1e-12)
