@@ -20,13 +20,13 @@ def with_search_table(tmp_path, table=SEARCH, designs=None):
 def test_a_small_search_writes_its_outputs_and_resumes(tmp_path, capsys):
     study = with_search_table(tmp_path)
     out = tmp_path / "out"
-    argv = ["search", str(study), "-o", str(out), "--executor", "serial", "--budget", "5", "--quick"]
-    assert main(argv) == 0
+    argv = ["search", str(study), "-o", str(out), "--executor", "serial", "--quick", "--budget"]
+    assert main(argv + ["5"]) == 0
     printed = capsys.readouterr().out
     assert "5 evaluations (0 resumed" in printed and f"report: {out / 'report.html'}" in printed
     rows = list(csv.DictReader(open(out / "front.csv")))
     assert rows and set(rows[0]) >= {"design", "sequence", "S", "M1", "status", "certificate"}
-    assert main(argv[:-2] + ["--budget", "7", "--quick"]) == 0  # a larger budget goes on from the storage
+    assert main(argv + ["7"]) == 0  # a larger budget goes on from the storage
     assert "7 evaluations (5 resumed" in capsys.readouterr().out
 
 
