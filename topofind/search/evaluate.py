@@ -25,8 +25,6 @@ import networkx as nx
 from topofind.engine.isomorphism import incidence_graph
 from topofind.exploration.study import Design
 
-from .config import COUNT_OBJECTIVES
-
 __all__ = ["Evaluator", "objective_conditions"]
 
 
@@ -132,7 +130,3 @@ class Evaluator:
             return
         rec.update(status="ok", values=[float(metrics[o]) for o in self.objectives])
 
-
-def counts_only(objectives) -> bool:
-    """Whether every objective is counted on the coarse mesh (no stage needs to run)."""
-    return all(o in COUNT_OBJECTIVES for o in objectives)
