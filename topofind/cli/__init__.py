@@ -33,6 +33,7 @@ COMMAND_MODULES = [
     "explore",
     "metrics",
     "view",
+    "search",
 ]
 
 
