@@ -37,7 +37,7 @@ from topofind.search.pareto import hypervolume, non_dominated, normaliser
 
 def table1_points(records, objectives) -> list:
     """The 16 designs' objective values (every design whose objectives were computed, folded or not)."""
-    return [[r[o] for o in objectives] for r in records if all(r.get(o) is not None for o in objectives)]
+    return [[r.value(o) for o in objectives] for r in records if all(r.value(o) is not None for o in objectives)]
 
 
 def hv_of(points, baseline) -> float:

@@ -7,6 +7,8 @@ import sys
 
 import pytest
 
+from topofind.search.evaluate import _flat
+
 from support import write_study
 from topofind.executors import SerialExecutor
 from topofind.exploration.run import explore
@@ -37,7 +39,8 @@ def test_a_resumed_search_gives_the_front_of_an_uninterrupted_one(tmp_path):
         calls.append(len(sub.designs))
         if len(calls) == 3:
             raise KeyboardInterrupt
-        return explore(sub, tmp_path / "cut", SerialExecutor(), quick=True, report=False).records
+        records = explore(sub, tmp_path / "cut", SerialExecutor(), quick=True, report=False).records
+        return [_flat(r, sub.conditions) for r in records]
 
     with pytest.raises(KeyboardInterrupt):
         search(plan_for(tmp_path), tmp_path / "cut", SerialExecutor(), run_study=stop_in_the_third_batch)
@@ -54,9 +57,9 @@ def test_front_toml_re_evaluated_by_explore_gives_the_same_objectives(tmp_path):
     assert all((tmp_path / "s" / "designs" / t["name"] / "design.json").is_file() for t in outcome.front_trials)
     study = load_study(tmp_path / "s" / "front.toml")
     again = explore(study, tmp_path / "again", SerialExecutor(), quick=True, report=False)
-    by_name = {r["design"]: r for r in again.records}
+    by_name = {r.design: r for r in again.records}
     for t in outcome.front_trials:
-        assert [by_name[t["name"]][o] for o in ("S", "M1")] == pytest.approx(t["values"], rel=1e-12)
+        assert [by_name[t["name"]].value(o) for o in ("S", "M1")] == pytest.approx(t["values"], rel=1e-12)
     rows = (tmp_path / "s" / "trials.csv").read_text().splitlines()
     assert len(rows) == 1 + len(outcome.trials) and rows[0].startswith("evaluation,design,origin,sequence")
 

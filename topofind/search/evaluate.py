@@ -65,7 +65,7 @@ class Evaluator:
         out = explore(sub_study, self.output, self.executor, quick=self.quick, report=False)
         self.stages["computed"] += out.computed
         self.stages["cached"] += out.cached
-        return out.records
+        return [_flat(r, sub_study.conditions) for r in out.records]
 
     def remember(self, mesh, record) -> None:
         """Add an evaluated design to the certificate cache."""
@@ -130,3 +130,11 @@ class Evaluator:
             return
         rec.update(status="ok", values=[float(metrics[o]) for o in self.objectives])
 
+
+def _flat(record, conditions) -> dict:
+    """An explore `DesignRecord` as the flat row the scoring reads: design, status text, counts,
+    the fabrication metrics and a mass per support condition."""
+    row = {"design": record.design, "status": record.status_text, "counts": dict(record.counts)}
+    for k in ("C", "S", "L", "L_relative", *conditions):
+        row[k] = record.value(k)
+    return row
