@@ -186,8 +186,10 @@ def test_surface_undefined_and_divergence_are_clear_errors():
     grid = GriddedHeight([0.0, 0.5], [0.0, 1.0], [[0, 0], [1, 1]])  # undefined for x > 0.5
     with pytest.raises(RelaxationError, match="undefined at vertex"):
         relax(V, m.faces, surface=grid)
-    with pytest.raises(RelaxationError, match="diverges"):
-        relax(V, m.faces, method="centroid", boundary="fixed", damping=1.99, iterations=500)
+    with pytest.raises(RelaxationError, match="diverges"):  # the paper-era smoothing, unguarded
+        relax(V, m.faces, method="centroid", boundary="fixed", damping=1.99, iterations=500, fold_guard=False)
+    held = relax(V, m.faces, method="centroid", boundary="fixed", damping=1.99, iterations=500)
+    assert held.held_back > 0 and "fold guard" in held.stop_reason  # the guard holds the folding steps back
 
 
 # ---------------------------------------------------------------------- command line
