@@ -14,13 +14,12 @@ import argparse
 import sys
 
 import numpy as np
+from _timing import best_time  # noqa: E402 - bench/ is the script's folder
 from scipy.spatial import Delaunay
 
-from topofind.geometry.decomposition import decompose
 from topofind.examples.british_museum import british_museum_domain
+from topofind.geometry.decomposition import decompose
 from topofind.geometry.medial_axis import delaunay_input
-
-from _timing import best_time  # noqa: E402 - bench/ is the script's folder
 
 
 def main(argv=None) -> int:

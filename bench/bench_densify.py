@@ -16,14 +16,14 @@ import argparse
 import sys
 import time
 
+from _timing import best_time  # noqa: E402 - bench/ is the script's folder
+
 from topofind.dense import densify, strip_densities
 from topofind.dense.densify import edge_strip_index
 from topofind.engine.strips import collect_strips
-from topofind.geometry.decomposition import decompose
 from topofind.examples.british_museum import british_museum_domain, british_museum_surface
+from topofind.geometry.decomposition import decompose
 from topofind.patterns import OPERATORS, as_pattern
-
-from _timing import best_time  # noqa: E402 - bench/ is the script's folder
 
 
 def naive_densify(mesh, densities):

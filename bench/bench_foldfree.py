@@ -35,6 +35,7 @@ from topofind.geometry.remap import fit_boundary
 from topofind.relaxation import PolyMesh, relax
 from topofind.relaxation.constraints import CurveConstraint
 
+
 def best_of(f, repeat: int = 3):
     """``(CPU seconds, result)`` of the fastest of ``repeat`` calls: CPU time of this process
     (all its threads), so that the ratios hold on a machine shared with other work."""

@@ -16,11 +16,10 @@ import argparse
 import sys
 
 import numpy as np
+from _timing import best_of  # noqa: E402 - bench/ is the script's folder
 
 from topofind.formfinding import connectivity_matrix, fdm, thrust_network, tributary_loads
 from topofind.relaxation import PolyMesh
-
-from _timing import best_of  # noqa: E402 - bench/ is the script's folder
 
 
 def dense_fdm(X, E, fixed, q, P):

@@ -29,8 +29,8 @@ import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from topofind.examples.domes import dome_grid  # noqa: E402
 from topofind.analysis.sizing import DesignProblem, size_diameter, support_conditions  # noqa: E402
+from topofind.examples.domes import dome_grid  # noqa: E402
 
 
 def corners(n: int) -> list[int]:

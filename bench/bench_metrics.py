@@ -13,10 +13,9 @@ import math
 import sys
 
 import numpy as np
+from _timing import best_of  # noqa: E402 - bench/ is the script's folder
 
 from topofind.metrics import fabrication_metrics
-
-from _timing import best_of  # noqa: E402 - bench/ is the script's folder
 
 
 def make_mesh(n_quads: int = 100_000, seed: int = 0):

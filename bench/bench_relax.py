@@ -22,11 +22,10 @@ import sys
 import time
 
 import numpy as np
+from _timing import best_of  # noqa: E402 - bench/ is the script's folder
 
 from topofind.examples.british_museum import british_museum_grid, british_museum_surface
 from topofind.relaxation import PolyMesh, relax
-
-from _timing import best_of  # noqa: E402 - bench/ is the script's folder
 
 
 def main(argv=None) -> int:

@@ -17,10 +17,10 @@ from __future__ import annotations
 import argparse
 import time
 
+from _timing import best_time  # noqa: E402 - bench/ is the script's folder
+
 from topofind.grammar import check_rule, load_library
 from topofind.grammar.parser import clear_parser_cache, get_parser
-
-from _timing import best_time  # noqa: E402 - bench/ is the script's folder
 
 
 def main(argv=None) -> int:

@@ -13,6 +13,8 @@ baseline measured in the same run (the machine's load varies):
 
 from __future__ import annotations
 
+from _timing import best_of  # noqa: E402 - bench/ is the script's folder
+
 from topofind.dense.densify import densify
 from topofind.engine.addition import add_strip
 from topofind.engine.apply import apply_rule
@@ -22,8 +24,6 @@ from topofind.engine.examples import grid, topology_0
 from topofind.engine.isomorphism import is_isomorphic
 from topofind.engine.library import builtin_library
 from topofind.engine.strips import collect_strips
-
-from _timing import best_of  # noqa: E402 - bench/ is the script's folder
 
 
 def addition() -> None:

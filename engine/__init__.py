@@ -10,8 +10,8 @@ if __name__ != "topofind.engine":  # this folder is mapped into the package by p
     )
 
 from .apply import ApplyResult, apply_batch, apply_rule
-from .collapse import CollapseError, collapse_strip
 from .canonical import Canonical, canonical_form, certificate
+from .collapse import CollapseError, collapse_strip
 from .enumeration import Enumeration, enumerate_sequence
 from .family import expand_family
 from .isomorphism import TopologySet, canonical_hash, is_isomorphic

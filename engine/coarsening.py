@@ -171,7 +171,6 @@ def _trace(d: _Dense, h: int, stop, cut: np.ndarray) -> None:
 
 
 def _decomposition(d: _Dense, poles) -> np.ndarray:
-    n_he = len(d.tail)
     cut = d.twin < 0  # every boundary half-edge
     singular = _singular_mask(d, poles)
     stop = lambda v: singular[v]  # noqa: E731

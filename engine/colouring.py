@@ -214,10 +214,11 @@ class Projection:
 
 def _delete_strips(mesh: QuadMesh, rungs) -> QuadMesh | None:
     """Delete strips one after the other (keeping boundaries) on a copy; None if one is refused."""
+    from topofind.errors import RewriteError
+
     from .collapse import rung_components
     from .deletion import collapse_strip_keeping_boundaries
     from .strips import strip_of_edge
-    from topofind.errors import RewriteError
 
     work = mesh.copy()
     rename: dict[int, int] = {}

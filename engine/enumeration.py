@@ -37,9 +37,8 @@ import time
 from dataclasses import dataclass, field
 from typing import Callable, Iterator
 
-from topofind.grammar.sequence import Batch, Sequence
-
 from topofind.errors import RuleRefused
+from topofind.grammar.sequence import Batch, Sequence
 
 from .apply import apply_batch
 from .canonical import canonical_form, certificate

@@ -25,10 +25,10 @@ Examples
 
 from __future__ import annotations
 
-from topofind.errors import RewriteError
-
 from contextlib import contextmanager
 from typing import Iterable, Iterator, Mapping, Sequence
+
+from topofind.errors import RewriteError
 
 from .attributes import FEATURE, XYZ
 

@@ -18,10 +18,10 @@ transaction rolls the whole rewrite back. Matching of side points is topological
 
 from __future__ import annotations
 
-from topofind.errors import RewriteError
-
 from collections import deque
 from typing import Iterable
+
+from topofind.errors import RewriteError
 
 from .mesh import QuadMesh
 

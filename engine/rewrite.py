@@ -13,12 +13,11 @@ the transaction around both live in `apply.py`.
 
 from __future__ import annotations
 
-from topofind.errors import RewriteError
-
 from dataclasses import dataclass
 from fractions import Fraction
 from typing import Callable, Iterator
 
+from topofind.errors import RewriteError
 from topofind.grammar import ast
 
 from .attributes import FEATURE

@@ -16,7 +16,6 @@ Examples
 
 from __future__ import annotations
 
-
 if __name__ != "topofind.grammar":  # this folder is mapped into the package by pyproject.toml
     raise ImportError(
         f"'grammar/' is the package topofind.grammar: import topofind.grammar, not {__name__} "

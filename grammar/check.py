@@ -50,9 +50,8 @@ from fractions import Fraction
 
 from .ast import (
     ACTIONS,
-    POLYEDGE_PREDICATES,
-    PolyedgePattern,
     EDGE_TYPES,
+    POLYEDGE_PREDICATES,
     PREDICATES,
     VERTEX_TYPES,
     Action,
@@ -67,6 +66,7 @@ from .ast import (
     NewVertex,
     Not,
     Or,
+    PolyedgePattern,
     Rule,
     SourceSpan,
     VertexType,
@@ -222,7 +222,6 @@ class _Checker:
             for block in blocks:
                 self.block(block, kind)
         insertions = self.replace(edge_rule)
-        first = rule.match[0]
         anchor = rule.anchor
         return RuleShape(anchor=anchor, boundary=tuple(self.walk), insertions=insertions)
 
@@ -493,7 +492,7 @@ class _Checker:
         if u == v or frozenset((u, v)) not in known:
             self.fail(action.span, f"{u}-{v} is not an edge of the match")
 
-    def rewrite(self, vertices, faces):
+    def rewrite(self, vertices, faces):  # noqa: C901 - over the limit; to split (docs/architecture.md)
         rule = self.rule
         walk = self.walk
         walk_edges = {(walk[i], walk[(i + 1) % len(walk)]) for i in range(len(walk))}
@@ -639,7 +638,7 @@ class _DiscCheck:
     def fail(self, span, message):
         self.checker.fail(span, message)
 
-    def boundary(self, start) -> list[str]:
+    def boundary(self, start) -> list[str]:  # noqa: C901 - over the limit; to split (docs/architecture.md)
         faces, what = self.faces, self.what
         free = [(u, v) for (u, v) in self.edge_span if (v, u) not in self.edge_span]
         if not free:

@@ -124,8 +124,8 @@ import unicodedata
 from pathlib import Path
 
 from lark import Lark, Token
-from lark.lark import PostLex
 from lark.exceptions import LarkError, UnexpectedCharacters, UnexpectedInput, UnexpectedToken, VisitError
+from lark.lark import PostLex
 
 from .ast import Rule, SourceSpan
 from .check import KEYWORDS, check_rule, normalise_rule

@@ -20,16 +20,16 @@ from .ast import (
     Call,
     Compare,
     EdgePattern,
-    PolyedgePattern,
-    TopologyChange,
     EdgeType,
     FacePattern,
     NewFace,
     NewVertex,
     Not,
     Or,
+    PolyedgePattern,
     Rule,
     SourceSpan,
+    TopologyChange,
     VertexType,
 )
 from .errors import DslSemanticError, DslSyntaxError

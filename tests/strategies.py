@@ -48,7 +48,7 @@ def rule_sequences(draw, start, max_rules=6):
     applications are skipped, so every kept step applied)."""
     from topofind.engine import apply_rule
     from topofind.engine.library import builtin_library
-    from topofind.errors import RuleRefused, RewriteError
+    from topofind.errors import RewriteError, RuleRefused
 
     library = builtin_library()
     names = sorted(library)

@@ -11,11 +11,11 @@ import pytest
 from topofind import cli
 from topofind.analysis.eurocode import member_utilisation_ec3, reduction_factor, relative_slenderness
 from topofind.analysis.frame import FrameModel, FrameSystem, analyse, member_utilisation
-from topofind.examples.domes import dome_grid
 from topofind.analysis.model_io import write_frame_model
 from topofind.analysis.sections import CHS, S355
 from topofind.analysis.sizing import DesignProblem, Limits, size_diameter, support_conditions
 from topofind.errors import InputError
+from topofind.examples.domes import dome_grid
 
 SEC = CHS(0.1143, 0.005)  # CHS 114.3×5
 

@@ -8,9 +8,8 @@ import numpy as np
 import pytest
 
 from topofind.analysis.frame import FrameModel, FrameSystem, analyse
-
-from topofind.examples.domes import shallow_dome_grid
 from topofind.analysis.sections import CHS, Material
+from topofind.examples.domes import shallow_dome_grid
 
 MAT = Material(E=210e9, G=80.77e9, rho=7850.0, fy=355e6)
 SEC = CHS(0.1, 0.005)
@@ -124,8 +123,13 @@ def _random_frame(seed=1):
 def test_closed_form_and_pattern_equal_the_textbook_assembly():
     """Tᵀ k T element by element, summed into a dense matrix, against the vectorised system."""
     from topofind.analysis.buckling import local_unit_geometric
-    from topofind.analysis.frame import (element_axes, global_unit_geometric, global_unit_stiffness, 
-                                         local_unit_stiffness, to_global)
+    from topofind.analysis.frame import (
+        element_axes,
+        global_unit_geometric,
+        global_unit_stiffness,
+        local_unit_stiffness,
+        to_global,
+    )
 
     nodes, el, sup = _random_frame()
     L, R = element_axes(nodes, el)

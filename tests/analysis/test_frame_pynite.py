@@ -4,9 +4,8 @@ import numpy as np
 import pytest
 
 from topofind.analysis.frame import FrameModel, analyse
-
-from topofind.examples.domes import shallow_dome_grid
 from topofind.analysis.sections import CHS, Material
+from topofind.examples.domes import shallow_dome_grid
 
 Pynite = pytest.importorskip("Pynite")
 

@@ -7,11 +7,17 @@ import pytest
 
 from topofind.analysis.buckling import buckling_factors, combination_buckling
 from topofind.analysis.frame import FrameSystem
-from topofind.examples.domes import dome_grid, shallow_dome_grid
-from topofind.analysis.loads import (COMBINATIONS, face_areas, face_loads, paper_load_cases, quadrant_faces,
-                                     self_weight_loads)
+from topofind.analysis.loads import (
+    COMBINATIONS,
+    face_areas,
+    face_loads,
+    paper_load_cases,
+    quadrant_faces,
+    self_weight_loads,
+)
 from topofind.analysis.sizing import DesignProblem, Limits, size_diameter, support_conditions
 from topofind.errors import InputError
+from topofind.examples.domes import dome_grid, shallow_dome_grid
 
 
 def _problem(n=6, span=12.0, rise=2.0, t=0.01, thrust=None, limits=Limits()):

@@ -7,10 +7,10 @@ import pytest
 
 from topofind.cli import main
 from topofind.dense import densify
-from topofind.formats.dense import dense_from_dict, dense_to_dict, read_dense_json, write_dense, write_dense_json
 from topofind.engine.examples import topology_0
 from topofind.errors import InputError
 from topofind.formats import read_mesh, write_mesh
+from topofind.formats.dense import dense_from_dict, dense_to_dict, read_dense_json, write_dense, write_dense_json
 
 DATA = Path(__file__).parents[1] / "data"
 

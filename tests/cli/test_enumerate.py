@@ -6,9 +6,9 @@ import json
 from pathlib import Path
 
 import pytest
-from topofind.engine.examples import grid
 
 from topofind.cli import main
+from topofind.engine.examples import grid
 from topofind.formats import write_mesh
 
 DATA = Path(__file__).resolve().parents[1] / "data"

@@ -10,9 +10,9 @@ import pytest
 
 from topofind import cli
 from topofind.analysis.frame import MechanismError, analyse
-from topofind.examples.domes import shallow_dome_grid
 from topofind.analysis.model_io import frame_model_to_dict, parse_frame_model, read_frame_model, write_frame_model
 from topofind.errors import InputError
+from topofind.examples.domes import shallow_dome_grid
 
 DATA = Path(__file__).parents[1] / "data" / "frames"
 

@@ -18,14 +18,14 @@ import json
 import os
 import random
 import re
-import shutil
 import tempfile
 from collections import Counter
 from contextlib import redirect_stderr, redirect_stdout
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from topofind.cli import main
 from topofind.engine.examples import grid

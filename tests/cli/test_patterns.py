@@ -7,11 +7,11 @@ import pytest
 
 from topofind.cli import main
 from topofind.dense import densify
-from topofind.formats.dense import write_dense_json
-from topofind.formats.patterns import pattern_from_dict, pattern_to_dict, read_pattern_json, write_pattern
 from topofind.engine.examples import topology_0
 from topofind.errors import InputError
 from topofind.formats import write_mesh
+from topofind.formats.dense import write_dense_json
+from topofind.formats.patterns import pattern_from_dict, pattern_to_dict, read_pattern_json, write_pattern
 from topofind.patterns import OPERATORS, dual, gyro
 
 

@@ -5,6 +5,7 @@ import csv
 import pytest
 
 from topofind.cli import main
+
 from support import write_study
 
 SEARCH = '[search]\nalphabet = ["G", "J"]\nmax_steps = 2\nobjectives = ["S", "M1"]\npopulation = 3\n'

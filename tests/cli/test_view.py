@@ -8,8 +8,8 @@ from pathlib import Path
 
 from topofind.cli import main
 from topofind.dense import densify
-from topofind.formats.dense import write_dense_json
 from topofind.engine.examples import topology_0
+from topofind.formats.dense import write_dense_json
 
 DATA = Path(__file__).parents[1] / "data"
 T0 = DATA / "topology0_compas1.json"

@@ -229,8 +229,8 @@ def test_surface_positions_are_used_when_present():
 
 
 def test_british_museum_curved_on_the_surface():
-    from topofind.geometry.decomposition import decompose
     from topofind.examples.british_museum import british_museum_domain, british_museum_surface
+    from topofind.geometry.decomposition import decompose
 
     m = decompose(british_museum_domain(), surface=british_museum_surface()).mesh
     d = densify(m, target_length=2.0, curved=True)
@@ -323,10 +323,10 @@ def test_partial_pole_adds_the_edges_of_its_quads():
 def test_boundary_vertices_on_the_true_curves():
     """With ``curves``, the dense vertices of coarse boundary edges lie on the true curves (the
     circle of the Reading Room, not chords nor its 360-gon)."""
-    from topofind.examples.british_museum import BM_A, british_museum_domain
     from topofind.engine.library import builtin_library
     from topofind.engine.relabel import relabel_like
     from topofind.engine.runner import Runner
+    from topofind.examples.british_museum import BM_A, british_museum_domain
     from topofind.geometry.decomposition import decompose
     from topofind.geometry.remap import fit_boundary
 

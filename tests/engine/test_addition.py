@@ -11,7 +11,8 @@ import random
 from collections import Counter
 
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from topofind.engine import apply_rule, boundary_loops, index_sum, problems
 from topofind.engine.addition import (

@@ -7,7 +7,7 @@ import random
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from strategies import edited_meshes
+
 from topofind.engine import apply_rule
 from topofind.engine.canonical import BACKENDS, canonical_form, certificate
 from topofind.engine.examples import annulus, grid, topology_0
@@ -15,8 +15,9 @@ from topofind.engine.isomorphism import canonical_hash, is_isomorphic
 from topofind.engine.library import builtin_library
 from topofind.engine.mesh import QuadMesh
 from topofind.engine.symmetry import acts_on_strip, site_classes, site_orbits
-
 from topofind.errors import RuleRefused
+
+from strategies import edited_meshes
 
 LIBRARY = builtin_library()
 EDIT = {k: LIBRARY[k] for k in ("A", "G", "K", "J", "Gd", "E")}

@@ -3,7 +3,8 @@ on topology 0, grids, every Table 1 design and meshes with poles."""
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from topofind.dense.densify import densify
 from topofind.engine import apply_rule

@@ -10,7 +10,6 @@ from topofind.engine.runner import Runner
 from topofind.engine.validity import problems
 
 
-
 def census(mesh):
     inner = {}
     for v in mesh.vertex:

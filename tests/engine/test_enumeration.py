@@ -5,14 +5,15 @@ from __future__ import annotations
 import json
 
 import pytest
+
 from topofind.engine import apply_batch
 from topofind.engine.enumeration import MemorySink, enumerate_sequence, estimate_count, sample_sequence
 from topofind.engine.examples import grid, topology_0
 from topofind.engine.isomorphism import TopologySet
 from topofind.engine.library import builtin_library
-from topofind.formats.enumeration import FolderSink
 from topofind.errors import InputError, RuleRefused
 from topofind.executors import SerialExecutor
+from topofind.formats.enumeration import FolderSink
 
 LIBRARY = builtin_library()
 

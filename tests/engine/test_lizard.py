@@ -7,6 +7,7 @@ from collections import Counter
 import pytest
 
 from topofind.engine.examples import grid
+from topofind.engine.library import builtin_library
 from topofind.engine.lizard import (
     LizardError,
     LizardStringError,
@@ -15,11 +16,9 @@ from topofind.engine.lizard import (
     random_lizard_string,
     run_lizard,
 )
-from topofind.engine.library import builtin_library
 from topofind.engine.runner import Runner
 from topofind.engine.validity import problems
 from topofind.grammar.sequence import SequenceSyntaxError
-
 
 
 def census(mesh):

@@ -3,8 +3,18 @@
 import pytest
 
 from topofind.engine import (
-    MeshError, QuadMesh, TopologySet, boundary_loops, canonical_hash, collect_strips, index_sum,
-    is_isomorphic, polyedge, problems, singularity_census, strip_of_edge,
+    MeshError,
+    QuadMesh,
+    TopologySet,
+    boundary_loops,
+    canonical_hash,
+    collect_strips,
+    index_sum,
+    is_isomorphic,
+    polyedge,
+    problems,
+    singularity_census,
+    strip_of_edge,
 )
 from topofind.engine.examples import annulus, grid, topology_0
 

@@ -4,7 +4,8 @@ After every step: quads and pseudo-quads only, manifold, chi and the boundary co
 (or changed exactly as the rule declares), index sum = chi; a refused application leaves the mesh bit-for-bit unchanged.
 """
 
-from hypothesis import given, note, strategies as st
+from hypothesis import given, note
+from hypothesis import strategies as st
 from hypothesis.stateful import RuleBasedStateMachine, initialize, invariant, rule
 
 from topofind.engine import apply_rule, boundary_loops, index_sum, problems

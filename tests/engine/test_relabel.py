@@ -6,8 +6,8 @@ import numpy as np
 from topofind.dense.densify import densify
 from topofind.engine.examples import topology_0
 from topofind.engine.relabel import relabel_like
-from topofind.geometry.decomposition import decompose
 from topofind.examples.british_museum import british_museum_domain, british_museum_surface
+from topofind.geometry.decomposition import decompose
 
 
 def _decomposed():

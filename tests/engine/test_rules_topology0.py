@@ -6,7 +6,7 @@ opening 8, 9, 11, 10; vertex 1 is the bottom-side point grafted to 5, and 0-4 a 
 
 import pytest
 
-from topofind.engine import QuadMesh, apply_batch, apply_rule, collect_strips, index_sum, problems, singularity_census
+from topofind.engine import apply_batch, apply_rule, collect_strips, index_sum, problems, singularity_census
 from topofind.engine.examples import grid, topology_0
 from topofind.engine.library import builtin_library
 from topofind.errors import RuleRefused

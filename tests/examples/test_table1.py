@@ -7,9 +7,9 @@ certain (see topologies 11 and 14).
 import pytest
 
 from topofind.engine import collect_strips, index_sum, problems, singularity_census
+from topofind.engine.examples import topology_0
 from topofind.engine.library import builtin_library
 from topofind.engine.runner import Runner
-from topofind.engine.examples import topology_0
 from topofind.examples.table1 import TABLE_1, d_choices_on_topology_3, run_table_1
 
 LIB = builtin_library()

@@ -8,8 +8,8 @@ import threading
 import numpy as np
 import pytest
 
-from topofind.exploration.cache import CACHE_VERSION, StageCache, content_hash
 from topofind.executors import SerialExecutor
+from topofind.exploration.cache import CACHE_VERSION, StageCache, content_hash
 from topofind.exploration.run import explore
 
 from support import write_study

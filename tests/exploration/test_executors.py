@@ -12,8 +12,8 @@ import time
 import pytest
 
 from topofind.errors import InputError
-from topofind.exploration import executors
 from topofind.executors import SerialExecutor, open_executor, run_is_alive
+from topofind.exploration import executors
 
 LINUX = sys.platform.startswith("linux")
 

@@ -290,9 +290,9 @@ def test_load_json_styles(tmp_path):
 
 def _json_readers():
     from topofind.analysis.model_io import read_frame_model
+    from topofind.formats.polygons import read_polygon_json
     from topofind.geometry.domain import load_domain
     from topofind.geometry.surfaces import load_surface
-    from topofind.formats.polygons import read_polygon_json
 
     return [
         (load_domain, "domain file", "plain"),

@@ -8,14 +8,15 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 
 from topofind.cli import main
 from topofind.errors import InputError
-from topofind.geometry.curves import Arc, Circle, CurveLoop, Nurbs, Segment, parse_loop
-from topofind.geometry.domain import Domain
-from topofind.geometry.decomposition import decompose
 from topofind.examples.british_museum import BM_A, british_museum_domain
+from topofind.geometry.curves import Arc, Circle, CurveLoop, Nurbs, Segment, parse_loop
+from topofind.geometry.decomposition import decompose
+from topofind.geometry.domain import Domain
 
 SQUARE = [{"type": "line", "points": [[0, 0], [10, 0]]}, {"type": "line", "points": [[10, 0], [10, 10]]},
           {"type": "arc", "center": [5, 10], "from": [10, 10], "to": [0, 10]},

@@ -11,9 +11,10 @@ import pytest
 
 from topofind.engine.topology import boundary_loops, singularity_census
 from topofind.errors import InputError
+from topofind.examples.british_museum import british_museum_domain
 from topofind.geometry.decomposition import decompose
 from topofind.geometry.domain import Domain, load_domain
-from topofind.examples.british_museum import british_museum_domain
+
 from support import assert_valid
 
 DATA = Path(__file__).parents[1] / "data" / "domains"

@@ -12,10 +12,10 @@ import pytest
 
 from topofind.engine.examples import topology_0
 from topofind.engine.strips import collect_strips
-from topofind.engine.topology import boundary_loops, index_sum, singularity_census
+from topofind.engine.topology import boundary_loops, singularity_census
+from topofind.examples.british_museum import british_museum_domain, british_museum_surface
 from topofind.geometry.decomposition import decompose
 from topofind.geometry.domain import Domain, load_domain
-from topofind.examples.british_museum import british_museum_domain, british_museum_surface
 
 from support import assert_valid
 

@@ -9,12 +9,14 @@ import os
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from strategies import rule_sequences
 from topofind.engine.examples import grid
 from topofind.errors import InputError
 from topofind.geometry.embedding import embed, embed_positions, face_signed_areas, plan_folds, untangle
+
+from strategies import rule_sequences
 
 DEV = os.environ.get("HYPOTHESIS_PROFILE") == "dev"
 

@@ -8,7 +8,8 @@ import os
 from pathlib import Path
 
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 DATA = Path(__file__).parents[1] / "data" / "domains"
 SHAPES = ["l_shape", "cross", "t_shape", "disc_hole", "disc_3holes", "rectangle_1point", "rectangle_5points"]
@@ -27,10 +28,10 @@ def starts():
 @given(data=st.data())
 @settings(max_examples=40 if DEV else 2)
 def test_random_rules_on_the_test_shapes_relax_without_folds(starts, name, data):
-    from strategies import rule_sequences
-
     from topofind.exploration.pipeline import geometry_task_for_tests, run_geometry
     from topofind.formats.topofind_json import mesh_to_dict
+
+    from strategies import rule_sequences
 
     mesh = data.draw(rule_sequences(starts[name], max_rules=4))
     size = max(max(abs(c) for c in mesh.xyz(k)[:2]) for k in mesh.vertex)

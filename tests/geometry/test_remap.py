@@ -8,8 +8,8 @@ from topofind.engine.examples import grid, topology_0
 from topofind.engine.library import builtin_library
 from topofind.engine.relabel import relabel_like
 from topofind.engine.runner import Runner
-from topofind.geometry.decomposition import decompose
 from topofind.examples.british_museum import british_museum_domain, british_museum_surface
+from topofind.geometry.decomposition import decompose
 from topofind.geometry.remap import fit_boundary
 
 SQUARE = np.array([[0, 0], [2, 0], [2, 2], [0, 2]], float)

@@ -14,7 +14,15 @@ from topofind.geometry import skeleton as sk_mod
 from topofind.geometry.domain import Domain, load_domain
 from topofind.geometry.sampling import sample_domain
 from topofind.geometry.skeleton import (
-    DecompositionError, build_skeleton, classify, close, graft, guard_boundary, guard_flips, prune, trace_branches,
+    DecompositionError,
+    build_skeleton,
+    classify,
+    close,
+    graft,
+    guard_boundary,
+    guard_flips,
+    prune,
+    trace_branches,
 )
 from topofind.geometry.triangulation import triangulate
 

@@ -10,8 +10,26 @@ from topofind.engine.examples import grid, topology_0
 from topofind.errors import InputError
 from topofind.formats import read_mesh
 from topofind.patterns import (
-    BASIC, COMPOSITES, OPERATORS, Pattern, ambo, apply_operator, as_pattern, bevel, dual, expand, gyro,
-    join, kis, meta, needle, ortho, snub, triangulate, truncate, zip_,
+    BASIC,
+    COMPOSITES,
+    OPERATORS,
+    Pattern,
+    ambo,
+    apply_operator,
+    as_pattern,
+    bevel,
+    dual,
+    expand,
+    gyro,
+    join,
+    kis,
+    meta,
+    needle,
+    ortho,
+    snub,
+    triangulate,
+    truncate,
+    zip_,
 )
 from topofind.polygons import Connectivity, FaceList, centroids
 

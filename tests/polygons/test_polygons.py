@@ -10,8 +10,17 @@ import pytest
 from topofind.errors import InputError
 from topofind.formats.polygons import index_list, polymesh_from_dict, read_polygon_json, write_polygon_json
 from topofind.polygons import (
-    Connectivity, FaceList, PolyMesh, boundary_loops, face_areas, group_faces, half_edges, pad_faces, unique_edges,
-    vector_areas, vertex_areas,
+    Connectivity,
+    FaceList,
+    PolyMesh,
+    boundary_loops,
+    face_areas,
+    group_faces,
+    half_edges,
+    pad_faces,
+    unique_edges,
+    vector_areas,
+    vertex_areas,
 )
 
 # a quad, a triangle and a pentagon sharing edges (counter-clockwise), 8 vertices

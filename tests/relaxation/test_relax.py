@@ -7,7 +7,7 @@ import pytest
 
 from topofind.cli import main
 from topofind.errors import InputError
-from topofind.examples.british_museum import BM_A, BM_B, BM_C, BM_D, british_museum_grid, british_museum_domain
+from topofind.examples.british_museum import BM_A, BM_B, BM_C, BM_D, british_museum_domain, british_museum_grid
 from topofind.geometry.surfaces import GriddedHeight, NurbsSurface, WilliamsSurface
 from topofind.relaxation import (
     PolyMesh,

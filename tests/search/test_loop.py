@@ -7,14 +7,14 @@ import sys
 
 import pytest
 
-from topofind.search.evaluate import _flat
-
-from support import write_study
 from topofind.executors import SerialExecutor
 from topofind.exploration.run import explore
 from topofind.exploration.study import load_study
 from topofind.search.config import SearchConfig
+from topofind.search.evaluate import _flat
 from topofind.search.loop import prepare, search
+
+from support import write_study
 
 CONFIG = SearchConfig(alphabet=("G", "J", "K"), max_steps=2, objectives=("S", "M1"), population=3)
 

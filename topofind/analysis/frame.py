@@ -26,8 +26,6 @@ True
 
 from __future__ import annotations
 
-from topofind.errors import ComputationError
-
 import math
 from dataclasses import dataclass, field
 
@@ -35,7 +33,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from topofind.errors import InputError
+from topofind.errors import ComputationError, InputError
 
 from .sections import CHS, G_ACC, Material
 

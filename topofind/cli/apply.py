@@ -11,7 +11,15 @@ import os
 
 from topofind.errors import InputError, RuleRefused
 
-from ._common import Output, add_force_argument, add_rules_dir_argument, guard_outputs, load_library, read_mesh, write_mesh
+from ._common import (
+    Output,
+    add_force_argument,
+    add_rules_dir_argument,
+    guard_outputs,
+    load_library,
+    read_mesh,
+    write_mesh,
+)
 
 
 def register(sub) -> None:

@@ -31,7 +31,6 @@ from topofind.errors import InputError
 from ._common import Output, add_force_argument, guard_outputs, integer, number
 
 
-
 def register(sub) -> None:
     p = sub.add_parser(
         "formfind",
@@ -53,8 +52,8 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from topofind.formfinding import fdm, thrust_network, tributary_loads
     from topofind.formats.polygons import index_list, read_polygon_json, write_polygon_json
+    from topofind.formfinding import fdm, thrust_network, tributary_loads
     from topofind.polygons import check_measurable
 
     if os.path.splitext(args.output)[1].lower() != ".json":

@@ -19,8 +19,8 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from topofind.metrics import mesh_metrics
     from topofind.formats.polygons import read_polygon_json
+    from topofind.metrics import mesh_metrics
     from topofind.polygons import check_measurable
 
     mesh = read_polygon_json(args.mesh)

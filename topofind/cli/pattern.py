@@ -38,9 +38,11 @@ def register(sub) -> None:
 
 def load_any(path):
     """A dense mesh, a pattern or a coarse mesh, by the file's ``format``."""
-    from topofind.formats.dense import FORMAT as DENSE, dense_from_dict
+    from topofind.formats.dense import FORMAT as DENSE
+    from topofind.formats.dense import dense_from_dict
+    from topofind.formats.patterns import FORMAT as PATTERN
+    from topofind.formats.patterns import pattern_from_dict
     from topofind.formats.readers import load_json
-    from topofind.formats.patterns import FORMAT as PATTERN, pattern_from_dict
 
     from ._common import read_mesh
 

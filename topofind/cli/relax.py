@@ -24,8 +24,6 @@ from topofind.errors import InputError
 from ._common import Output, add_force_argument, guard_outputs, integer, number
 
 
-
-
 def register(sub) -> None:
     p = sub.add_parser(
         "relax",

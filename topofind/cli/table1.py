@@ -43,8 +43,8 @@ def run(args) -> int:
     if args.schematic:
         start, origin = reference, "the built-in schematic topology 0"
     else:
-        from topofind.geometry.decomposition import decompose
         from topofind.examples.british_museum import british_museum_domain, british_museum_surface
+        from topofind.geometry.decomposition import decompose
 
         dec = decompose(british_museum_domain(), surface=british_museum_surface())
         start = relabel_like(dec.mesh, reference)

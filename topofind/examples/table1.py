@@ -21,14 +21,13 @@ from __future__ import annotations
 
 import itertools
 
-from topofind.errors import RuleRefused
-
 from topofind.engine.apply import apply_batch
 from topofind.engine.examples import topology_0
 from topofind.engine.isomorphism import TopologySet
 from topofind.engine.mesh import QuadMesh
 from topofind.engine.rewrite import CompiledRule
 from topofind.engine.runner import Runner
+from topofind.errors import RuleRefused
 
 __all__ = ["TABLE_1", "CORNER_SITES", "run_table_1", "d_choices_on_topology_3"]
 

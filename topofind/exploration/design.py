@@ -70,8 +70,8 @@ def load_design_config(path: Path) -> dict:
 
 def _relaxed_file(data: dict, result, stem: Path) -> dict:
     """``stem.json`` (the input's keys, the relaxed vertices, the relaxation report) and ``stem.png``."""
-    from topofind.relaxation.draw import draw_relaxation
     from topofind.formats.polygons import polymesh_from_dict, write_polygon_json
+    from topofind.relaxation.draw import draw_relaxation
 
     mesh = polymesh_from_dict(data, str(stem))
     out = mesh.to_dict(result.vertices)
@@ -84,9 +84,9 @@ def _relaxed_file(data: dict, result, stem: Path) -> dict:
 def _thrust_network(data: dict, stem: Path) -> None:
     """The thrust network of the relaxed dense mesh (TNA, 1 kN/m², on its fixed vertices, else
     its boundary), fitted to its surface: ``stem.json`` and ``stem.png``."""
+    from topofind.formats.polygons import index_list, polymesh_from_dict, write_polygon_json
     from topofind.formfinding import thrust_network
     from topofind.formfinding.draw import draw_network
-    from topofind.formats.polygons import index_list, polymesh_from_dict, write_polygon_json
 
     mesh = polymesh_from_dict(data, str(stem))
     supports = np.unique(np.concatenate([index_list(mesh, k) for k in ("supports", "fixed")]))
@@ -110,9 +110,9 @@ def _thrust_network(data: dict, stem: Path) -> None:
 
 
 def _stages(design: dict, work: Path) -> None:
-    from topofind.formats.dense import dense_to_dict, write_dense
     from topofind.dense.draw import draw_dense
     from topofind.formats import read_mesh, write_mesh
+    from topofind.formats.dense import dense_to_dict, write_dense
     from topofind.formats.patterns import pattern_to_dict, write_pattern
     from topofind.patterns.draw import draw_pattern
 

@@ -42,8 +42,8 @@ from topofind.errors import InputError
 
 from .atomic import atomic_write
 from .readers import (
-    json_kind,
     build_mesh,
+    json_kind,
     load_json,
     parse_coordinate,
     parse_key,

@@ -34,10 +34,9 @@ import time
 from pathlib import Path
 from typing import Iterator
 
-from topofind.errors import InputError
-
 from topofind.engine.canonical import certificate
 from topofind.engine.mesh import QuadMesh
+from topofind.errors import InputError
 
 __all__ = ["FolderSink", "SampleFolder", "is_enumeration_folder"]
 

@@ -106,7 +106,7 @@ def read_obj(path: str | os.PathLike) -> QuadMesh:
         return _parse(text, src)
 
 
-def _parse(text: str, src: str) -> QuadMesh:
+def _parse(text: str, src: str) -> QuadMesh:  # noqa: C901 - over the limit; to split (docs/architecture.md)
     vertices: dict[int, tuple] = {}
     faces: dict[int, list[int]] = {}
     face_line: dict[int, int] = {}

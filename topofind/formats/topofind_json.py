@@ -34,9 +34,9 @@ from topofind.errors import InputError
 
 from .atomic import atomic_write
 from .readers import (
-    json_kind,
     build_mesh,
     face_problem,
+    json_kind,
     load_json,
     parse_coordinate,
     parse_key,

@@ -21,8 +21,6 @@ Examples
 
 from __future__ import annotations
 
-from topofind.errors import ComputationError
-
 import time
 from dataclasses import dataclass
 
@@ -30,7 +28,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from topofind.errors import InputError
+from topofind.errors import ComputationError, InputError
 
 __all__ = ["fdm", "FDMResult", "FormFindingError", "connectivity_matrix", "tributary_loads", "as_mask"]
 

@@ -143,7 +143,6 @@ class CoarseGraph:
         verts = [self.origin(h) for h in face]
         bi = [i for i, v in enumerate(verts) if self.is_boundary_vertex(v)][0]
         B = verts[bi]
-        h_out = face[bi]
         h_in = face[bi - 1]
         r = self.rot[B]
         i = r.index(h_in ^ 1)
@@ -329,7 +328,7 @@ def _cut_quads_at_poles(g: CoarseGraph, faces: list[list[int]]):
     return out, poles, extra
 
 
-def extract_mesh(g: CoarseGraph, spacing: float, max_fixes: int = 200) -> QuadMesh:
+def extract_mesh(g: CoarseGraph, spacing: float, max_fixes: int = 200) -> QuadMesh:  # noqa: C901 - over the limit; to split (docs/architecture.md)
     """Trace the faces, apply the triangle guards, and build the `QuadMesh` (plane coordinates)."""
     for _ in range(max_fixes):
         faces = g.trace()

@@ -15,14 +15,14 @@ Examples
 """
 
 from .fabrication import (  # noqa: F401 - __all__: one list of names, kept in fabrication
-    __all__,
     PLANARITY_METHODS,
     FabricationMetrics,
+    __all__,
     edge_lengths,
     equiangle,
     fabrication_metrics,
-    panel_areas,
     face_planarity,
     face_skewness,
     mesh_metrics,
+    panel_areas,
 )

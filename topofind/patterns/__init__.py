@@ -18,8 +18,25 @@ Examples
 """
 
 from .operators import (
-    BASIC, COMPOSITES, CORNER_TOL, OPERATORS, ambo, apply_operator, bevel, dual, expand, gyro, join, kis, meta,
-    needle, ortho, snub, triangulate, truncate, zip_,
+    BASIC,
+    COMPOSITES,
+    CORNER_TOL,
+    OPERATORS,
+    ambo,
+    apply_operator,
+    bevel,
+    dual,
+    expand,
+    gyro,
+    join,
+    kis,
+    meta,
+    needle,
+    ortho,
+    snub,
+    triangulate,
+    truncate,
+    zip_,
 )
 from .pattern import Pattern, as_pattern, singular_vertices
 

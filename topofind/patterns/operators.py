@@ -48,9 +48,9 @@ from typing import Callable
 import numpy as np
 
 from topofind.errors import InputError
+from topofind.polygons import FaceList, centroids
 
 from .pattern import Pattern, as_pattern
-from topofind.polygons import FaceList, centroids
 
 __all__ = [
     "dual", "join", "ambo", "kis", "needle", "gyro", "triangulate",

@@ -22,7 +22,6 @@ import numpy as np
 
 from topofind.engine.attributes import NAME, SURFACE_XYZ, XYZ, on_surface
 from topofind.errors import InputError
-
 from topofind.polygons import Connectivity, FaceList
 
 __all__ = ["Pattern", "as_pattern", "singular_vertices"]

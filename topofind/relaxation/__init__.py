@@ -15,9 +15,9 @@ Examples
 (5, 'iterations')
 """
 
-from .constraints import CurveConstraint, detect_corners, make_space, nurbs_closest_point, project_to_polylines
 from topofind.polygons import PolyMesh
 
+from .constraints import CurveConstraint, detect_corners, make_space, nurbs_closest_point, project_to_polylines
 from .smoothing import AreaSmoother, CentroidSmoother, RelaxationError, RelaxResult, relax
 
 __all__ = [

@@ -31,8 +31,6 @@ Examples
 
 from __future__ import annotations
 
-from topofind.errors import ComputationError
-
 import os
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -41,7 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from topofind.errors import InputError
+from topofind.errors import ComputationError, InputError
 from topofind.polygons import PolyMesh
 
 from .constraints import CurveConstraint, _turning_points, detect_corners, make_space
@@ -412,7 +410,7 @@ def _first_bad(X, where=""):
     return int(np.flatnonzero(bad)[0]) if bad.any() else None
 
 
-def relax(
+def relax(  # noqa: C901 - over the limit; to split (docs/architecture.md)
     vertices,
     faces=None,
     surface=None,

@@ -21,9 +21,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from topofind.engine.apply import apply_rule
-from topofind.errors import RuleRefused
 from topofind.engine.isomorphism import canonical_hash
 from topofind.engine.topology import is_singular
+from topofind.errors import RuleRefused
 
 from .sites import mesh_key, result_hash, site_classes, site_key, stable_colours
 

@@ -55,9 +55,9 @@ class Plan:
 def prepare(study, config, *, sampler="nsga2", seed=0, budget=200, quick=True, storage=None) -> Plan:
     """Check the search; raise InputError (nothing written) on what cannot run."""
     from topofind.engine.runner import Runner
+    from topofind.exploration.cache import content_hash
     from topofind.exploration.pipeline import rule_library
     from topofind.exploration.run import _rule_digests, start_topology
-    from topofind.exploration.cache import content_hash
 
     if not isinstance(budget, int) or isinstance(budget, bool) or budget < 1:
         raise InputError(f"--budget must be a positive number of evaluations, got {budget!r}")
@@ -138,6 +138,7 @@ def _baseline(trials) -> list:
 
 def _candidate(plan, name, sequence, mesh, origin, genome=None, steps=None) -> dict:
     from topofind.engine.isomorphism import canonical_hash
+
     from .genome import Decoded
 
     d = Decoded(sequence, steps or [], mesh, canonical_hash(mesh))

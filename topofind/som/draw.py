@@ -30,7 +30,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from .map import HEX_ROW, SelfOrganisingMap
+from .map import SelfOrganisingMap
 
 __all__ = ["clipped_voronoi", "draw_som", "hexagon_vertices", "save_som", "spread_boxes"]
 
