@@ -132,4 +132,11 @@ def run(args) -> int:
         print("report unchanged (its inputs are those of the last run)")
     report = outcome.files.get("report.html") or output / "report.html"
     print(f"report: {report}")
+    interactive = output / "report-interactive.html"
+    if outcome.files and (outcome.report_rebuilt or not interactive.exists()):
+        from topofind.viewer.report import write_interactive_report
+
+        interactive = write_interactive_report(output)  # every design in 3-D, sortable, comparable
+    if interactive.exists():
+        print(f"interactive report: {interactive}")
     return 0

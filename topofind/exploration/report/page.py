@@ -214,6 +214,9 @@ def write_report_html(folder: str | os.PathLike, records: Sequence[DesignRecord]
         f"<h1>topofind study: {_e(name)}</h1>",
         f'<p class="meta">{n} designs: {ok} ok, {partial} partial, {failed} failed · total time '
         f"{_e(_duration(summary.get('seconds')))} · {_e(_workers(summary.get('workers', MISSING)))}</p>",
+        '<p class="meta">Every design in 3-D, the sortable table, parallel coordinates and a scatter of any '
+        'two metrics: <a href="report-interactive.html">report-interactive.html</a> (written by '
+        "<code>topofind explore</code> beside this page).</p>",
         "<h2>Settings</h2>",
     ]
     settings = _flatten(summary.get("settings") or {})
