@@ -12,7 +12,7 @@ LAYERS = {
     "errors": 0,
     "grammar": 1, "rules": 1, "executors": 1, "formats.atomic": 1,
     "engine": 2, "polygons": 2,
-    "formats.readers": 3,
+    "formats.readers": 3, "geometry.curves": 3,
     "geometry": 4, "dense": 4, "analysis": 4, "metrics": 4, "som": 4,
     "patterns": 5, "relaxation": 5,
     "formats": 6,  # the files of every stage; its atomic writes and JSON readers sit lower

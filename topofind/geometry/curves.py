@@ -292,9 +292,7 @@ class Polyline(Piece):
         return self.P[:-1].copy() if len(self.P) > 2 and np.array_equal(self.P[0], self.P[-1]) else self.P[:-1].copy()
 
     def closest(self, P):
-        from topofind.relaxation.constraints import _closest_on_segments
-
-        return _closest_on_segments(np.asarray(P, float), self.P[:-1], self.P[1:])
+        return closest_on_segments(np.asarray(P, float), self.P[:-1], self.P[1:])
 
     def to_dict(self):
         return {"type": "polyline", "points": self.P.tolist()}
@@ -452,3 +450,19 @@ def parse_loop(raw, what: str, tol: float | None = None) -> CurveLoop:
             raise InputError(f"{what}: does not close: piece {i} ends at ({p.end[0]:.6g}, {p.end[1]:.6g}), "
                              f"{gap:.3g} from the start ({q.start[0]:.6g}, {q.start[1]:.6g}) of piece {j}")
     return CurveLoop(pieces)
+
+
+def closest_on_segments(P: np.ndarray, A: np.ndarray, B: np.ndarray, chunk: int = 2048) -> np.ndarray:
+    """Brute-force closest point of each row of P on the segments A[k]-B[k] (chunked)."""
+    D = B - A
+    dd = np.einsum("ij,ij->i", D, D)
+    dd = np.where(dd > 0, dd, 1.0)
+    out = np.empty_like(P)
+    step = max(1, chunk * 64 // max(len(A), 1))
+    for s in range(0, len(P), step):  # chunks of points, each fully vectorised
+        p = P[s : s + step, None, :]
+        t = np.clip(((p - A) * D).sum(-1) / dd, 0.0, 1.0)
+        Q = A + t[..., None] * D
+        k = np.argmin(((p - Q) ** 2).sum(-1), axis=1)
+        out[s : s + step] = Q[np.arange(len(k)), k]
+    return out

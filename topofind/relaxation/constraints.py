@@ -27,6 +27,7 @@ from __future__ import annotations
 import numpy as np
 
 from topofind.errors import InputError
+from topofind.geometry.curves import closest_on_segments
 
 __all__ = [
     "ConstraintSpace",
@@ -180,24 +181,8 @@ def _snap_inside(uv: np.ndarray, trim) -> np.ndarray:
     out = ~shapely.intersects_xy(poly, uv[:, 0], uv[:, 1])
     if out.any():
         uv = uv.copy()
-        uv[out] = _closest_on_segments(uv[out], A, B)
+        uv[out] = closest_on_segments(uv[out], A, B)
     return uv
-
-
-def _closest_on_segments(P: np.ndarray, A: np.ndarray, B: np.ndarray, chunk: int = 2048) -> np.ndarray:
-    """Brute-force closest point of each row of P on the segments A[k]-B[k] (chunked)."""
-    D = B - A
-    dd = np.einsum("ij,ij->i", D, D)
-    dd = np.where(dd > 0, dd, 1.0)
-    out = np.empty_like(P)
-    step = max(1, chunk * 64 // max(len(A), 1))
-    for s in range(0, len(P), step):  # chunks of points, each fully vectorised
-        p = P[s : s + step, None, :]
-        t = np.clip(((p - A) * D).sum(-1) / dd, 0.0, 1.0)
-        Q = A + t[..., None] * D
-        k = np.argmin(((p - Q) ** 2).sum(-1), axis=1)
-        out[s : s + step] = Q[np.arange(len(k)), k]
-    return out
 
 
 def _nurbs_derivs(surface, uv: np.ndarray, second: bool = True):
@@ -420,7 +405,7 @@ def project_to_polylines(P: np.ndarray, curves) -> np.ndarray:
     """
     A = np.concatenate([c[:-1] for c in curves])
     B = np.concatenate([c[1:] for c in curves])
-    return _closest_on_segments(np.asarray(P, float), A, B)
+    return closest_on_segments(np.asarray(P, float), A, B)
 
 
 class CurveConstraint:
@@ -570,7 +555,7 @@ class CurveConstraint:
             pts = P0[pos]
             best, best_d = 0, np.inf
             for ci, p in enumerate(polys):  # a few curves
-                dist = np.linalg.norm(pts - _closest_on_segments(pts, p[:-1], p[1:]), axis=1).mean()
+                dist = np.linalg.norm(pts - closest_on_segments(pts, p[:-1], p[1:]), axis=1).mean()
                 if dist < best_d:
                     best, best_d = ci, dist
             a, b = polys[best][:-1], polys[best][1:]
