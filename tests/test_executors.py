@@ -13,7 +13,7 @@ import pytest
 
 from topofind.errors import InputError
 from topofind.executors import SerialExecutor, open_executor, run_is_alive
-from topofind.exploration import executors
+from topofind import executors
 
 LINUX = sys.platform.startswith("linux")
 
@@ -110,7 +110,7 @@ def test_a_worker_whose_run_is_gone_exits(monkeypatch):
     child = subprocess.Popen([sys.executable, "-c", "pass"])
     child.wait()
     code = subprocess.run(
-        [sys.executable, "-c", "from topofind.exploration import executors as e; "
+        [sys.executable, "-c", "from topofind import executors as e; "
          f"e._start_worker({child.pid}, 'gone'); print('still here')"],
         capture_output=True, text=True, timeout=60,
     )
