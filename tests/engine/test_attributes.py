@@ -11,8 +11,10 @@ from topofind.engine.examples import grid
 ROOT = Path(__file__).parents[2]
 # keys with no other meaning in the code (``"xyz"``, ``"name"``, ``"feature"``... are also file
 # format and DSL words, so only the stage-specific ones are checked by spelling)
+# (``INVERTED_FACES`` is not among them: a design record and the quality figures count folds
+# under the same word)
 SPELLED_ONCE = [keys.SURFACE_XYZ, keys.EDGE_POLYLINES, keys.EDGE_POLYLINES_3D, keys.FEATURE_CURVES,
-                keys.DECOMPOSITION_FIXES, keys.INVERTED_FACES]
+                keys.DECOMPOSITION_FIXES]
 # topofind/exploration is being rewritten on another branch; its one read (pipeline.py, a vertex's
 # surface position) moves to `position` there
 NOT_YET = {"topofind/exploration/pipeline.py"}

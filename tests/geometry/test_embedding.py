@@ -125,9 +125,8 @@ def _geometry(mesh, **overrides):
     from topofind.formats.topofind_json import mesh_to_dict
 
     task = geometry_task_for_tests(mesh_to_dict(mesh), source={"example": "british-museum"},
-                                   target_length=6.0, relax_iterations=40)
-    task.update(overrides)
-    return run_geometry(task)["counts"]
+                                   target_length=6.0, relax_iterations=40, **overrides)
+    return run_geometry(task).counts
 
 
 def _sound(counts):

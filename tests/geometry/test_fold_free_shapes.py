@@ -37,6 +37,6 @@ def test_random_rules_on_the_test_shapes_relax_without_folds(starts, name, data)
     size = max(max(abs(c) for c in mesh.xyz(k)[:2]) for k in mesh.vertex)
     task = geometry_task_for_tests(mesh_to_dict(mesh), source={"domain": str(DATA / f"{name}.json")},
                                    target_length=size / 8, relax_iterations=40)
-    counts = run_geometry(task)["counts"]
+    counts = run_geometry(task).counts
     assert counts["inverted_faces"] == 0, counts
     assert counts["max_boundary_distance"] is None or counts["max_boundary_distance"] <= 1e-6, counts

@@ -47,6 +47,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from topofind.engine.attributes import EDGE_POLYLINES, EDGE_POLYLINES_3D, SURFACE_XYZ
 from topofind.errors import InputError
 
 __all__ = ["embed", "embed_positions", "untangle", "folded_faces", "Embedding", "plan_folds", "face_signed_areas", "WEIGHTS", "REPAIR_ROUNDS"]
@@ -244,12 +245,12 @@ def embed(mesh, weights: str = "mean-value", pinned=None):
         z = mesh.xyz(keys[i])[2] if len(mesh.xyz(keys[i])) > 2 else 0.0
         out.vertex[keys[i]]["xyz"] = (float(new[i, 0]), float(new[i, 1]), float(z))
     moved_keys = {keys[i] for i in moved}
-    polylines = out.attributes.get("edge_polylines") or {}
-    out.attributes["edge_polylines"] = {e: p for e, p in polylines.items()
+    polylines = out.attributes.get(EDGE_POLYLINES) or {}
+    out.attributes[EDGE_POLYLINES] = {e: p for e, p in polylines.items()
                                         if not ({int(v) for v in e.split("-")} & moved_keys)}
-    out.attributes.pop("edge_polylines_3d", None)
+    out.attributes.pop(EDGE_POLYLINES_3D, None)
     for k in out.vertex:
-        out.vertex[k].pop("surface_xyz", None)
+        out.vertex[k].pop(SURFACE_XYZ, None)
     report = Embedding(folded=int(folded.sum()), folded_before_repair=before, repair_rounds=rounds,
                        min_area=float(area.min()) if len(area) else 0.0, moved=int((~fixed).sum()),
                        seconds=time.perf_counter() - t0)
