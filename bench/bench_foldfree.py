@@ -25,6 +25,7 @@ import math
 import sys
 import time
 
+import _timing  # noqa: E402 - bench/ is on the path when a benchmark runs
 import numpy as np
 
 from topofind.engine.examples import grid
@@ -39,14 +40,7 @@ from topofind.relaxation.constraints import CurveConstraint
 def best_of(f, repeat: int = 3):
     """``(CPU seconds, result)`` of the fastest of ``repeat`` calls: CPU time of this process
     (all its threads), so that the ratios hold on a machine shared with other work."""
-    best_t, best_out = float("inf"), None
-    for _ in range(repeat):
-        t0 = time.process_time()
-        out = f()
-        t = time.process_time() - t0
-        if t < best_t:
-            best_t, best_out = t, out
-    return best_t, best_out
+    return _timing.best_of(f, repeat, clock=time.process_time)
 
 
 def bench_embedding(repeat):
