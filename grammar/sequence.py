@@ -16,7 +16,7 @@ without a site means "every site".
 Examples
 --------
 >>> parse_sequence("K@(4,5)-[E@(0,1)+E@(9,8)]-J")
-Sequence(steps=(Batch(items=(Step(rule='K', site=(4, 5), column=1),)), Batch(items=(Step(rule='E', site=(0, 1), column=10), Step(rule='E', site=(9, 8), column=18))), Batch(items=(Step(rule='J', site=None, column=27),))))
+Sequence(steps=(Batch(items=(Step(rule='K', site=(4, 5), column=1, lizard=None),)), Batch(items=(Step(rule='E', site=(0, 1), column=10, lizard=None), Step(rule='E', site=(9, 8), column=18, lizard=None))), Batch(items=(Step(rule='J', site=None, column=27, lizard=None),))))
 >>> str(parse_sequence("S@(10,11,12,13,14)-L[atttta]@(0,1)"))
 'S@(10,11,12,13,14)-L[atttta]@(0,1)'
 """
