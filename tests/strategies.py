@@ -51,7 +51,10 @@ def rule_sequences(draw, start, max_rules=6):
     from topofind.errors import RewriteError, RuleRefused
 
     library = builtin_library()
-    names = sorted(library)
+    # The paper's grammar (A-K and its utilities). Left out: the strip grammar's rules (S and Jb
+    # take polyedges or pre-split strips; their embedding is not yet covered, see the closing note)
+    # and the rules that change the topology (an opening, a handle: boundaries no domain curve pins).
+    names = sorted(set(library) - {"S", "Jb", "Open", "Handle"})
     mesh = start.copy()
     for _ in range(draw(st.integers(1, max_rules))):
         rule = library[draw(st.sampled_from(names))]

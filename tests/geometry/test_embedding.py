@@ -144,12 +144,12 @@ def test_random_rule_sequences_from_topology_0_relax_without_folds(bm_start, dat
 def test_design_11_is_tangled_by_the_rules_and_untangled_by_the_embedding(bm_start):
     from topofind.engine.library import builtin_library
     from topofind.engine.runner import Runner
-    from topofind.exploration.pipeline import surface_and_curves
+    from topofind.exploration.source import resolve_source
     from topofind.geometry.remap import fit_boundary
 
     mesh = bm_start.copy()
     Runner(builtin_library()).run(mesh, "I@(1,5)-I@(7,6)-I@(18,14)-I@(12,22)")
-    fitted = fit_boundary(mesh, surface_and_curves({"example": "british-museum"})[1])
+    fitted = fit_boundary(mesh, resolve_source(example="british-museum").curves())
     assert plan_folds(fitted)[0] > 0  # the paper-era positions
     embedded, report = embed(fitted)
     assert plan_folds(embedded)[0] == 0 and report.folded == 0
