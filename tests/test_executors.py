@@ -11,9 +11,9 @@ import time
 
 import pytest
 
+from topofind import executors
 from topofind.errors import InputError
 from topofind.executors import SerialExecutor, open_executor, run_is_alive
-from topofind import executors
 
 LINUX = sys.platform.startswith("linux")
 

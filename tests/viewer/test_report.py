@@ -50,14 +50,18 @@ def test_the_report_has_every_row_and_every_complete_design_in_3d(study_folder):
 
 
 def test_the_utilisation_is_the_frames_own(study_folder):
-    from topofind.analysis.frame import analyse
-    from topofind.analysis.model_io import read_frame_model
+    """Per member, the largest utilisation over the ULS combinations sizing checked; the largest
+    of them is the design's utilisation."""
+    from topofind.analysis.model_io import design_problem, read_frame_file
 
     out, _ = study_folder
     data, _ = page_data(write_interactive_report(out))
-    model = read_frame_model(out / "designs" / "plain" / "frame-M1.json")
-    expected = analyse(model, buckling=False).utilisation
+    model, checks = read_frame_file(out / "designs" / "plain" / "frame-M1.json")
+    problem = design_problem(model, checks)
+    design = problem.evaluate(model.section.D, buckling=False)
+    expected = problem.member_utilisation
     assert data["designs"]["plain"]["frames"]["M1"]["utilisation"] == pytest.approx(expected, abs=0.005)
+    assert float(expected.max()) == pytest.approx(design.utilisation, rel=1e-12) and design.utilisation > 0
 
 
 def test_a_folder_without_a_table_is_refused(tmp_path):

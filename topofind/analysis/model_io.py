@@ -253,16 +253,20 @@ def parse_design_checks(data: dict, model: FrameModel, source: str = "model") ->
                         str(checks.get("buckling_curve", "a")))
 
 
+def design_problem(model: FrameModel, checks: DesignChecks):
+    """The `DesignProblem` a sized model's checks describe (its load cases, combinations, limits)."""
+    from .sizing import DesignProblem, Limits
+
+    return DesignProblem(model.nodes, model.elements, supports=model.supports.astype(bool), t=model.section.t,
+                         material=model.material, cases=checks.cases,
+                         limits=Limits(deflection=checks.deflection_limit), deflection=checks.deflection,
+                         utilisation=checks.utilisation, buckling_curve=checks.buckling_curve)
+
+
 def evaluate_design_checks(model: FrameModel, checks: DesignChecks):
     """The model's section checked as sizing checks it: an `Evaluation` (the largest SLS deflection,
     the largest ULS utilisation, the smallest ULS buckling factor and each combination's value)."""
-    from .sizing import DesignProblem, Limits
-
-    problem = DesignProblem(model.nodes, model.elements, supports=model.supports.astype(bool), t=model.section.t,
-                            material=model.material, cases=checks.cases,
-                            limits=Limits(deflection=checks.deflection_limit), deflection=checks.deflection,
-                            utilisation=checks.utilisation, buckling_curve=checks.buckling_curve)
-    return problem.evaluate(model.section.D)
+    return design_problem(model, checks).evaluate(model.section.D)
 
 
 def frame_model_to_dict(model: FrameModel, checks: DesignChecks | None = None) -> dict:

@@ -204,6 +204,7 @@ class DesignProblem:
             util = member_utilisation_ec3(fu, sec, mat, sysm.L, wl @ C[self.uls].T, curve=self.buckling_curve)
         else:
             util = member_utilisation(fu, sec, mat.fy, wl @ C[self.uls].T, sysm.L)
+        self.member_utilisation = util.max(axis=1)  # per member, the largest over the ULS combinations
         util = util.max(axis=0)
         names = self.cases.combination_names
         per = {names[k]: float(v) for k, v in zip(self.sls, d)}

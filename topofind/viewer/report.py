@@ -5,7 +5,7 @@
 ``report-interactive.html`` beside it:
 
 * every design in 3-D: the relaxed pattern on the surface, the members coloured by their
-  utilisation under the sized frame's load case (or by the sized diameter), the supports and the
+  utilisation under the sized frame's ULS combinations (or by the sized diameter), the supports and the
   thrust points of each support condition;
 * the table, sortable by any column, with Table 2's ranks (1 = lowest);
 * parallel coordinates of the metrics, and a scatter of any two with the non-dominated designs
@@ -95,15 +95,20 @@ def study_metrics(header: list[str]) -> tuple[list[str], list[str]]:
 def _frame(folder: Path, condition: str) -> dict | None:
     """A condition's sized frame: diameter, member utilisation, supports and thrust points."""
     from topofind.analysis.frame import analyse
-    from topofind.analysis.model_io import read_frame_model
+    from topofind.analysis.model_io import design_problem, read_frame_file
     from topofind.errors import TopofindError
 
     path = folder / f"frame-{condition}.json"
     if not path.exists():
         return None
     try:
-        model = read_frame_model(path)
-        util = analyse(model, buckling=False).utilisation
+        model, checks = read_frame_file(path)
+        if checks is not None:  # a sized design: its members under the ULS combinations sizing checked
+            problem = design_problem(model, checks)
+            problem.evaluate(model.section.D, buckling=False)
+            util = problem.member_utilisation
+        else:
+            util = analyse(model, buckling=False).utilisation
     except TopofindError as exc:
         return {"error": str(exc)}
     sup = np.asarray(model.supports)
