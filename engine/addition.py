@@ -107,10 +107,10 @@ def check_polyedge(mesh: QuadMesh, polyedge) -> bool:
     >>> from topofind.engine.examples import grid
     >>> check_polyedge(grid(2, 2), [1, 4, 7])
     False
-    >>> check_polyedge(grid(2, 2), [3, 4, 7])
+    >>> check_polyedge(grid(2, 2), [0, 1, 4])
     Traceback (most recent call last):
     ...
-    topofind.engine.addition.PolyedgeError: polyedge (3,4,7): it is open and its end 7 is inside the mesh and not a pole; an open polyedge runs from boundary to boundary (or to a pole)
+    topofind.engine.addition.PolyedgeError: polyedge (0,1,4): it is open and its end 4 is inside the mesh and not a pole; an open polyedge runs from boundary to boundary (or to a pole)
     """
     p = [int(k) for k in polyedge]
     name = f"polyedge ({','.join(map(str, p))})"

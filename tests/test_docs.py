@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import doctest
+import re
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).parents[1]
-PAGES = sorted(p for p in (ROOT / "docs").rglob("*.md") if ">>>" in p.read_text(encoding="utf-8"))
+PAGES = sorted(p for p in (ROOT / "docs").rglob("*.md")
+               if re.search(r"^\s*>>> ", p.read_text(encoding="utf-8"), re.M))  # pages with examples
 
 
 def test_the_pages_have_examples():
