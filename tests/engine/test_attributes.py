@@ -11,10 +11,12 @@ from topofind.engine.examples import grid
 ROOT = Path(__file__).parents[2]
 # keys with no other meaning in the code (``"xyz"``, ``"name"``, ``"feature"``... are also file
 # format and DSL words, so only the stage-specific ones are checked by spelling)
-# (``INVERTED_FACES`` is not among them: a design record and the quality figures count folds
-# under the same word)
 SPELLED_ONCE = [keys.SURFACE_XYZ, keys.EDGE_POLYLINES, keys.EDGE_POLYLINES_3D, keys.FEATURE_CURVES,
-                keys.DECOMPOSITION_FIXES]
+                keys.DECOMPOSITION_FIXES, keys.INVERTED_FACES]
+# A design's counts (its record, its quality figures, the search's scoring) name folds with the
+# same word as the decomposition's attribute; only these files may spell it, and only that key.
+RECORD_FIELD = {keys.INVERTED_FACES: {"topofind/geometry/quality.py", "topofind/exploration/run.py",
+                                      "topofind/search/evaluate.py"}}
 # topofind/exploration is being rewritten on another branch; its one read (pipeline.py, a vertex's
 # surface position) moves to `position` there
 NOT_YET = {"topofind/exploration/pipeline.py"}
@@ -30,7 +32,9 @@ def test_stage_keys_are_not_spelled_outside_the_attributes_module():
                 continue
             for i, line in enumerate(path.read_text().splitlines(), 1):
                 code = line.split("#", 1)[0]
-                if pattern.search(code) and not code.lstrip().startswith((">>>", "``")) and "``" not in code:
+                found = {m.group(0)[1:-1] for m in pattern.finditer(code)}
+                found = {k for k in found if rel not in RECORD_FIELD.get(k, ())}
+                if found and not code.lstrip().startswith((">>>", "``")) and "``" not in code:
                     offenders.append(f"{rel}:{i}: {line.strip()}")
     assert offenders == []
 
