@@ -43,7 +43,7 @@ def edited_meshes(draw, library, max_steps: int = 3):
 
 
 @st.composite
-def rule_sequences(draw, start, max_rules=6):
+def rule_sequences(draw, start, max_rules=6, strip_grammar=False):
     """A valid sequence of up to ``max_rules`` rules from topology 0, applied one by one (refused
     applications are skipped, so every kept step applied)."""
     from topofind.engine import apply_rule
@@ -51,10 +51,9 @@ def rule_sequences(draw, start, max_rules=6):
     from topofind.errors import RewriteError, RuleRefused
 
     library = builtin_library()
-    # The paper's grammar (A-K and its utilities). Left out: the strip grammar's rules (S and Jb
-    # take polyedges or pre-split strips; their embedding is not yet covered, see the closing note)
-    # and the rules that change the topology (an opening, a handle: boundaries no domain curve pins).
-    names = sorted(set(library) - {"S", "Jb", "Open", "Handle"})
+    # The paper's grammar (A-K and its utilities), with ``strip_grammar`` also S and Jb. Left out:
+    # the rules that change the topology (an opening, a handle: boundaries no domain curve pins).
+    names = sorted(set(library) - {"Open", "Handle"} - (set() if strip_grammar else {"S", "Jb"}))
     mesh = start.copy()
     for _ in range(draw(st.integers(1, max_rules))):
         rule = library[draw(st.sampled_from(names))]

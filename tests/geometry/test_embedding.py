@@ -141,6 +141,14 @@ def test_random_rule_sequences_from_topology_0_relax_without_folds(bm_start, dat
     _sound(_geometry(data.draw(rule_sequences(bm_start))))
 
 
+@pytest.mark.xfail(strict=False, reason="a known gap: with the strip grammar's S and Jb drawn too, hypothesis "
+                   "found a sequence (22/35/13 V/E/F) that relaxes with an inverted face; issue 11 stays open")
+@given(data=st.data())
+@settings(max_examples=200 if DEV else 8)
+def test_random_sequences_with_the_strip_grammar_relax_without_folds(bm_start, data):
+    _sound(_geometry(data.draw(rule_sequences(bm_start, strip_grammar=True))))
+
+
 def test_design_11_is_tangled_by_the_rules_and_untangled_by_the_embedding(bm_start):
     from topofind.engine.library import builtin_library
     from topofind.engine.runner import Runner
