@@ -8,7 +8,9 @@ of sides), one marker node between each pseudo-quad and its pole, the vertex-fac
 vertex-vertex edges.
 
 A canonical labelling of that graph (nauty's, through ``pynauty``; or bliss's, through
-``igraph``'s ``canonical_permutation``) gives the `Canonical` form in one computation:
+``igraph``'s ``canonical_permutation``) gives the `Canonical` form in one computation. Large
+meshes take the oriented-map code of `mapcode` instead (the same equivalence, no graph built),
+and fall back on bliss where it does not apply. The form has:
 
 * ``certificate``: equal exactly when two meshes are the same topology (the SHA-256 digest of the
   colour classes and the canonically relabelled edge list: no collisions to resolve, no VF2);
@@ -38,7 +40,7 @@ from .mesh import QuadMesh
 
 __all__ = ["Canonical", "Automorphism", "canonical_form", "certificate", "coloured_graph", "BACKENDS"]
 
-BACKENDS = ("nauty", "bliss")
+BACKENDS = ("nauty", "bliss", "map")
 
 
 @dataclass(frozen=True)
@@ -179,9 +181,11 @@ def _bliss(graph: ColouredGraph, want_group: bool):
 _BACKEND_FUNCTIONS = {"nauty": _nauty, "bliss": _bliss}
 
 
-# nauty (dense, through pynauty) is the faster on small graphs, bliss (sparse) on large ones; the
-# switch depends on the node count alone, so two isomorphic meshes always meet the same backend
-# (bench/bench_enumerate.py measures both on both sides of it)
+# nauty (dense, through pynauty) is the fastest on small graphs; on large ones the oriented-map
+# code (`mapcode`: numpy and scipy's breadth-first order) is, with bliss (sparse) where the map
+# code does not apply. The switch depends on the node count alone, and the map code's fallback on
+# invariants of the topology, so two isomorphic meshes always meet the same backend
+# (bench/bench_enumerate.py measures the three on both sides of it)
 DENSE_LIMIT = 600
 
 
@@ -194,13 +198,24 @@ def _available(module: str) -> bool:
 
 
 def default_backend(nodes: int = 0) -> str:
-    """The backend for a graph of ``nodes`` nodes: nauty up to `DENSE_LIMIT`, bliss above."""
+    """The backend for a graph of ``nodes`` nodes: nauty up to `DENSE_LIMIT`, the map code above."""
+    if nodes > DENSE_LIMIT:
+        return "map"
+    return _graph_backend(nodes)
+
+
+def _graph_backend(nodes: int) -> str:
     nauty, bliss = _available("pynauty"), _available("igraph")
     if not (nauty or bliss):
         raise ImportError("canonical forms need pynauty (pip install pynauty) or igraph (pip install igraph)")
     if nauty and (nodes <= DENSE_LIMIT or not bliss):
         return "nauty"
     return "bliss"
+
+
+def _nodes(mesh: QuadMesh) -> int:
+    """The node count of `coloured_graph` without building it: vertices, faces, pole markers."""
+    return len(mesh.halfedge) + len(mesh.face) + len(mesh.face_pole)
 
 
 def canonical_form(mesh: QuadMesh, group: bool = True, backend: str | None = None, features: bool = False) -> Canonical:
@@ -216,8 +231,13 @@ def canonical_form(mesh: QuadMesh, group: bool = True, backend: str | None = Non
     features : bool
         Colour feature vertices too (a finer equivalence, for symmetries that must keep features).
     """
+    backend = backend or default_backend(_nodes(mesh))
+    if backend == "map":
+        form = _map_form(mesh, group, features)
+        if form is not None:
+            return form
+        backend = "bliss" if _available("igraph") else _graph_backend(0)  # bliss is the faster on large graphs
     graph = coloured_graph(mesh, features=features)
-    backend = backend or default_backend(graph.n)
     cert, gens, order, labels = _BACKEND_FUNCTIONS[backend](graph, group)
     digest = hashlib.sha256(backend.encode() + b"|" + _header(graph) + b"|" + cert).hexdigest()
     vertices = graph.vertices
@@ -228,6 +248,17 @@ def canonical_form(mesh: QuadMesh, group: bool = True, backend: str | None = Non
             rank[vertices[node]] = position
     generators = tuple(_automorphism(mesh, graph, g) for g in gens)
     return Canonical(digest, generators, order, rank)
+
+
+def _map_form(mesh: QuadMesh, group: bool, features: bool) -> Canonical | None:
+    from .mapcode import map_code
+
+    code = map_code(mesh, features=features, group=group)
+    if code is None:
+        return None
+    digest = hashlib.sha256(b"map|" + code.digest.encode()).hexdigest()
+    generators = tuple(Automorphism(vmap, kept) for vmap, kept in code.automorphisms)
+    return Canonical(digest, generators, code.group_order if group else 1, code.rank)
 
 
 def certificate(mesh: QuadMesh, backend: str | None = None) -> str:

@@ -1,10 +1,12 @@
 """Helpers shared by tests of several folders (tests/ is on pytest's path)."""
 
 import json
+import random
 
 import numpy as np
 
 from topofind.engine.examples import grid
+from topofind.engine.mesh import QuadMesh
 from topofind.engine.topology import boundary_loops, index_sum
 from topofind.exploration.study import load_study
 from topofind.formats import write_mesh
@@ -41,3 +43,21 @@ def assert_valid(mesh, domain):
     for u, v in mesh.edges():
         pl = np.asarray(polys[f"{u}-{v}"])
         assert np.allclose(pl[0], mesh.vertex[u]["xyz"][:2]) and np.allclose(pl[-1], mesh.vertex[v]["xyz"][:2])
+
+
+def relabelled(mesh: QuadMesh, seed: int, reflect: bool = False) -> QuadMesh:
+    """The same topology with shuffled vertex and face keys (and every face reversed if reflect)."""
+    rng = random.Random(seed)
+    vkeys = list(mesh.vertex)
+    new = rng.sample(range(10 * len(vkeys) + 10), len(vkeys))
+    vmap = dict(zip(vkeys, new))
+    fkeys = list(mesh.face)
+    fnew = rng.sample(range(10 * len(fkeys) + 10), len(fkeys))
+    faces, poles = {}, {}
+    for f, g in zip(fkeys, fnew):
+        cycle = [vmap[v] for v in mesh.face[f]]
+        faces[g] = cycle[::-1] if reflect else cycle
+        if f in mesh.face_pole:
+            poles[g] = vmap[mesh.face_pole[f]]
+    xyz = {vmap[v]: mesh.xyz(v) for v in vkeys}
+    return QuadMesh.from_vertices_and_faces(xyz, faces, poles=poles)

@@ -18,27 +18,10 @@ from topofind.engine.symmetry import acts_on_strip, site_classes, site_orbits
 from topofind.errors import RuleRefused
 
 from strategies import edited_meshes
+from support import relabelled
 
 LIBRARY = builtin_library()
 EDIT = {k: LIBRARY[k] for k in ("A", "G", "K", "J", "Gd", "E")}
-
-
-def relabelled(mesh: QuadMesh, seed: int, reflect: bool = False) -> QuadMesh:
-    """The same topology with shuffled vertex and face keys (and every face reversed if reflect)."""
-    rng = random.Random(seed)
-    vkeys = list(mesh.vertex)
-    new = rng.sample(range(10 * len(vkeys) + 10), len(vkeys))
-    vmap = dict(zip(vkeys, new))
-    fkeys = list(mesh.face)
-    fnew = rng.sample(range(10 * len(fkeys) + 10), len(fkeys))
-    faces, poles = {}, {}
-    for f, g in zip(fkeys, fnew):
-        cycle = [vmap[v] for v in mesh.face[f]]
-        faces[g] = cycle[::-1] if reflect else cycle
-        if f in mesh.face_pole:
-            poles[g] = vmap[mesh.face_pole[f]]
-    xyz = {vmap[v]: mesh.xyz(v) for v in vkeys}
-    return QuadMesh.from_vertices_and_faces(xyz, faces, poles=poles)
 
 
 def oracle(a: QuadMesh, b: QuadMesh) -> bool:

@@ -1,0 +1,91 @@
+"""The oriented-map code: its walk, its fallbacks, and agreement with the graph backends."""
+
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+import pytest
+
+from topofind.engine.canonical import canonical_form, certificate
+from topofind.engine.enumeration import enumerate_sequence
+from topofind.engine.examples import annulus, grid, topology_0
+from topofind.engine.library import builtin_library
+from topofind.engine.mapcode import _code, _graph, darts, map_code, mirror
+from topofind.engine.mesh import QuadMesh
+
+from support import relabelled
+
+LIBRARY = builtin_library()
+
+
+def python_walk(d, start):
+    """The numbering the code is defined by, walked in Python: a first-come queue over darts and
+    their helper nodes, a dart leading to its next and then to its helper, a helper to the twin."""
+    queue, seen, order = deque([("dart", start)]), {("dart", start)}, []
+    while queue:
+        kind, i = queue.popleft()
+        if kind == "dart":
+            order.append(i)
+            steps = [("dart", int(d.next[i])), ("helper", i)]
+        else:
+            steps = [("dart", int(d.twin[i]))]
+        for node in steps:
+            if node not in seen:
+                seen.add(node)
+                queue.append(node)
+    return order
+
+
+@pytest.mark.parametrize("mesh", [topology_0(), grid(4, 3), annulus(5, 2)], ids=["topology0", "grid", "annulus"])
+def test_the_numbering_is_the_walk_next_before_twin(mesh):
+    d = darts(mesh)
+    graph = _graph(d)
+    for start in (0, len(d.next) // 2, len(d.next) - 1):
+        _, order = _code(d, graph, start)
+        assert order.tolist() == python_walk(d, start)
+
+
+def test_mirror_darts_are_the_darts_of_the_reversed_faces():
+    mesh = topology_0()
+    reversed_mesh = relabelled(mesh, 0, reflect=True)
+    a, b = mirror(darts(mesh)), darts(reversed_mesh)
+    # same multiset of (face size / pole place, origin degree) colours, same sizes
+    assert sorted(a.colour.tolist()) == sorted(b.colour.tolist())
+    assert np.array_equal(np.sort(np.bincount(a.origin)), np.sort(np.bincount(b.origin)))
+    assert map_code(mesh).digest == map_code(reversed_mesh).digest
+
+
+def test_group_orders_agree_with_nauty_on_every_g_g_result():
+    meshes = enumerate_sequence(topology_0(), "G-G", LIBRARY).meshes
+    assert len(meshes) == 320
+    assert len({map_code(m).digest for m in meshes}) == 320
+    assert [map_code(m).group_order for m in meshes] == [canonical_form(m, backend="nauty").group_order for m in meshes]
+
+
+def test_automorphisms_are_symmetries_with_their_orientation():
+    for mesh in (topology_0(), grid(3, 3), annulus(6, 1)):
+        code = map_code(mesh)
+        faces = {frozenset(c) for c in mesh.face.values()}
+        cycles = {tuple(c[i:] + c[:i]) for c in mesh.face.values() for i in range(len(c))}
+        for vmap, kept in code.automorphisms:
+            assert {frozenset(vmap[v] for v in c) for c in mesh.face.values()} == faces
+            image = [[vmap[v] for v in c] for c in mesh.face.values()]
+            assert all(tuple(c if kept else c[::-1]) in cycles for c in image)
+
+
+def test_a_large_mesh_keeps_its_code_under_relabelling_and_reflection():
+    mesh = grid(20, 15)
+    assert certificate(mesh, "map") == certificate(relabelled(mesh, 3, reflect=True), "map")
+    assert certificate(mesh, "map") != certificate(grid(15, 20).copy(), "bliss")
+    assert certificate(mesh, "map") != certificate(grid(25, 12), "map")
+
+
+def test_where_the_code_does_not_apply_the_graph_backend_answers():
+    # two quads that share only a corner: two boundary loops touch there
+    xyz = {i: (float(i), 0.0, 0.0) for i in range(7)}
+    bowtie = QuadMesh.from_vertices_and_faces(xyz, {0: [0, 1, 2, 3], 1: [0, 4, 5, 6]})
+    assert map_code(bowtie) is None
+    assert certificate(bowtie, "map") == certificate(relabelled(bowtie, 1), "map")
+    # a start class larger than allowed: the code gives up (a graph tool is the faster then)
+    assert map_code(grid(4, 4), max_starts=1) is None
