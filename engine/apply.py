@@ -43,40 +43,59 @@ def apply_rule(mesh: QuadMesh, rule: CompiledRule, site: tuple[int, int]) -> App
     return apply_batch(mesh, [(rule, site)])
 
 
-def apply_batch(mesh: QuadMesh, steps: Sequence[tuple[CompiledRule, tuple[int, int]]]) -> ApplyResult:
+def apply_batch(mesh: QuadMesh, steps: Sequence[tuple[CompiledRule, tuple[int, int]]],
+                atomic: bool = True) -> ApplyResult:
     """Apply local rules one after the other, then propagate once.
+
+    Parameters
+    ----------
+    atomic : bool
+        Undo everything on a refusal (the default). False skips the journal, for a caller that
+        throws the mesh away when the batch is refused (enumeration's attempts on a copy).
 
     Raises
     ------
     RuleRefused
         With the reason, if any step does not match or the propagation fails; the mesh is then
-        exactly as it was (keys and key counters included).
+        exactly as it was (keys and key counters included), unless ``atomic`` is False.
     """
     v0, f0 = mesh.number_of_vertices(), mesh.number_of_faces()
-    label = " + ".join(f"{r.name}@({','.join(map(str, s))})" for r, s in steps)
     try:
-        with mesh.transaction():
-            dirty: list[int] = []
-            for rule, site in steps:
-                match = rule.match_site(mesh, site)
-                dirty.extend(rule.rewrite(mesh, match))
-            regridded = propagate(mesh, dirty)
-            leftover = [f for f, h in mesh.hanging.items() if h]
-            if leftover:  # pragma: no cover - propagate() empties the worklist
-                raise PropagationError(f"faces {leftover} still have hanging vertices")
+        if atomic:
+            with mesh.transaction():
+                regridded = _apply(mesh, steps)
+        else:
+            regridded = _apply(mesh, steps)
     except NoMatch as exc:
         raise RuleRefused(f"{exc}", Refusal.NO_MATCH) from None
     except PropagationError as exc:
+        label = _label(steps)
         raise RuleRefused(f"{label}: propagation failed: {exc}", Refusal.PROPAGATION) from None
     except CollapseError as exc:
-        raise RuleRefused(f"{label}: {exc}", Refusal.COLLAPSE) from None
+        raise RuleRefused(f"{_label(steps)}: {exc}", Refusal.COLLAPSE) from None
     except MeshError as exc:
-        raise RuleRefused(f"{label}: the result would not be a valid mesh: {exc}", Refusal.INVALID_RESULT) from None
+        raise RuleRefused(f"{_label(steps)}: the result would not be a valid mesh: {exc}", Refusal.INVALID_RESULT) from None
     except RewriteError as exc:  # strip addition and deletion refusals (topofind.engine.addition, deletion)
-        raise RuleRefused(f"{label}: {exc}", Refusal.STRIP) from None
+        raise RuleRefused(f"{_label(steps)}: {exc}", Refusal.STRIP) from None
     return ApplyResult(
         tuple((r.name, s) for r, s in steps),
         regridded,
         mesh.number_of_vertices() - v0,
         mesh.number_of_faces() - f0,
     )
+
+
+def _apply(mesh: QuadMesh, steps) -> int:
+    dirty: list[int] = []
+    for rule, site in steps:
+        match = rule.match_site(mesh, site)
+        dirty.extend(rule.rewrite(mesh, match))
+    regridded = propagate(mesh, dirty)
+    leftover = [f for f, h in mesh.hanging.items() if h]
+    if leftover:  # pragma: no cover - propagate() empties the worklist
+        raise PropagationError(f"faces {leftover} still have hanging vertices")
+    return regridded
+
+
+def _label(steps) -> str:
+    return " + ".join(f"{r.name}@({','.join(map(str, s))})" for r, s in steps)

@@ -204,12 +204,21 @@ class _Rollback(Exception):
     """Raised inside an attempt's transaction to undo it (the attempt itself succeeded)."""
 
 
-def attempt(mesh: QuadMesh, combo, seen: set, history: str):
-    """Apply ``combo``, certify, roll back. Returns ``(outcome, kept)``.
+# Up to this many faces an attempt runs on a copy of the parent, thrown away when it is refused or
+# seen: a copy costs less than journalling and rolling back (0.04 ms against about 0.15 ms at 30
+# faces, measured by bench/bench_enumerate.py), and a new result needs its copy anyway. Above, the
+# copy grows with the mesh while the journal grows with the edit: the attempt is rolled back.
+COPY_LIMIT = 400
 
-    ``outcome`` is ``"new"`` (then ``kept`` is ``(Result, copy of the mesh)``), ``"seen"`` or
+
+def attempt(mesh: QuadMesh, combo, seen: set, history: str):
+    """Apply ``combo``, certify, and keep the result if it is new. Returns ``(outcome, kept)``.
+
+    ``outcome`` is ``"new"`` (then ``kept`` is ``(Result, the result mesh)``), ``"seen"`` or
     ``"refused"``. The mesh is left exactly as it was.
     """
+    if mesh.number_of_faces() <= COPY_LIMIT:
+        return _attempt_on_copy(mesh, combo, seen, history)
     outcome, kept = "seen", None
     try:
         with mesh.transaction():
@@ -220,14 +229,29 @@ def attempt(mesh: QuadMesh, combo, seen: set, history: str):
                 raise _Rollback() from None
             cert = certificate(mesh)
             if cert not in seen:
-                label = step_label(combo)
-                vef = (mesh.number_of_vertices(), mesh.number_of_edges(), mesh.number_of_faces())
-                result = Result(f"{history}-{label}" if history else label, cert, vef, _census(mesh))
-                outcome, kept = "new", (result, mesh.copy())
+                outcome, kept = "new", (_result(mesh, combo, cert, history), mesh.copy())
             raise _Rollback()
     except _Rollback:
         pass
     return outcome, kept
+
+
+def _attempt_on_copy(mesh: QuadMesh, combo, seen: set, history: str):
+    result = mesh.copy()
+    try:
+        apply_batch(result, combo, atomic=False)
+    except (RuleRefused, NoMatch, MeshError):
+        return "refused", None
+    cert = certificate(result)
+    if cert in seen:
+        return "seen", None
+    return "new", (_result(result, combo, cert, history), result)
+
+
+def _result(mesh: QuadMesh, combo, cert: str, history: str) -> Result:
+    label = step_label(combo)
+    vef = (mesh.number_of_vertices(), mesh.number_of_edges(), mesh.number_of_faces())
+    return Result(f"{history}-{label}" if history else label, cert, vef, _census(mesh))
 
 
 def _census(mesh: QuadMesh) -> dict:

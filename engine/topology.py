@@ -96,11 +96,23 @@ def singularity_census(mesh: QuadMesh) -> dict[str, dict[int, int]]:
     """Count of singular non-pole vertices by position and valence.
 
     Returns ``{"interior": {valence: count}, "boundary": {valence: count}}`` with sorted keys.
+    (The same count as `singularities`, in one pass over the half-edges: enumeration calls it
+    for every result it keeps.)
     """
-    counts = {"interior": Counter(), "boundary": Counter()}
-    for where, k in singularities(mesh).values():
-        counts[where][k] += 1
-    return {w: dict(sorted(c.items())) for w, c in counts.items()}
+    he = mesh.halfedge
+    poles = mesh._pole_faces
+    interior: Counter = Counter()
+    boundary: Counter = Counter()
+    for v, nbrs in he.items():
+        if v in poles:
+            continue
+        k = len(nbrs)
+        if None in nbrs.values() or any(he[w][v] is None for w in nbrs):
+            if k != 3:
+                boundary[k] += 1
+        elif k != 4:
+            interior[k] += 1
+    return {"interior": dict(sorted(interior.items())), "boundary": dict(sorted(boundary.items()))}
 
 
 def vertex_index(mesh: QuadMesh, v: int) -> Fraction:

@@ -73,6 +73,19 @@ def test_the_start_mesh_is_left_as_it_was():
     assert mesh.state() == before
 
 
+def test_attempts_on_copies_and_rolled_back_attempts_agree(monkeypatch):
+    import topofind.engine.enumeration as enumeration
+
+    start = topology_0()
+    before = start.state()
+    on_copies = enumerate_sequence(start, "G-J", LIBRARY)
+    monkeypatch.setattr(enumeration, "COPY_LIMIT", 0)  # every attempt journalled and rolled back
+    rolled_back = enumerate_sequence(start, "G-J", LIBRARY)
+    assert on_copies.histories == rolled_back.histories and on_copies.count == rolled_back.count > 0
+    assert [m.state() for m in on_copies.meshes] == [m.state() for m in rolled_back.meshes]
+    assert start.state() == before
+
+
 def test_a_parallel_run_equals_a_serial_run():
     serial = enumerate_sequence(topology_0(), "J-G", LIBRARY)
     with_executor = enumerate_sequence(topology_0(), "J-G", LIBRARY, executor=SerialExecutor())
