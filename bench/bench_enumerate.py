@@ -1,7 +1,8 @@
 """Benchmarks of enumeration (issue 10). Prints figures and their targets; asserts nothing.
 
-1. Certificates: nauty (pynauty), bliss (igraph) and the old networkx WL hash (the baseline),
-   on 20-100-face meshes, 1,000 and 10,000 faces (targets: < 10 ms at 1,000, < 200 ms at 10,000).
+1. Certificates: nauty (pynauty), bliss (igraph), the oriented-map code (engine/mapcode.py) and
+   the old networkx WL hash (the baseline), on 20-100-face meshes, 1,000 and 10,000 faces
+   (targets: < 10 ms at 1,000, < 200 ms at 10,000), in wall time and in CPU time.
 2. Attempts per second on one core for 20-100-face meshes (target >= 2,000/s), with the cost
    split apply / certificate / bookkeeping, beside the old way (a copy, the WL hash and VF2 per
    attempt) measured in the same run.
@@ -51,6 +52,17 @@ def per_call(f, seconds=0.5, least=3) -> float:
     return statistics.median(times)
 
 
+def cpu_per_call(f, least=3, seconds=0.3) -> float:
+    """Median CPU seconds per call (process time: what a shared machine's load does not add)."""
+    times = []
+    t_end = time.perf_counter() + seconds
+    while len(times) < least or time.perf_counter() < t_end:
+        t0 = time.process_time()
+        f()
+        times.append(time.process_time() - t0)
+    return statistics.median(times)
+
+
 def small_meshes():
     """20-100-face meshes: results of G-G, J-G and K-G from topology 0, and grids."""
     out = []
@@ -67,11 +79,11 @@ def bench_certificates(quick: bool) -> None:
     rows = [(f"{len(smalls)} meshes of {faces[0]}-{faces[-1]} faces", smalls), ("1,000 faces (32 x 32 grid)", [grid(32, 32)])]
     if not quick:
         rows.append(("10,000 faces (100 x 100 grid)", [grid(100, 100)]))
-    print(f"   {'':34s} {'nauty':>9s} {'bliss':>9s} {'WL hash':>9s}  default  target")
+    print(f"   {'':34s} {'nauty':>9s} {'bliss':>9s} {'map':>9s} {'WL hash':>9s}  default  target")
     for name, meshes in rows:
         big = meshes[0].number_of_faces() > 5000
         t = {}
-        for backend in ("nauty", "bliss"):
+        for backend in ("nauty", "bliss", "map"):
             if backend == "nauty" and big:
                 t[backend] = None  # dense nauty on 20,000 nodes: minutes, and 50 MB per graph
                 continue
@@ -79,16 +91,14 @@ def bench_certificates(quick: bool) -> None:
         t["wl"] = None if big else statistics.mean(per_call(lambda m=m: canonical_hash(m), 0.3, 2) for m in meshes)
         chosen = default_backend(meshes[0].number_of_vertices() + meshes[0].number_of_faces())
         target = {"1,000": "< 10 ms", "10,000": "< 200 ms"}.get(name.split()[0], "")
-        cells = " ".join(f"{t[k] * 1e3:9.3f}" if t[k] is not None else f"{'-':>9s}" for k in ("nauty", "bliss", "wl"))
+        cells = " ".join(f"{t[k] * 1e3:9.3f}" if t[k] is not None else f"{'-':>9s}" for k in ("nauty", "bliss", "map", "wl"))
         print(f"   {name:34s} {cells}  {chosen:7s}  {target}")
+        cpu = statistics.mean(cpu_per_call(lambda m=m: certificate(m)) for m in meshes)
+        print(f"   {'':34s} default in CPU time: {cpu * 1e3:.3f} ms")
         if t["wl"] and t[chosen]:
             print(f"   {'':34s} default is {t['wl'] / t[chosen]:.0f} x faster than the WL hash")
     m = grid(32, 32) if quick else grid(100, 100)
     print(f"   with the automorphism group, {m.number_of_faces()} faces: {per_call(lambda: canonical_form(m), 0.3, 2) * 1e3:.1f} ms")
-
-
-class _Undo(Exception):
-    pass
 
 
 def bench_attempts() -> None:
@@ -100,32 +110,32 @@ def bench_attempts() -> None:
     batch = parse_sequence("G").steps[0]
     work = [(m, c) for m in parents for c in batch_choices(batch, LIBRARY, m, prune=False)[0]]
     faces = sorted(m.number_of_faces() for m in parents)
-    # the split: apply alone (rolled back), certificate alone, the whole attempt
+    # the split: copy and apply, certificate, the whole attempt (attempts on these meshes run on
+    # copies: enumeration.COPY_LIMIT)
     t_apply = t_cert = 0.0
     for m, combo in work:
+        t0 = time.perf_counter()
+        c = m.copy()
         try:
-            with m.transaction():
-                t0 = time.perf_counter()
-                apply_batch(m, combo)
-                t1 = time.perf_counter()
-                certificate(m)
-                t2 = time.perf_counter()
-                raise _Undo
-        except _Undo:
+            apply_batch(c, combo, atomic=False)
+        except Exception:  # noqa: BLE001 - a refused attempt is timed all the same
             pass
+        t1 = time.perf_counter()
+        certificate(c)
+        t2 = time.perf_counter()
         t_apply += t1 - t0
         t_cert += t2 - t1
     seen: set = set()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for m, combo in work:
         attempt(m, combo, seen, "")
-    t_total = time.perf_counter() - t0
+    t_total, c_total = time.perf_counter() - t0, time.process_time() - c0
     n = len(work)
     book = max(0.0, t_total - t_apply - t_cert)
     print(f"   {n} attempts on {len(parents)} meshes of {faces[0]}-{faces[-1]} faces: {n / t_total:,.0f} attempts/s "
-          f"(target >= 2,000/s)")
-    print(f"   split: apply {t_apply / t_total:.0%} ({t_apply / n * 1e3:.3f} ms), certificate {t_cert / t_total:.0%} "
-          f"({t_cert / n * 1e3:.3f} ms), bookkeeping (rollback, copies of new results, census) "
+          f"({n / c_total:,.0f} per CPU second; target >= 2,000/s)")
+    print(f"   split: copy and apply {t_apply / t_total:.0%} ({t_apply / n * 1e3:.3f} ms), certificate "
+          f"{t_cert / t_total:.0%} ({t_cert / n * 1e3:.3f} ms), bookkeeping (census, records) "
           f"{book / t_total:.0%} ({book / n * 1e3:.3f} ms)")
     old = TopologySet()
     t0 = time.perf_counter()
@@ -226,7 +236,7 @@ def main(argv=None) -> int:
     p.add_argument("--skip", default="", help="comma-separated parts to skip (1,2,3,4)")
     args = p.parse_args(argv)
     skip = set(args.skip.split(",")) - {""}
-    print(f"bench_enumerate: {load()}; canonical backends nauty <= 600 nodes < bliss")
+    print(f"bench_enumerate: {load()}; canonical backends: nauty up to 600 nodes, the map code above (bliss where it does not apply)")
     if "1" not in skip:
         bench_certificates(args.quick)
     if "2" not in skip:
