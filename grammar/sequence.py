@@ -112,7 +112,9 @@ class _ToAst(Transformer):
 
 @lru_cache(maxsize=1)
 def _parser() -> Lark:
-    return Lark.open("sequence.lark", rel_to=__file__, parser="lalr", propagate_positions=True)
+    # cache=True: the LALR tables, kept in the temp folder (building them checks regex collisions
+    # with interegular, about 1.5 s at every start-up without the cache)
+    return Lark.open("sequence.lark", rel_to=__file__, parser="lalr", propagate_positions=True, cache=True)
 
 
 _NAMES = {"RULE": "a rule name", "INT": "a vertex key", "LSQB": "'['", "RSQB": "']'", "PLUS": "'+'",
