@@ -75,6 +75,17 @@ class _Progress:
             self.bar.advance(self.stages["designs"])
 
 
+def _family_line(f: dict) -> str:
+    """``family j: J, every distinct result: 3 designs j-0000 .. j-0002``."""
+    from topofind.exploration.families import member_design_name
+
+    n, asked = f["members"], f["enumerate"]
+    how = "every distinct result" if asked == "all" else f"a sample of {asked}, seed {f['seed']}"
+    short = f" (only {n} found: the space may hold no more)" if asked != "all" and n < asked else ""
+    names = member_design_name(f["name"], 0) + (f" .. {member_design_name(f['name'], n - 1)}" if n > 1 else "")
+    return f"family {f['name']}: {f['sequence']}, {how}: {n} design{'s' if n != 1 else ''} {names}{short}"
+
+
 def _interrupt(signum, frame):
     raise KeyboardInterrupt
 
@@ -91,11 +102,16 @@ def run(args) -> int:
     guard_outputs([args.study], [Output(output, "-o", "folder")])
     if args.timeout <= 0:
         raise InputError("--timeout must be positive")
+    from topofind.exploration.families import expand_study
+
+    study = expand_study(study)  # each family becomes its members, before anything is written
     show = not args.no_progress and sys.stderr.isatty()
     signal.signal(signal.SIGTERM, _interrupt)  # a terminated run stops as an interrupted one: cleanly
     with open_executor(args.executor, args.workers, args.scheduler, args.timeout) as (executor, where):
         print(f"study '{study.name}': {len(study.designs)} designs, {where}"
               f"{', quick density' if args.quick else ''} -> {output}/", flush=True)
+        for f in study.families:
+            print(f"  {_family_line(f)}", flush=True)
         progress = _Progress(len(study.designs), study.condition_names, show)
         try:
             with progress:

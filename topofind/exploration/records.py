@@ -204,7 +204,8 @@ class DesignRecord:
     ``metrics`` are the fabrication metrics (None when the geometry failed); ``conditions`` one
     `SizingResult` per support condition that ran (its ``model`` dropped: the frame files hold
     it); ``coarse`` and ``pattern`` are the gallery's drawings (``pattern`` with the thrust
-    points per condition), ``files`` the design's files relative to the output folder.
+    points per condition), ``files`` the design's files relative to the output folder;
+    ``family`` is the name of the family the design is a member of ("" for a plain design).
     """
 
     design: str
@@ -218,6 +219,7 @@ class DesignRecord:
     pattern: dict | None = None
     files: dict = field(default_factory=dict)
     seconds: dict = field(default_factory=dict)
+    family: str = ""
 
     def __post_init__(self):
         self.metrics = {**dict.fromkeys(FABRICATION_METRICS), **self.metrics}  # every metric, None if not measured
@@ -275,7 +277,7 @@ class DesignRecord:
     def to_dict(self, drawings: bool = False) -> dict:
         """The JSON of design.json (without the drawings, which coarse.json and pattern.json hold)."""
         out = {"format": RECORD_FORMAT, "version": RECORD_VERSION, "design": self.design, "sequence": self.sequence,
-               "status": self.status.value, "message": self.message, "metrics": dict(self.metrics),
+               "family": self.family, "status": self.status.value, "message": self.message, "metrics": dict(self.metrics),
                "conditions": {c: s.to_dict(model=False) for c, s in self.conditions.items()},
                "counts": dict(self.counts), "files": dict(self.files), "seconds": dict(self.seconds),
                "thrust_points": self.thrust_points}
@@ -297,4 +299,5 @@ class DesignRecord:
             conditions={str(c): SizingResult.from_dict(s) for c, s in (data.get("conditions") or {}).items()},
             counts=dict(data.get("counts") or {}), coarse=data.get("coarse"), pattern=data.get("pattern"),
             files=dict(data.get("files") or {}), seconds=dict(data.get("seconds") or {}),
+            family=str(data.get("family") or ""),
         )

@@ -157,8 +157,8 @@ def _failure(exc: BaseException) -> str:
 def _record(design, geometry: GeometryResult | None, sizing: dict, conditions: list[str],
             error: str | None) -> DesignRecord:
     if error is not None or geometry is None:
-        return DesignRecord(design.name, design.sequence, Status.FAILED, error or "no geometry")
-    rec = DesignRecord(design.name, design.sequence, Status.OK, metrics=dict(geometry.metrics),
+        return DesignRecord(design.name, design.sequence, Status.FAILED, error or "no geometry", family=design.family)
+    rec = DesignRecord(design.name, design.sequence, Status.OK, family=design.family, metrics=dict(geometry.metrics),
                        counts=dict(geometry.counts), coarse=geometry.drawing["coarse"],
                        seconds={"geometry": round(geometry.seconds, 3)})
     missing = []
@@ -445,6 +445,7 @@ def explore(study: Study, output, executor, *, quick: bool = False, progress=Non
     Parameters
     ----------
     study : Study
+        Its families are expanded first (`topofind.exploration.families.expand_study`).
     output : path of the output folder (created)
     executor : concurrent.futures.Executor
     quick : use the study's ``quick_target_length`` (a coarse density, for first looks and tests)
@@ -457,20 +458,27 @@ def explore(study: Study, output, executor, *, quick: bool = False, progress=Non
     Raises
     ------
     InputError
-        When the start topology cannot be built or the rules do not load (no design can start).
+        When the start topology cannot be built, the rules do not load or a family does not
+        expand (no design can start); nothing is written then.
     """
     from topofind.formats.topofind_json import mesh_to_dict
 
+    from .families import expand_study
+
     t0 = time.perf_counter()
     folder = Path(output)
+    # what stops the whole study stops it before anything is written: the rules, the surface, the
+    # start topology, the families' expansion
+    rules = _rule_digests(study)
+    rules_digest = content_hash(rules)
+    library = rule_library(study.rules_dirs, rules_digest)
+    resolve_source(**study.source)  # a surface that does not read stops every design: say so first
+    start, origin = start_topology(study)
+    study = expand_study(study, start, library)
+    refused = _unknown_rules(study, library)
     lock = _open_folder(folder)
     try:
         cache = StageCache(folder / ".cache")
-        rules = _rule_digests(study)
-        rules_digest = content_hash(rules)
-        refused = _unknown_rules(study, rule_library(study.rules_dirs, rules_digest))
-        resolve_source(**study.source)  # a surface that does not read stops every design: say so first
-        start, origin = start_topology(study)
         files = {k: file_digest(v) for k, v in (("domain", study.domain), ("surface", study.surface)) if v}
         code = code_digest()
         tasks = _tasks(study, quick, mesh_to_dict(start), rules_digest)
@@ -486,6 +494,8 @@ def explore(study: Study, output, executor, *, quick: bool = False, progress=Non
             "seconds": round(outcome.seconds, 1), "workers": executor_description,
             "computed": outcome.computed, "cached": outcome.cached, "damaged": outcome.damaged,
         }
+        if study.families:
+            outcome.summary["families"] = study.families
         if report:
             outcome.files, outcome.report_rebuilt = _report(folder, outcome.records, outcome.summary, code)
             outcome.seconds = time.perf_counter() - t0

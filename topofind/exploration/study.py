@@ -11,11 +11,18 @@
     [structure]    thickness, deflection_limit, utilisation, D_max
     [structure.conditions]   NAME = "boundary" | "corners" | "corners+midpoints" | [[x, y], ...]
     [[design]]     name, sequence        (one table per design)
+                   enumerate, seed, max_attempts, time_limit   (a family: a site-less sequence expanded)
 
 The shipped `british-museum-study.toml` is the paper's study and documents every key. A study
 with a domain or a start mesh names its surface, or says ``surface = "flat"``. Unknown
 keys, wrong types and bad values are refused with the file, the line and the key; paths are
 relative to the study file.
+
+A ``[[design]]`` whose sequence has a step without a site, with ``enumerate = "all"`` (every
+distinct result) or ``enumerate = N`` (a reproducible sample of N, ``seed`` chosen), is a
+*family*: `topofind.exploration.families.expand_study` replaces it by its members, named
+``NAME-0000``, ``NAME-0001``... (``NAME`` defaults to the sequence's slug, ``g-g-j``), before any
+design runs.
 
 Examples
 --------
@@ -59,8 +66,11 @@ SCHEMA: dict[str, dict[str, object]] = {
     "metrics": {"planarity": str, "fabrication": list},
     "structure": {"thickness": NUMBER, "deflection_limit": NUMBER, "utilisation": str, "D_max": NUMBER,
                   "conditions": dict},
-    "design": {"name": str, "sequence": str},
+    "design": {"name": str, "sequence": str, "enumerate": (str, int), "seed": int, "max_attempts": int,
+               "time_limit": NUMBER},
 }
+#: the [[design]] keys that only a family takes
+FAMILY_KEYS = ("seed", "max_attempts", "time_limit")
 EXAMPLES = ("british-museum",)
 RENUMBER = ("none", "topology-0")
 REFERENCES = ("paper-table-2",)
@@ -80,11 +90,30 @@ FLAT = "flat"
 
 
 @dataclass(frozen=True)
+class Expansion:
+    """How a family expands: every distinct result (``"all"``) or a sample of ``enumerate``
+    results drawn with ``seed``, within the budgets; ``where`` is its [[design]]'s ``file:line``."""
+
+    enumerate: str | int = "all"
+    seed: int = 0
+    max_attempts: int | None = None
+    time_limit: float | None = None
+    where: str = ""
+
+
+@dataclass(frozen=True)
 class Design:
-    """One design of a study: a name and the rule sequence applied to the start topology."""
+    """One design of a study: a name and the rule sequence applied to the start topology.
+
+    A family (``expansion`` set, its sequence with site-less steps) stands for its members until
+    `topofind.exploration.families.expand_study` replaces it by them; a member keeps its sequence
+    with sites and the name of the ``family`` it came from.
+    """
 
     name: str
     sequence: str = ""
+    family: str = ""
+    expansion: Expansion | None = None
 
 
 @dataclass
@@ -119,6 +148,7 @@ class Study:
     D_max: float = 2.0
     conditions: dict = field(default_factory=lambda: dict(DEFAULT_CONDITIONS))
     path: str = "<study>"
+    families: list = field(default_factory=list)  # after expansion: one account (a dict) per family
 
     @property
     def condition_names(self) -> list[str]:
@@ -180,6 +210,11 @@ class _Errors:
     def __init__(self, source: str, text: str):
         self.source, self.lines = source, _key_lines(text)
 
+    def where(self, table: tuple, index) -> str:
+        """``file:line`` of a table (the file alone when the line is not known)."""
+        line = self.lines.get((table, index, None))
+        return f"{self.source}:{line}" if line else self.source
+
     def at(self, table: tuple, index, key, message: str) -> InputError:
         line = self.lines.get((table, index, key)) or self.lines.get((table, index, None))
         return InputError(f"{self.source}:{line}: {message}" if line else f"{self.source}: {message}")
@@ -188,7 +223,8 @@ class _Errors:
 def _check_type(value, kind, table: str, key: str, err):
     ok = isinstance(value, kind) and not (isinstance(value, bool) and kind is not bool)
     if not ok:
-        expected = {str: "a string", int: "an integer", NUMBER: "a number", list: "a list", dict: "a table"}.get(kind, str(kind))
+        expected = {str: "a string", int: "an integer", NUMBER: "a number", list: "a list", dict: "a table",
+                    (str, int): '"all" or a positive integer'}.get(kind, str(kind))
         raise err(f"[{table}] {key} = {value!r} has the wrong type: expected {expected}")
 
 
@@ -372,32 +408,86 @@ def _designs(raw, errors: _Errors) -> list[Design]:
         raise errors.at(("design",), None, None, "designs are an array of tables: write [[design]] for each")
     if not raw:
         raise errors.at(("design",), None, None, "the study lists no [[design]]")
-    from topofind.grammar.sequence import parse_sequence
-
     out, seen = [], {}
     for i, d in enumerate(raw):
         err = lambda key, msg, i=i: errors.at(("design",), i, key, msg)  # noqa: E731
         for key, value in d.items():
             if key not in SCHEMA["design"]:
-                raise err(key, f"[[design]] {i + 1} has an unknown key '{key}' (known: name, sequence)")
+                raise err(key, f"[[design]] {i + 1} has an unknown key '{key}' (known: {', '.join(SCHEMA['design'])})")
             _check_type(value, SCHEMA["design"][key], "design", key, lambda m, key=key: err(key, m))
-        if "name" not in d:
-            raise err(None, f"[[design]] {i + 1} has no name")
-        name = d["name"]
-        if not re.fullmatch(NAME, name):
-            raise err("name", f"[[design]] name {name!r}: use up to {MAX_NAME} letters, digits, '.', '_' or '-' "
-                      "(it names a folder)")
-        if name.lower() in seen:  # folders of names differing only in case collide on macOS and Windows
-            raise err("name", f"[[design]] name {name!r} is used twice (letter case aside)")
-        seen[name.lower()] = i
-        sequence = d.get("sequence", "").strip()
-        if sequence:
-            try:
-                parse_sequence(sequence)
-            except InputError as exc:
-                raise err("sequence", f"[[design]] {name}: {exc}") from None
-        out.append(Design(name, sequence))
+        design = _design(d, i, err, errors.where(("design",), i))
+        if design.name.lower() in seen:  # folders of names differing only in case collide on macOS and Windows
+            hint = "" if "name" in d else ": give the family a name"
+            raise err("name", f"[[design]] name {design.name!r} is used twice (letter case aside){hint}")
+        seen[design.name.lower()] = i
+        out.append(design)
+    _check_member_names(out, errors)
     return out
+
+
+def _design(d: dict, i: int, err, where: str) -> Design:
+    """One [[design]] table (its keys' types checked): a design, or a family to expand."""
+    from topofind.engine.family import member_name
+    from topofind.grammar.sequence import parse_sequence
+
+    sequence = d.get("sequence", "").strip()
+    family = "enumerate" in d
+    if "name" in d:
+        name = d["name"]
+    elif family and sequence:  # a family is named by its sequence unless named: "G-G-J" -> g-g-j
+        name = member_name(sequence, 0).rsplit("/", 1)[0]
+    else:
+        raise err(None, f"[[design]] {i + 1} has no name")
+    longest = MAX_NAME - len("-0000") if family else MAX_NAME  # room for the members' numbers
+    if not re.fullmatch(NAME, name) or len(name) > longest:
+        raise err("name", f"[[design]] name {name!r}: use up to {longest} letters, digits, '.', '_' or '-' "
+                  f"(it names a folder{', with -NNNN for each member' if family else ''})")
+    steps = None
+    if sequence:
+        try:
+            steps = parse_sequence(sequence).steps
+        except InputError as exc:
+            raise err("sequence", f"[[design]] {name}: {exc}") from None
+    if not family:
+        extra = [k for k in FAMILY_KEYS if k in d]
+        if extra:
+            raise err(extra[0], f"[[design]] {name}: {extra[0]} is for a family: it goes with enumerate = \"all\" or N")
+        return Design(name, sequence)
+    return Design(name, sequence, expansion=_expansion(d, name, steps, err, where))
+
+
+def _expansion(d: dict, name: str, steps, err, where: str) -> Expansion:
+    """The checked family keys of a [[design]]: enumerate, seed, max_attempts, time_limit."""
+    n = d["enumerate"]
+    if n != "all" and (not isinstance(n, int) or n < 1):
+        raise err("enumerate", f"[[design]] {name}: enumerate = {n!r}: expected \"all\" (every distinct result) "
+                  "or a positive integer (a sample of that many)")
+    if not steps:
+        raise err("enumerate", f"[[design]] {name}: enumerate expands a sequence with a step without a site, "
+                  "and this design has no sequence")
+    if all(step.site is not None for batch in steps for step in batch.items):
+        raise err("enumerate", f"[[design]] {name}: enumerate expands the steps without a site, and "
+                  f"{d['sequence'].strip()!r} has a site at every step (it is one design): leave a site out, "
+                  "or drop enumerate")
+    if n == "all" and "seed" in d:
+        raise err("seed", f"[[design]] {name}: seed draws a sample: it goes with enumerate = N, not \"all\"")
+    if d.get("max_attempts", 1) < 1:
+        raise err("max_attempts", f"[[design]] {name}: max_attempts must be a positive integer, got {d['max_attempts']!r}")
+    limit = d.get("time_limit", 1.0)
+    if not 0 < limit < float("inf"):
+        raise err("time_limit", f"[[design]] {name}: time_limit must be a positive number of seconds, got {limit!r}")
+    return Expansion(n, d.get("seed", 0), d.get("max_attempts"),
+                     None if "time_limit" not in d else float(limit), where)
+
+
+def _check_member_names(designs: list[Design], errors: _Errors) -> None:
+    """No design takes the name of a family's member (``NAME-0003`` of a family ``NAME``)."""
+    families = [d.name for d in designs if d.expansion is not None]
+    for i, d in enumerate(designs):
+        for f in families:
+            if f != d.name and re.fullmatch(re.escape(f) + r"-\d{4,}", d.name, re.IGNORECASE):
+                raise errors.at(("design",), i, "name", f"[[design]] name {d.name!r} is that of a member of the "
+                                f"family {f!r}: rename one")
 
 
 def load_study(path) -> Study:

@@ -21,7 +21,8 @@
   }
 
   // ------------------------------------------------------------------ sortable table
-  const columns = ["design", ...D.metrics, "status"];
+  const families = D.rows.some(r => r.family);  // members of families: a column, and grouped in the design list
+  const columns = ["design", ...(families ? ["family"] : []), ...D.metrics, "status"];
   let sortKey = null, sortDir = 1;
   function renderTable() {
     const t = $("table");
@@ -152,7 +153,17 @@
     for (const v of values) { const o = document.createElement("option"); o.value = o.textContent = v; select.appendChild(o); }
     if (chosen !== undefined) select.value = chosen;
   }
-  options($("design"), D.rows.map(r => r.design).filter(n => n in D.designs));
+  function designOptions(select) {  // plain designs first, then an option group per family
+    const shown = D.rows.filter(r => r.design in D.designs);
+    options(select, shown.filter(r => !r.family).map(r => r.design));
+    for (const f of [...new Set(shown.map(r => r.family).filter(Boolean))]) {
+      const group = document.createElement("optgroup");
+      group.label = `family ${f}`;
+      options(group, shown.filter(r => r.family === f).map(r => r.design));
+      select.appendChild(group);
+    }
+  }
+  designOptions($("design"));
   options($("condition"), D.conditions);
   options($("sx"), D.metrics, D.metrics[0]);
   options($("sy"), D.metrics, D.metrics[D.metrics.length - 1]);

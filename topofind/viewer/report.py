@@ -7,7 +7,8 @@
 * every design in 3-D: the relaxed pattern on the surface, the members coloured by their
   utilisation under the sized frame's ULS combinations (or by the sized diameter), the supports and the
   thrust points of each support condition;
-* the table, sortable by any column, with Table 2's ranks (1 = lowest);
+* the table, sortable by any column, with Table 2's ranks (1 = lowest), and the family of each
+  design that is a family's member (the design list groups them);
 * parallel coordinates of the metrics, and a scatter of any two with the non-dominated designs
   (lower is better in both) marked;
 * the existing pictures (gallery, self-organising map), embedded for print.
@@ -74,20 +75,20 @@ def read_table_csv(path: str | os.PathLike) -> tuple[list[str], list[dict]]:
         raise InputError(f"{path}: cannot read the study table ({exc.strerror or exc})") from None
     if "design" not in header:
         raise InputError(f"{path}: not a study table (no 'design' column)")
-    text = {"design", "status"} | {h for h in header if h.startswith(("governing_", "status_"))}
+    text = {"design", "family", "status"} | {h for h in header if h.startswith(("governing_", "status_"))}
     out = [{h: (r.get(h) or "") if h in text else _number(r.get(h)) for h in header} for r in rows]
     return header, out
 
 
 def study_metrics(header: list[str]) -> tuple[list[str], list[str]]:
-    """The metric columns (before ``status``, without ``design`` and ``L_relative``) and the
-    support conditions (the names ``X`` with a ``D_X`` column).
+    """The metric columns (before ``status``, without ``design``, ``family`` and ``L_relative``)
+    and the support conditions (the names ``X`` with a ``D_X`` column).
 
-    >>> study_metrics(["design", "C", "S", "L", "M1", "M3", "L_relative", "status", "D_M1", "D_M3"])
+    >>> study_metrics(["design", "family", "C", "S", "L", "M1", "M3", "L_relative", "status", "D_M1", "D_M3"])
     (['C', 'S', 'L', 'M1', 'M3'], ['M1', 'M3'])
     """
     end = header.index("status") if "status" in header else len(header)
-    metrics = [h for h in header[:end] if h not in ("design", "L_relative")]
+    metrics = [h for h in header[:end] if h not in ("design", "family", "L_relative")]
     conditions = [h[2:] for h in header if h.startswith("D_")]
     return metrics, conditions
 

@@ -216,7 +216,10 @@ def _draw_design(ax: Any, layers: "_Layers", grid: _Grid, k: int, r: DesignRecor
     cx = left + pw + gap / 2
     seq_width = int(grid.cw * 72 / (6.0 * 0.62))  # characters per line at 6 pt, monospace
     ax.text(cx, cell_top - 0.2, r.design, ha="center", va="center", fontsize=17, fontweight="bold", parse_math=False)
-    ax.text(cx, cell_top - 0.42, _shorten(r.sequence or "(start topology)", seq_width, 2), ha="center", va="top",
+    sequence = r.sequence or "(start topology)"
+    if r.family:  # a family's member says whose: its name is the family's plus a number
+        sequence = f"family {r.family}: {sequence}"
+    ax.text(cx, cell_top - 0.42, _shorten(sequence, seq_width, 2), ha="center", va="top",
             fontsize=6, color="#444444", family="monospace", parse_math=False)
     if r.status is Status.PARTIAL:
         ax.text(cx, bottom_y - 0.04, _shorten(r.status_text, seq_width, 1), ha="center",
@@ -274,7 +277,8 @@ def draw_gallery(records: Sequence[DesignRecord], path: str | os.PathLike, colum
     Per design two plan-view panels side by side, at the same scale: the coarse mesh (black
     edges, singular vertices as magenta dots, poles as larger magenta markers) and the pattern
     (thin edges, singular vertices magenta, the thrust points of M2 and M3 when present); above
-    them the design's label, large, and its rule sequence in small type. A failed design shows
+    them the design's label, large, and its rule sequence in small type (after ``family NAME:``
+    for a family's member). A failed design shows
     "failed" and the reason (beside its coarse mesh when it has one); a partial one says which
     condition failed under its panels.
 

@@ -79,12 +79,14 @@ def _duration(seconds: Any) -> str:
 def _html_table2(records: Sequence[DesignRecord], metrics: Sequence[str], units: dict, reference: str | None) -> str:
     t = table_cells(records, metrics, reference)
     u = column_units(metrics, units)
-    out = ['<table class="num"><thead><tr><th>design</th>']
+    families = any(r.family for r in records)  # a study with families: a column says whose member each is
+    out = ['<table class="num"><thead><tr><th>design</th>' + ("<th>family</th>" if families else "")]
     out += [f"<th>{_e(m)} [{_e(u[m])}]</th>" if u[m] else f"<th>{_e(m)}</th>" for m in metrics]
     out.append("</tr></thead><tbody>")
     for i, (label, r) in enumerate(zip(t["labels"], records)):
         seq = r.sequence or "(start topology)"
-        out.append(f'<tr><td title="{_e(seq)}"{_status_class(r.status)}>{_e(label)}</td>')
+        out.append(f'<tr><td title="{_e(seq)}"{_status_class(r.status)}>{_e(label)}</td>'
+                   + (f'<td class="family">{_e(r.family)}</td>' if families else ""))
         for m in metrics:
             c = t["columns"][m]
             rank = c["rank"][i]
@@ -98,7 +100,8 @@ def _html_table2(records: Sequence[DesignRecord], metrics: Sequence[str], units:
     rows = [("mean", [t["columns"][m]["mean"] for m in metrics]),
             ("st. dev.", [t["columns"][m]["std"] for m in metrics])] + t["extra"]
     for name, cells in rows:
-        out.append(f'<tr class="stat"><td>{_e(name)}</td>' + "".join(f"<td>{_e(c)}</td>" for c in cells) + "</tr>")
+        out.append(f'<tr class="stat"><td>{_e(name)}</td>' + ("<td></td>" if families else "")
+                   + "".join(f"<td>{_e(c)}</td>" for c in cells) + "</tr>")
     out.append("</tbody></table>")
     out.append('<p class="note">Rank 1 = lowest = best (green), the highest red; equal values share a rank; '
                "– = failed, not ranked. St. dev. = sample standard deviation (as the paper's Table 2). "
@@ -152,13 +155,35 @@ def _html_failures(records: Sequence[DesignRecord]) -> str:
     return "<ul>" + "\n".join(items) + "</ul>" if items else "<p>None: every design and condition succeeded.</p>"
 
 
+def _html_families(families: Sequence[dict], records: Sequence[DesignRecord]) -> str:
+    """One row per family of the study: its sequence, how it was expanded, and its members."""
+    out = ['<table class="kv"><thead><tr><th>family</th><th>rule sequence</th><th>expanded</th>'
+           "<th>members</th><th>ok</th></tr></thead><tbody>"]
+    for f in families:
+        members = [r for r in records if r.family == f.get("name")]
+        n, asked = f.get("members", len(members)), f.get("enumerate")
+        how = ("every distinct result" if asked == "all" else
+               f"a sample of {asked} (seed {f.get('seed')})" + (f": the space gave {n}" if n != asked else ""))
+        names = f"{members[0].design} … {members[-1].design}" if len(members) > 1 else "".join(r.design for r in members)
+        ok = sum(r.status is Status.OK for r in members)
+        out.append(f"<tr><td>{_e(f.get('name'))}</td><td><code>{_e(f.get('sequence'))}</code></td><td>{_e(how)}</td>"
+                   f"<td>{_e(n)}: {_e(names)}</td><td>{ok}</td></tr>")
+    out.append("</tbody></table>")
+    out.append('<p class="note">A family is a design whose rule sequence has steps without a site: each distinct '
+               "result is a design of its own, named after the family, with the sequence (with sites) that made "
+               "it.</p>")
+    return "\n".join(out)
+
+
 def _html_designs(records: Sequence[DesignRecord]) -> str:
-    out = ['<table class="kv"><thead><tr><th>design</th><th>rule sequence</th><th>status</th>'
-           "<th>time</th><th>files</th></tr></thead><tbody>"]
+    families = any(r.family for r in records)
+    out = ['<table class="kv"><thead><tr><th>design</th>' + ("<th>family</th>" if families else "")
+           + "<th>rule sequence</th><th>status</th><th>time</th><th>files</th></tr></thead><tbody>"]
     for r in records:
         links = " ".join(f'<a href="{_href(v)}">{_e(k)}</a>' for k, v in r.files.items() if v)
         seconds = sum(x for v in r.seconds.values() if (x := number(v)) is not None)
-        out.append(f"<tr><td>{_e(r.design)}</td><td><code>{_e(r.sequence or '(start topology)')}"
+        out.append(f"<tr><td>{_e(r.design)}</td>" + (f"<td>{_e(r.family)}</td>" if families else "")
+                   + f"<td><code>{_e(r.sequence or '(start topology)')}"
                    f"</code></td><td{_status_class(r.status)}>{_e(r.status_text)}</td><td>{_e(_duration(seconds))}</td>"
                    f"<td>{links}</td></tr>")
     out.append("</tbody></table>")
@@ -175,9 +200,10 @@ def write_report_html(folder: str | os.PathLike, records: Sequence[DesignRecord]
     """Write ``report.html``: one self-contained page of the study, readable offline.
 
     The page holds the title, the study settings, the Table-2-shaped table (ranks coloured as a
-    heat map), the fidelity table when ``summary["reference"]`` is set, the images of ``folder``
-    embedded as base64 data URIs, the failures with their reasons, per design relative links to
-    its files, the total time and the number of workers. No external CSS, scripts or fonts; all
+    heat map; a family column when the study has families), the families
+    (``summary["families"]``) with their members, the fidelity table when ``summary["reference"]``
+    is set, the images of ``folder`` embedded as base64 data URIs, the failures with their
+    reasons, per design relative links to its files, the total time and the number of workers. No external CSS, scripts or fonts; all
     text is HTML-escaped.
 
     Parameters
@@ -187,7 +213,8 @@ def write_report_html(folder: str | os.PathLike, records: Sequence[DesignRecord]
     records : sequence of DesignRecord
         The design records.
     summary : dict
-        ``name``, ``metrics``, ``units``, ``reference``, ``settings``, ``seconds``, ``workers``.
+        ``name``, ``metrics``, ``units``, ``reference``, ``settings``, ``seconds``, ``workers``;
+        ``families`` (the accounts of `topofind.exploration.families.expand_study`), optional.
     images : sequence of str
         Image files of ``folder`` to embed (gallery, then map).
 
@@ -227,6 +254,8 @@ def write_report_html(folder: str | os.PathLike, records: Sequence[DesignRecord]
         parts.append('<p class="note">No settings recorded.</p>')
     parts += ["<h2>Performance of each design (Table 2)</h2>",
               _html_table2(records, metrics, summary.get("units") or {}, reference)]
+    if summary.get("families"):
+        parts += ["<h2>Families</h2>", _html_families(summary["families"], records)]
     if reference:
         parts += [f"<h2>Fidelity to the reference ({_e(reference)})</h2>", _html_fidelity(records, reference)]
     for img in images:

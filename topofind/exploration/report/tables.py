@@ -73,8 +73,9 @@ def _condition_cells(record: DesignRecord, conditions: Sequence[str]) -> list[st
 def write_table_csv(records: Sequence[DesignRecord], path: str | os.PathLike, metrics: Sequence[str]) -> Path:
     """Write the study's table as CSV, one row per design in study order.
 
-    Columns: ``design``, the metrics (masses in tonnes), ``L_relative`` (unless among the metrics),
-    ``status``, then per support condition ``D_<c>, governing_<c>, deflection_<c>,
+    Columns: ``design``, ``family`` (the family a member came from; empty for a plain design), the
+    metrics (masses in tonnes), ``L_relative`` (unless among the metrics), ``status``, then per
+    support condition ``D_<c>, governing_<c>, deflection_<c>,
     utilisation_<c>, buckling_factor_<c>, status_<c>``. A failed design keeps its row, with empty
     cells and its status saying why.
 
@@ -95,7 +96,7 @@ def write_table_csv(records: Sequence[DesignRecord], path: str | os.PathLike, me
     metrics = list(metrics)
     extra = [] if "L_relative" in metrics else ["L_relative"]
     conditions = _condition_names(records, metrics)
-    header = ["design", *metrics, *extra, "status"]
+    header = ["design", "family", *metrics, *extra, "status"]
     header += [f"{f}_{c}" for c in conditions for f in CONDITION_FIELDS]
     path = Path(path)
     with atomic_write(path, "w") as fh:
@@ -103,7 +104,7 @@ def write_table_csv(records: Sequence[DesignRecord], path: str | os.PathLike, me
         writer = csv.writer(fh, lineterminator="\n")
         writer.writerow(header)
         for r in records:
-            writer.writerow([r.design, *[_cell(r.value(m)) for m in metrics + extra], r.status_text,
+            writer.writerow([r.design, r.family, *[_cell(r.value(m)) for m in metrics + extra], r.status_text,
                              *_condition_cells(r, conditions)])
     return path
 
@@ -134,7 +135,8 @@ def table_markdown(records: Sequence[DesignRecord], metrics: Sequence[str], refe
                    units: dict | None = None) -> str:
     """The study's results in the shape of the paper's Table 2, as Markdown.
 
-    One row per design, each metric as ``value (rank)`` (rank 1 = lowest = best; ties share the
+    One row per design (with a ``family`` column when a design is a family's member), each metric
+    as ``value (rank)`` (rank 1 = lowest = best; ties share the
     smaller rank; a missing value is "–" and not ranked), then the rows ``mean`` and ``st. dev.``
     (sample standard deviation, as the paper's; see `topofind.exploration.report.values`).
 
@@ -174,18 +176,20 @@ def table_markdown(records: Sequence[DesignRecord], metrics: Sequence[str], refe
     metrics = list(metrics)
     t = table_cells(records, metrics, reference)
     u = column_units(metrics, units)
-    head = ["design"] + [f"{m} [{u[m]}]" if u[m] else m for m in metrics]
+    families = any(r.family for r in records)  # a study with families: a column says whose member each is
+    head = ["design", *(["family"] if families else [])] + [f"{m} [{u[m]}]" if u[m] else m for m in metrics]
     lines = ["| " + " | ".join(head) + " |", "|" + "|".join(["---:"] * len(head)) + "|"]
+    blank = " |" * families
     for i, label in enumerate(t["labels"]):
-        cells = [label]
+        cells = [label, *([records[i].family] if families else [])]
         for m in metrics:
             c = t["columns"][m]
             cells.append(c["text"][i] if c["rank"][i] is None else f"{c['text'][i]} ({c['rank'][i]})")
         lines.append("| " + " | ".join(_md_escape(x) for x in cells) + " |")
-    lines.append("| mean | " + " | ".join(t["columns"][m]["mean"] for m in metrics) + " |")
-    lines.append("| st. dev. | " + " | ".join(t["columns"][m]["std"] for m in metrics) + " |")
+    lines.append(f"| mean |{blank} " + " | ".join(t["columns"][m]["mean"] for m in metrics) + " |")
+    lines.append(f"| st. dev. |{blank} " + " | ".join(t["columns"][m]["std"] for m in metrics) + " |")
     for name, row in t["extra"]:
-        lines.append(f"| {name} | " + " | ".join(row) + " |")
+        lines.append(f"| {name} |{blank} " + " | ".join(row) + " |")
     note = ("Rank 1 = lowest = best; equal values share a rank; – = failed, not ranked. "
             "St. dev. = sample standard deviation.")
     if reference and "L" in metrics:
