@@ -2,6 +2,8 @@
 
 import csv
 import json
+import shutil
+from pathlib import Path
 
 import pytest
 
@@ -115,3 +117,80 @@ def test_the_progress_bar_counts_designs_and_stages():
         final = {t.description: t.completed for t in bar.bar.tasks}
     assert counts == {"designs": 1, "geometry": 2, "M1": 1}
     assert final == {"designs": 2, "geometry": 2, "M1": 2} and bar.failed == 1
+
+
+# ------------------------------------------------------------------------------- families
+
+FAMILY_STUDY = """[study]
+name = "family"
+start = "start.json"
+surface = "flat"
+[densify]
+density = 2
+[structure.conditions]
+M1 = "boundary"
+[[design]]
+name = "base"
+[[design]]
+name = "same"
+sequence = "J@(8,9)"
+[[design]]
+sequence = "J"
+"""
+
+
+def family_study(folder, family='enumerate = "all"'):
+    """Topology 0 (flat, 2 x 2 dense quads per coarse quad), a plain design, one with a member's
+    sequence, and the family of every strip collapse J (3 distinct results)."""
+    shutil.copy(Path(__file__).parents[1] / "data" / "topology0_compas1.json", folder / "start.json")
+    (folder / "study.toml").write_text(FAMILY_STUDY + family + "\n")
+    return folder / "study.toml"
+
+
+def test_a_family_is_explored_as_its_members_end_to_end(tmp_path, capsys):
+    study, out = family_study(tmp_path), tmp_path / "out"
+    assert main(["explore", str(study), "-o", str(out), "--executor", "serial"]) == 0
+    printed = capsys.readouterr().out
+    assert "study 'family': 5 designs" in printed
+    assert "family j: J, every distinct result: 3 designs j-0000 .. j-0002" in printed
+    assert "5 of 5 designs complete" in printed
+    rows = list(csv.DictReader(open(out / "table.csv")))
+    assert [(r["design"], r["family"]) for r in rows] == [("base", ""), ("same", ""), ("j-0000", "j"),
+                                                           ("j-0001", "j"), ("j-0002", "j")]
+    assert all(r["status"] == "ok" and float(r["M1"]) > 0 for r in rows)
+    records = {r["design"]: json.loads((out / "designs" / r["design"] / "design.json").read_text()) for r in rows}
+    assert [records[f"j-000{i}"]["sequence"] for i in range(3)] == ["J@(0,4)", "J@(8,9)", "J@(10,13)"]
+    assert records["j-0001"]["family"] == "j" and records["same"]["family"] == ""
+    # a member is a design like any other: the plain design of its sequence shares its stages
+    assert rows[1]["M1"] == rows[3]["M1"] and rows[1]["C"] == rows[3]["C"]
+    assert len({r["M1"] for r in rows}) == 4
+    html = (out / "report.html").read_text()
+    assert "<h2>Families</h2>" in html and "3: j-0000 … j-0002" in html
+    from topofind.viewer.report import report_data
+
+    data = report_data(out)
+    assert [r["family"] for r in data["rows"]] == ["", "", "j", "j", "j"]
+    assert data["metrics"] == ["C", "S", "L", "M1"] and set(data["designs"]) == {r["design"] for r in rows}
+    # the expansion is deterministic: a second run names the same members and takes all from the cache
+    assert main(["explore", str(study), "-o", str(out), "--executor", "serial"]) == 0
+    assert "(0 stages computed, 10 from the cache)" in capsys.readouterr().out
+    assert list(csv.DictReader(open(out / "table.csv"))) == rows
+
+
+@pytest.mark.parametrize("family, message", [
+    ('sequence = "G-G"\nenumerate = "all"\nmax_attempts = 30', "study.toml:14: [[design]] g-g: family 'G-G': the "
+     "enumeration was stopped by a budget (max_attempts)"),
+    ('sequence = "J-Q"\nenumerate = "all"', "study.toml:14: [[design]] j-q: sequence 'J-Q': sequence:1:3: unknown "
+     "rule 'Q'"),
+    ('sequence = "J@(0,4)"\nenumerate = 3', "study.toml:16: [[design]] j-0-4: enumerate expands the steps without a site"),
+    ('sequence = "J"\nenumerate = -2', "study.toml:16: [[design]] j: enumerate = -2: expected \"all\""),
+])
+def test_a_family_that_cannot_expand_refuses_the_study_and_writes_nothing(tmp_path, capsys, family, message):
+    text = FAMILY_STUDY.rsplit('sequence = "J"', 1)[0] + family  # the last [[design]] replaced
+    study = family_study(tmp_path)
+    study.write_text(text + "\n")
+    out = tmp_path / "out"
+    assert main(["explore", str(study), "-o", str(out), "--executor", "serial"]) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
+    assert not out.exists()

@@ -181,8 +181,8 @@ def test_csv_keeps_a_failed_design_with_empty_cells_and_its_reason(tmp_path):
     with open(path, newline="", encoding="utf-8") as fh:
         rows = list(csv.DictReader(fh))
     header = list(rows[0].keys())
-    assert header[:9] == ["design", *METRICS, "L_relative", "status"]
-    assert header[9:11] == ["D_M1", "governing_M1"]
+    assert header[:10] == ["design", "family", *METRICS, "L_relative", "status"]
+    assert header[10:12] == ["D_M1", "governing_M1"]
     assert {"D_M2", "governing_M3", "utilisation_M1", "buckling_factor_M3", "status_M2"} <= set(header)
     assert [r["design"] for r in rows] == ["0", "1", "2"]
     assert float(rows[0]["C"]) == 0.012 and float(rows[0]["M1"]) == 714.0
@@ -190,6 +190,7 @@ def test_csv_keeps_a_failed_design_with_empty_cells_and_its_reason(tmp_path):
     bad = rows[1]
     assert bad["status"] == "failed: rule J refused: strip would collapse"
     assert all(bad[k] == "" for k in header if k not in ("design", "status"))
+    assert all(r["family"] == "" for r in rows)  # plain designs
     assert rows[2]["M3"] == "" and rows[2]["M2"] != ""
     assert rows[2]["status_M3"].startswith("infeasible")
     assert not [p for p in tmp_path.iterdir() if p.name != "table.csv"]  # no temporary left behind
@@ -344,3 +345,47 @@ def test_the_map_does_not_normalise_numerical_zero():
     data, labels = complete_designs(recs, ["C", "M1"])
     assert labels == ["0", "1", "2", "3"]
     assert (data[:, 0] == 0.0).all() and data[:, 1].tolist() == [700.0, 701.0, 702.0, 703.0]
+
+
+# ------------------------------------------------------------------------------- families
+
+
+def family_records():
+    """A plain design and the three members of a family ``j`` (one of them failed)."""
+    recs = [record("base", sequence=""), record("j-0000", sequence="J@(0,4)", M1=650.0),
+            failed("j-0001"), record("j-0002", sequence="J@(10,13)", M1=600.0)]
+    for r in recs[1:]:
+        r.family = "j"
+    return recs
+
+
+def test_a_family_member_says_its_family_in_every_table(tmp_path):
+    recs = family_records()
+    with open(write_table_csv(recs, tmp_path / "table.csv", METRICS), newline="", encoding="utf-8") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [(r["design"], r["family"]) for r in rows] == [("base", ""), ("j-0000", "j"), ("j-0001", "j"),
+                                                           ("j-0002", "j")]
+    lines = table_markdown(recs, ["C", "M1"]).splitlines()
+    assert lines[0] == "| design | family | C [-] | M1 [t] |"
+    assert lines[2].startswith("| base |  | ") and lines[3].startswith("| j-0000 | j | 0.010 (1) | 650 (2) |")
+    assert lines[6].startswith("| mean | | ")  # the statistics rows keep the columns in place
+    assert all(line.count("|") == lines[0].count("|") for line in lines[:8])
+    # a study without families has no family column in its Markdown
+    assert table_markdown(recs[:1], ["C"]).splitlines()[0] == "| design | C [-] |"
+    # the record keeps it through design.json
+    assert DesignRecord.from_dict(recs[1].to_dict()).family == "j"
+
+
+def test_the_html_report_lists_the_families_and_labels_their_members(tmp_path):
+    recs = family_records()
+    families = [{"name": "j", "sequence": "J", "enumerate": "all", "seed": None, "members": 3, "where": "s.toml:9"}]
+    text = write_report_html(tmp_path, recs, summary(reference=None, families=families)).read_text(encoding="utf-8")
+    assert "<h2>Families</h2>" in text
+    row = re.search(r"<tr><td>j</td><td><code>J</code></td><td>([^<]*)</td><td>([^<]*)</td><td>(\d+)</td></tr>", text)
+    assert row.groups() == ("every distinct result", "3: j-0000 … j-0002", "2")
+    assert text.count('<td class="family">j</td>') == 3 and "<th>family</th>" in text
+    sample = [dict(families[0], enumerate=5, seed=1)]
+    text = write_report_html(tmp_path, recs, summary(reference=None, families=sample)).read_text(encoding="utf-8")
+    assert "a sample of 5 (seed 1): the space gave 3" in text
+    plain = write_report_html(tmp_path, recs[:1], summary(reference=None)).read_text(encoding="utf-8")
+    assert "Families" not in plain and "<th>family</th>" not in plain

@@ -68,7 +68,8 @@ def test_a_wrong_type_names_its_line():
 
 def test_a_bad_design_key_names_the_design_and_line():
     text = MINIMAL + '[[design]]\nname = "1"\nsequense = "G@(0,1)"\n'
-    assert refusal(text) == "s.toml:7: [[design]] 2 has an unknown key 'sequense' (known: name, sequence)"
+    assert refusal(text) == ("s.toml:7: [[design]] 2 has an unknown key 'sequense' "
+                             "(known: name, sequence, enumerate, seed, max_attempts, time_limit)")
 
 
 def test_a_sequence_with_bad_syntax_is_refused_at_its_line():
@@ -137,3 +138,60 @@ def test_condition_names_only_dodge_the_tables_columns():
     """Conditions are a nested mapping of the record: only the CSV's column scheme limits their names."""
     s = parse_study(MINIMAL + '[structure.conditions]\ncounts = "boundary"\nseconds = "corners"\n', "s.toml")
     assert s.condition_names == ["counts", "seconds"]
+
+
+# ------------------------------------------------------------------------------- families
+
+
+def test_a_family_is_a_design_with_a_site_less_sequence_and_enumerate():
+    s = parse_study(MINIMAL + '[[design]]\nsequence = "G-G-J"\nenumerate = "all"\n'
+                    '[[design]]\nname = "poles"\nsequence = "[G@(0,1)+G]"\nenumerate = 12\nseed = 7\n'
+                    'max_attempts = 500\ntime_limit = 2.5\n', "s.toml")
+    plain, every, sample = s.designs
+    assert plain.expansion is None and plain.family == ""
+    assert (every.name, every.sequence, every.expansion.enumerate, every.expansion.seed) == ("g-g-j", "G-G-J", "all", 0)
+    assert every.expansion.where == "s.toml:5"  # the line of its [[design]], for the expansion's messages
+    assert (sample.name, sample.expansion.enumerate, sample.expansion.seed) == ("poles", 12, 7)
+    assert (sample.expansion.max_attempts, sample.expansion.time_limit) == (500, 2.5)
+    assert s.families == []  # accounts come with the expansion
+
+
+@pytest.mark.parametrize("design, expected", [
+    ('sequence = "J@(0,4)"\nenumerate = "all"', "s.toml:7: [[design]] j-0-4: enumerate expands the steps without a site, "
+     "and 'J@(0,4)' has a site at every step (it is one design)"),
+    ('enumerate = "all"', "s.toml:6: [[design]] 2: enumerate expands a sequence with a step without a site, and this "
+     "design has no sequence"),
+    ('sequence = "J"\nenumerate = 0', 's.toml:7: [[design]] j: enumerate = 0: expected "all" (every distinct result) '
+     "or a positive integer"),
+    ('sequence = "J"\nenumerate = "some"', "s.toml:7: [[design]] j: enumerate = 'some': expected \"all\""),
+    ('sequence = "J"\nenumerate = 2.5', 's.toml:7: [design] enumerate = 2.5 has the wrong type: expected "all" or a '
+     "positive integer"),
+    ('sequence = "J"\nenumerate = true', "s.toml:7: [design] enumerate = True has the wrong type"),
+    ('sequence = "J"\nenumerate = "all"\nseed = 3', 's.toml:8: [[design]] j: seed draws a sample: it goes with '
+     'enumerate = N, not "all"'),
+    ('sequence = "J"\nseed = 3', 's.toml:7: [[design]] 2: seed is for a family: it goes with enumerate = "all" or N'),
+    ('sequence = "J"\nenumerate = 4\nmax_attempts = 0', "s.toml:8: [[design]] j: max_attempts must be a positive "
+     "integer, got 0"),
+    ('sequence = "J"\nenumerate = 4\ntime_limit = nan', "s.toml:8: [[design]] j: time_limit must be a positive "
+     "number of seconds, got nan"),
+    ('sequence = "J-"\nenumerate = "all"', "s.toml:6: [[design]] j: sequence:1:"),
+    ('name = "' + "f" * 96 + '"\nsequence = "J"\nenumerate = "all"', "s.toml:6: [[design]] name 'fff"),
+    ('name = "0"\nsequence = "J"\nenumerate = "all"', "s.toml:6: [[design]] name '0' is used twice"),
+])
+def test_a_bad_family_is_refused_at_its_line(design, expected):
+    assert refusal(MINIMAL + "[[design]]\n" + design + "\n").startswith(expected)
+
+
+def test_a_familys_name_leaves_room_for_its_members_numbers():
+    message = refusal(MINIMAL + '[[design]]\nname = "' + "f" * 96 + '"\nsequence = "J"\nenumerate = "all"\n')
+    assert "use up to 95 letters, digits" in message and "with -NNNN for each member" in message
+    parse_study(MINIMAL + '[[design]]\nname = "' + "f" * 95 + '"\nsequence = "J"\nenumerate = "all"\n', "s.toml")
+
+
+def test_two_unnamed_families_of_one_slug_or_a_design_named_as_a_member_are_refused():
+    twice = MINIMAL + '[[design]]\nsequence = "G-G"\nenumerate = "all"\n[[design]]\nsequence = "[G+G]"\nenumerate = 3\n'
+    assert refusal(twice) == "s.toml:8: [[design]] name 'g-g' is used twice (letter case aside): give the family a name"
+    member = MINIMAL + '[[design]]\nname = "J-0002"\n[[design]]\nsequence = "J"\nenumerate = "all"\n'
+    assert refusal(member) == "s.toml:6: [[design]] name 'J-0002' is that of a member of the family 'j': rename one"
+    # a name that only looks alike is fine
+    parse_study(MINIMAL + '[[design]]\nname = "j-2"\n[[design]]\nsequence = "J"\nenumerate = "all"\n', "s.toml")

@@ -432,6 +432,13 @@ def _design(d: dict, i: int, err, where: str) -> Design:
 
     sequence = d.get("sequence", "").strip()
     family = "enumerate" in d
+    extra = [k for k in FAMILY_KEYS if k in d]
+    if extra and not family:
+        raise err(extra[0], f"[[design]] {d.get('name', i + 1)}: {extra[0]} is for a family: it goes with "
+                  "enumerate = \"all\" or N")
+    if family and not sequence:
+        raise err("enumerate", f"[[design]] {d.get('name', i + 1)}: enumerate expands a sequence with a step without "
+                  "a site, and this design has no sequence")
     if "name" in d:
         name = d["name"]
     elif family and sequence:  # a family is named by its sequence unless named: "G-G-J" -> g-g-j
@@ -449,9 +456,6 @@ def _design(d: dict, i: int, err, where: str) -> Design:
         except InputError as exc:
             raise err("sequence", f"[[design]] {name}: {exc}") from None
     if not family:
-        extra = [k for k in FAMILY_KEYS if k in d]
-        if extra:
-            raise err(extra[0], f"[[design]] {name}: {extra[0]} is for a family: it goes with enumerate = \"all\" or N")
         return Design(name, sequence)
     return Design(name, sequence, expansion=_expansion(d, name, steps, err, where))
 
@@ -462,9 +466,6 @@ def _expansion(d: dict, name: str, steps, err, where: str) -> Expansion:
     if n != "all" and (not isinstance(n, int) or n < 1):
         raise err("enumerate", f"[[design]] {name}: enumerate = {n!r}: expected \"all\" (every distinct result) "
                   "or a positive integer (a sample of that many)")
-    if not steps:
-        raise err("enumerate", f"[[design]] {name}: enumerate expands a sequence with a step without a site, "
-                  "and this design has no sequence")
     if all(step.site is not None for batch in steps for step in batch.items):
         raise err("enumerate", f"[[design]] {name}: enumerate expands the steps without a site, and "
                   f"{d['sequence'].strip()!r} has a site at every step (it is one design): leave a site out, "
