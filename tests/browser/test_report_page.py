@@ -66,3 +66,33 @@ def test_the_scatter_marks_the_non_dominated_designs(page):
     front = page.page.locator("#scatter").get_attribute("data-front").split(",")
     assert front and set(front) <= {"plain", "pole", "split"}
     assert page.page.locator("#parcoords .parcoords").count() + page.page.locator("#parcoords svg").count() > 0
+
+
+@pytest.fixture(scope="module")
+def family_report(tmp_path_factory):
+    """Topology 0 (flat, density 2): a plain design and the family of every strip collapse J."""
+    import shutil
+    from pathlib import Path
+
+    from topofind.exploration.study import load_study
+
+    tmp = tmp_path_factory.mktemp("family")
+    shutil.copy(Path(__file__).parents[1] / "data" / "topology0_compas1.json", tmp / "start.json")
+    (tmp / "study.toml").write_text('[study]\nstart = "start.json"\nsurface = "flat"\n[densify]\ndensity = 2\n'
+                                    '[structure.conditions]\nM1 = "boundary"\n[[design]]\nname = "base"\n'
+                                    '[[design]]\nsequence = "J"\nenumerate = "all"\n')
+    explore(load_study(tmp / "study.toml"), tmp / "out", SerialExecutor())
+    return write_interactive_report(tmp / "out")
+
+
+def test_a_familys_members_show_their_family_in_the_table_and_the_design_list(open_page, family_report, coloured):
+    page = open_page(family_report)
+    assert page.errors == []
+    assert page.page.locator("#table thead th").all_inner_texts()[:3] == ["design", "family", "C"]
+    assert page.page.locator("#table tbody td:nth-child(2)").all_inner_texts() == ["", "j", "j", "j"]
+    groups = page.page.locator("#design optgroup").evaluate_all(
+        "gs => gs.map(g => [g.label, [...g.children].map(o => o.value)])")
+    assert groups == [["family j", ["j-0000", "j-0001", "j-0002"]]]
+    page.page.select_option("#design", "j-0001")
+    page.page.wait_for_selector('#view3d[data-drawn="j-0001/M1/utilisation"]', state="attached")
+    assert coloured(page.page.locator("#view3d").screenshot()) > 0.005
