@@ -473,7 +473,8 @@ def _expansion(d: dict, name: str, steps, err, where: str) -> Expansion:
     if n == "all" and "seed" in d:
         raise err("seed", f"[[design]] {name}: seed draws a sample: it goes with enumerate = N, not \"all\"")
     if d.get("max_attempts", 1) < 1:
-        raise err("max_attempts", f"[[design]] {name}: max_attempts must be a positive integer, got {d['max_attempts']!r}")
+        raise err("max_attempts", f"[[design]] {name}: max_attempts must be a positive integer, "
+                  f"got {d['max_attempts']!r}")
     limit = d.get("time_limit", 1.0)
     if not 0 < limit < float("inf"):
         raise err("time_limit", f"[[design]] {name}: time_limit must be a positive number of seconds, got {limit!r}")

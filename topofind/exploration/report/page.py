@@ -164,7 +164,7 @@ def _html_families(families: Sequence[dict], records: Sequence[DesignRecord]) ->
         n, asked = f.get("members", len(members)), f.get("enumerate")
         how = ("every distinct result" if asked == "all" else
                f"a sample of {asked} (seed {f.get('seed')})" + (f": the space gave {n}" if n != asked else ""))
-        names = f"{members[0].design} … {members[-1].design}" if len(members) > 1 else "".join(r.design for r in members)
+        names = " … ".join(dict.fromkeys(r.design for r in (members[:1] + members[-1:])))  # first … last
         ok = sum(r.status is Status.OK for r in members)
         out.append(f"<tr><td>{_e(f.get('name'))}</td><td><code>{_e(f.get('sequence'))}</code></td><td>{_e(how)}</td>"
                    f"<td>{_e(n)}: {_e(names)}</td><td>{ok}</td></tr>")
@@ -203,8 +203,8 @@ def write_report_html(folder: str | os.PathLike, records: Sequence[DesignRecord]
     heat map; a family column when the study has families), the families
     (``summary["families"]``) with their members, the fidelity table when ``summary["reference"]``
     is set, the images of ``folder`` embedded as base64 data URIs, the failures with their
-    reasons, per design relative links to its files, the total time and the number of workers. No external CSS, scripts or fonts; all
-    text is HTML-escaped.
+    reasons, per design relative links to its files, the total time and the number of workers.
+    No external CSS, scripts or fonts; all text is HTML-escaped.
 
     Parameters
     ----------
