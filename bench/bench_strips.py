@@ -7,14 +7,18 @@ baseline measured in the same run (the machine's load varies):
   rule K splitting the same strip (same result up to isomorphism); ratio = K / add_strip;
 * coarsening a dense mesh of about 100,000 quads (topology 0 densified), against densifying it;
   the issue's target is under 1 s;
-* strip two-colouring of a 100x100 grid (10,000 faces), against collecting its strips; the
-  issue's target is under 0.2 s.
+* strip collection of a 100x100 grid (10,000 faces), against the strip-by-strip collection it
+  replaced, and the strip two-colouring of that grid (the issue's target is under 0.2 s), in CPU
+  seconds (``time.process_time``) since the machine is shared.
 """
 
 from __future__ import annotations
 
+import time
+
 from _timing import best_of  # noqa: E402 - bench/ is the script's folder
 
+from topofind.cli.info import two_colourings
 from topofind.dense.densify import densify
 from topofind.engine.addition import add_strip
 from topofind.engine.apply import apply_rule
@@ -23,7 +27,7 @@ from topofind.engine.colouring import strip_two_colouring
 from topofind.engine.examples import grid, topology_0
 from topofind.engine.isomorphism import is_isomorphic
 from topofind.engine.library import builtin_library
-from topofind.engine.strips import collect_strips
+from topofind.engine.strips import collect_strips, strip_of_edge
 
 
 def addition() -> None:
@@ -61,13 +65,28 @@ def coarsening() -> None:
           f"densifying it took {t_d:.3f} s: coarsen / densify = {t_c / t_d:.2f}")
 
 
+def reference_strips(mesh):
+    """The former strip collection (the baseline): `strip_of_edge` on the smallest free edge."""
+    seen, out = set(), []
+    for u, v in mesh.edges():
+        if frozenset((u, v)) not in seen:
+            s = strip_of_edge(mesh, u, v)
+            seen.update(s.edges)
+            out.append(s)
+    return out
+
+
 def colouring() -> None:
     m = grid(100, 100)
-    t_s, strips = best_of(lambda: collect_strips(m), 3)
-    t_c, col = best_of(lambda: strip_two_colouring(m), 3)
-    print(f"strip two-colouring of a {m.number_of_faces()}-face grid: {t_c:.3f} s "
-          f"(target < 0.2 s: {'met' if t_c < 0.2 else 'NOT met'}), two-colourable {col is not None}; "
-          f"collect_strips alone {t_s:.3f} s: colouring / collect_strips = {t_c / t_s:.2f}")
+    t_ref, ref = best_of(lambda: reference_strips(m), 5, clock=time.process_time)
+    t_s, strips = best_of(lambda: collect_strips(m), 5, clock=time.process_time)
+    t_c, col = best_of(lambda: strip_two_colouring(m), 5, clock=time.process_time)
+    t_i, _ = best_of(lambda: two_colourings(m), 3, clock=time.process_time)
+    print(f"strip collection of a {m.number_of_faces()}-face grid: collect_strips {t_s:.3f} s, the strip-by-strip "
+          f"baseline {t_ref:.3f} s: baseline / collect_strips = {t_ref / t_s:.1f}x; same strips: {strips == ref}")
+    print(f"strip two-colouring of the same grid: {t_c:.3f} s (target < 0.2 s: {'met' if t_c < 0.2 else 'NOT met'}), "
+          f"two-colourable {col is not None}; baseline collection / colouring = {t_ref / t_c:.1f}x; "
+          f"all of info --json's colourings (strips, polyedges, vertices) {t_i:.3f} s")
 
 
 if __name__ == "__main__":

@@ -33,7 +33,7 @@ from collections import deque
 from dataclasses import dataclass
 
 from .mesh import QuadMesh
-from .strips import Strip, collect_strips, polyedge
+from .strips import Strip, collect_strips, face_arrays, polyedge
 
 __all__ = [
     "strip_graph",
@@ -101,41 +101,27 @@ def _strip_pairs(mesh: QuadMesh):
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
 
-    from .mesh import MeshError
-
-    edge_id: dict[tuple[int, int], int] = {}
-    for u, v in mesh.edges():
-        edge_id[(u, v)] = len(edge_id)
-
-    def eid(a, b):
-        return edge_id[(a, b) if a < b else (b, a)]
-
-    rows, cols, pairs = [], [], []
-    for f, c in mesh.face.items():
-        pole = mesh.face_pole.get(f)
-        if pole is None:
-            if len(c) != 4:
-                raise MeshError(f"face {f} has {len(c)} vertices: strips need quads and pseudo-quads")
-            e = [eid(c[0], c[1]), eid(c[1], c[2]), eid(c[2], c[3]), eid(c[3], c[0])]
-            rows += [e[0], e[1]]
-            cols += [e[2], e[3]]
-            pairs.append((e[0], e[1]))
-        else:
-            k = c.index(pole)
-            x, y = c[(k + 1) % 3], c[(k + 2) % 3]
-            px, xy, yp = eid(pole, x), eid(x, y), eid(y, pole)
-            rows.append(px)
-            cols.append(yp)
-            pairs.append((px, xy))
-    n = len(edge_id)
+    Q, T, _ = face_arrays(mesh)
+    # the sides of every face: quads (a,b) (b,c) (c,d) (d,a); pseudo-quads (p,x) (x,y) (y,p)
+    u = np.concatenate([Q.ravel(), T.ravel()])
+    v = np.concatenate([np.roll(Q, -1, axis=1).ravel(), np.roll(T, -1, axis=1).ravel()])
+    lo = int(u.min(initial=0))
+    span = int(u.max(initial=0)) - lo + 1
+    key = (np.minimum(u, v) - lo) * span + (np.maximum(u, v) - lo)
+    _, eid = np.unique(key, return_inverse=True)  # edge ids in `QuadMesh.edges` order
+    eid = eid.ravel()
+    n = int(eid.max(initial=-1)) + 1
+    q, t = eid[: Q.size].reshape(-1, 4), eid[Q.size:].reshape(-1, 3)
+    rows = np.concatenate([q[:, 0], q[:, 1], t[:, 0]])  # opposite sides are in one strip
+    cols = np.concatenate([q[:, 2], q[:, 3], t[:, 2]])
     graph = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
     k, label = connected_components(graph, directed=False)
-    first = np.full(k, n, np.int64)  # edge ids follow mesh.edges() order: the smallest edge of each strip
+    first = np.full(k, n, np.int64)  # the smallest edge of each strip
     np.minimum.at(first, label, np.arange(n))
     rank = np.empty(k, np.int64)
     rank[np.argsort(first)] = np.arange(k)
-    p = np.asarray(pairs, np.int64).reshape(-1, 2)
-    return k, rank[label[p]]
+    pairs = np.concatenate([q[:, :2], t[:, :2]])  # a quad: (a,b), (b,c); a pseudo-quad: (p,x), (x,y)
+    return k, rank[label[pairs]]
 
 
 def strip_two_colouring(mesh: QuadMesh) -> dict[int, int] | None:
@@ -144,9 +130,11 @@ def strip_two_colouring(mesh: QuadMesh) -> dict[int, int] | None:
     Strip indices follow `collect_strips`. Vectorised: one connected-components pass for the
     strips, then a breadth-first search on the strip graph.
     """
+    import numpy as np
+
     k, pairs = _strip_pairs(mesh)
     adj: dict[int, list[int]] = {}
-    for a, b in {(int(a), int(b)) for a, b in pairs}:
+    for a, b in np.unique(pairs, axis=0).tolist():
         adj.setdefault(a, []).append(b)
         if a != b:
             adj.setdefault(b, []).append(a)

@@ -20,11 +20,12 @@ Examples
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 
 from .mesh import MeshError, QuadMesh
 
-__all__ = ["Strip", "opposite_halfedge", "strip_of_edge", "collect_strips", "polyedge"]
+__all__ = ["Strip", "opposite_halfedge", "strip_of_edge", "collect_strips", "face_arrays", "polyedge"]
 
 
 @dataclass(frozen=True)
@@ -129,7 +130,19 @@ def strip_of_edge(mesh: QuadMesh, u: int, v: int) -> Strip:
 
 
 def collect_strips(mesh: QuadMesh) -> list[Strip]:
-    """Every strip once, in a deterministic order (by the smallest edge not yet assigned)."""
+    """Every strip once, in a deterministic order (by the smallest edge not yet assigned).
+
+    That is `strip_of_edge` on the smallest edge (in `QuadMesh.edges` order) not yet in a strip,
+    again and again; from ``VECTORISED_FROM`` faces on, the same strips are ranked on arrays
+    instead (`_collect_vectorised`), several times faster on large meshes.
+
+    Raises
+    ------
+    MeshError
+        If a face is neither a quad nor a pseudo-quad.
+    """
+    if mesh.number_of_faces() >= VECTORISED_FROM:
+        return _collect_vectorised(mesh)
     seen: set[frozenset[int]] = set()
     strips = []
     for u, v in mesh.edges():
@@ -140,6 +153,165 @@ def collect_strips(mesh: QuadMesh) -> list[Strip]:
         seen.update(s.edges)
         strips.append(s)
     return strips
+
+
+VECTORISED_FROM = 1000  # faces: below it numpy's fixed cost outweighs the walk (bench/bench_strips.py)
+
+
+def face_arrays(mesh: QuadMesh):
+    """The quads as an (n, 4) array and the pseudo-quads rotated to (pole, x, y) as an (m, 3)
+    array, with the face keys in that order (quads first).
+
+    Raises
+    ------
+    MeshError
+        If a face is neither a quad nor a pseudo-quad.
+
+    Examples
+    --------
+    >>> from topofind.engine.examples import grid
+    >>> Q, T, keys = face_arrays(grid(2, 1))
+    >>> Q.tolist(), T.shape, keys
+    ([[0, 1, 4, 3], [1, 2, 5, 4]], (0, 3), [0, 1])
+    """
+    import numpy as np
+
+    keys, cycles = list(mesh.face), list(mesh.face.values())
+    sizes = np.fromiter(map(len, cycles), np.int64, len(cycles))
+    pq = mesh.face_pole
+    is_pq = np.fromiter((f in pq for f in keys), bool, len(keys)) if pq else np.zeros(len(keys), bool)
+    bad = np.flatnonzero(np.where(is_pq, sizes != 3, sizes != 4))
+    if len(bad):
+        f = keys[bad[0]]
+        if f in pq:
+            raise MeshError(f"pseudo-quad {f} has {len(mesh.face[f])} vertices: expected a triangle")
+        raise MeshError(f"face {f} has {len(mesh.face[f])} vertices: strips need quads and pseudo-quads")
+    flat = np.fromiter(itertools.chain.from_iterable(cycles), np.int64, int(sizes.sum()))
+    at = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
+    Q = flat[at[~is_pq][:, None] + np.arange(4)].reshape(-1, 4)
+    tkeys = [keys[i] for i in np.flatnonzero(is_pq)]
+    tris = []
+    for f in tkeys:
+        c, k = mesh.face[f], mesh.face[f].index(pq[f])
+        tris.append(c[k:] + c[:k])
+    T = np.asarray(tris, np.int64).reshape(-1, 3)
+    return Q, T, [keys[i] for i in np.flatnonzero(~is_pq)] + tkeys
+
+
+def _directed_links(Q, T):
+    """Directed edges and their strip links, as arrays.
+
+    Edges are numbered in `QuadMesh.edges` order (sorted (u, v), u < v, every edge lies on a
+    face); directed edge ``2e`` is u -> v and ``2e + 1`` is v -> u. Returns ``ends`` (E x 2),
+    ``left`` (index of the face on the left of each directed edge, -1 on the boundary side),
+    ``succ`` (the rung after it: the opposite side seen from the next face; -1 at the boundary or
+    a pole) and ``pole`` (the pole where the strip ends after it, else -1).
+    """
+    import numpy as np
+
+    nq, nt = len(Q), len(T)
+    # side j of quad q, (Q[q, j], Q[q, j + 1]), is half-edge j*nq + q; its opposite side is j + 2
+    hu = np.concatenate([Q.T.ravel(), T.T.ravel()])
+    hv = np.concatenate([np.roll(Q, -1, axis=1).T.ravel(), np.roll(T, -1, axis=1).T.ravel()])
+    face = np.concatenate([np.tile(np.arange(nq), 4), nq + np.tile(np.arange(nt), 3)])
+    tri = 4 * nq + np.arange(nt)
+    opp = np.concatenate([(np.arange(4 * nq) + 2 * nq) % max(4 * nq, 1),
+                          tri + 2 * nt, np.full(nt, -1), tri])  # pseudo-quad: (p,x) <-> (y,p); (x,y) ends
+    lo = int(hu.min(initial=0))
+    span = int(hu.max(initial=0)) - lo + 1
+    keys, eid = np.unique((np.minimum(hu, hv) - lo) * span + (np.maximum(hu, hv) - lo), return_inverse=True)
+    d = 2 * eid.ravel() + (hu > hv)
+    n2 = 2 * len(keys)
+    left = np.full(n2, -1, np.int64)
+    left[d] = face
+    succ = np.full(n2, -1, np.int64)
+    through = opp >= 0
+    succ[d[through]] = d[opp[through]] ^ 1
+    pole = np.full(n2, -1, np.int64)
+    pole[d[~through]] = T[:, 0]
+    ends = np.stack([keys // span + lo, keys % span + lo], 1)
+    return ends, left, succ, pole
+
+
+def _rank_strips(succ):
+    """For every directed edge: its strip (numbered by smallest edge), whether it is listed (the
+    orientation the strip is walked in), its position along the strip, and per strip closed."""
+    import numpy as np
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    n2 = len(succ)
+    ids = np.arange(n2)
+    has = succ >= 0
+    # succ is one-to-one: its components are paths and cycles, one per strip and orientation
+    graph = coo_matrix((np.ones(int(has.sum())), (ids[has], succ[has])), shape=(n2, n2))
+    _, comp = connected_components(graph, directed=False)
+    mate = np.empty(comp.max(initial=-1) + 1, np.int64)
+    mate[comp] = comp[ids ^ 1]  # the same strip walked the other way
+    key = np.minimum(comp, mate[comp])
+    first = np.full(len(mate), n2, np.int64)
+    np.minimum.at(first, key, ids >> 1)  # the strip's smallest edge
+    start = 2 * first  # its walk starts u -> v on that edge
+    listed = comp == comp[start[key]]
+    pred = np.full(n2, -1, np.int64)
+    pred[succ[has]] = ids[has]
+    headed = np.zeros(len(mate), bool)
+    headed[comp[pred < 0]] = True
+    closed = ~headed[comp]
+    pred[start[key[closed]]] = -1  # a closed strip is listed from its start
+    pred[~listed] = -1  # positions only along the listed orientation
+    up = np.where(pred >= 0, pred, ids)
+    pos = (pred >= 0).astype(np.int64)
+    while True:  # pointer jumping: position = distance to the head of the path
+        nxt = up[up]
+        if np.array_equal(nxt, up):
+            break
+        pos += pos[up]
+        up = nxt
+    used = np.unique(key[listed])
+    rank = np.full(len(mate), -1, np.int64)
+    rank[used[np.argsort(first[used])]] = np.arange(len(used))
+    return rank[key], listed, pos, closed
+
+
+def _collect_vectorised(mesh: QuadMesh) -> list[Strip]:
+    """`collect_strips` for large meshes: the same strips, from array links and pointer jumping."""
+    import numpy as np
+
+    Q, T, fkeys = face_arrays(mesh)
+    if not fkeys:
+        return []
+    ends, left, succ, pole = _directed_links(Q, T)
+    strip, listed, pos, closed = _rank_strips(succ)
+    ids = np.flatnonzero(listed)
+    ids = ids[np.lexsort((pos[ids], strip[ids]))]
+    bounds = np.flatnonzero(np.diff(strip[ids])) + 1
+    e, flip = ids >> 1, ids & 1
+    rungs = list(zip(ends[e, flip].tolist(), ends[e, 1 - flip].tolist()))
+    fk = np.asarray(fkeys, np.int64)
+    faces = np.where(left[ids] >= 0, fk[left[ids]], -1).tolist()
+    lead, trail = left[ids ^ 1].tolist(), left[ids].tolist()
+    poles, back_poles = pole[ids].tolist(), pole[ids ^ 1].tolist()
+    out = []
+    for a, b in zip([0, *bounds.tolist()], [*bounds.tolist(), len(ids)]):
+        r, f = rungs[a:b], faces[a:b]
+        if closed[ids[a]]:
+            out.append(Strip(tuple(r), tuple(f), True, None))
+            continue
+        head = tail = "boundary"
+        if lead[a] >= 0:  # the strip starts at a pole: its first face is the pseudo-quad behind
+            p = back_poles[a]
+            r.insert(0, (p, p))
+            f.insert(0, fkeys[lead[a]])
+            head = "pole"
+        if trail[b - 1] >= 0:
+            p = poles[b - 1]
+            r.append((p, p))
+            tail = "pole"
+        else:
+            f.pop()
+        out.append(Strip(tuple(r), tuple(f), False, (head, tail)))
+    return out
 
 
 def polyedge(mesh: QuadMesh, u: int, v: int) -> list[int]:
