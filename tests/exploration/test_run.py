@@ -266,3 +266,24 @@ def test_a_dead_worker_stops_the_study_with_a_clear_message(tmp_path):
 
     with pytest.raises(InputError, match="a worker process died .*run again to resume"):
         explore(write_study(tmp_path), tmp_path / "out", Dying(), report=False)
+
+
+def test_topology_metrics_reach_the_record_design_json_and_table(tmp_path):
+    import csv
+
+    write_study(tmp_path, designs=[("plain", ""), ("pole", "G@(0,1)"), ("three", "C@(5,6)")], conditions='M1 = "boundary"')
+    text = (tmp_path / "study.toml").read_text() + '[metrics]\ntopology = ["two_colourable", "strips_to_delete"]\n'
+    (tmp_path / "study.toml").write_text(text)
+    study = load_study(tmp_path / "study.toml")
+    outcome = explore(study, tmp_path / "out", SerialExecutor(), quick=True)
+    got = {r.design: (r.value("two_colourable"), r.value("strips_to_delete")) for r in outcome.records}
+    assert got == {"plain": (1, 0), "pole": (0, 1), "three": (0, 3)}  # 3: more than strips_to_delete_max = 2
+    saved = json.loads((tmp_path / "out" / "designs" / "pole" / "design.json").read_text())
+    assert saved["metrics"]["two_colourable"] == 0 and saved["metrics"]["strips_to_delete"] == 1
+    with open(tmp_path / "out" / "table.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert list(rows[0])[:7] == ["design", "C", "S", "L", "two_colourable", "strips_to_delete", "M1"]
+    assert [(r["two_colourable"], r["strips_to_delete"]) for r in rows] == [("1", "0"), ("0", "1"), ("0", "3")]
+    table = (tmp_path / "out" / "table.md").read_text()
+    assert "| plain |" in table and " 1 (1) | 0 (1) |" in table  # two_colourable ranks 1 first
+    assert "two_colourable: 1 = two-colourable, ranked first." in table

@@ -60,6 +60,20 @@ def test_the_table_can_show_some_fabrication_metrics():
     assert "distinct names among C, S, L" in refusal(MINIMAL + '[metrics]\nfabrication = ["C", "X"]\n')
 
 
+def test_the_table_can_show_the_topology_metrics():
+    s = parse_study(MINIMAL + '[metrics]\ntopology = ["two_colourable", "strips_to_delete"]\nstrips_to_delete_max = 3\n',
+                    "s.toml")
+    assert s.metric_names == ["C", "S", "L", "two_colourable", "strips_to_delete", "M1", "M2", "M3"]
+    assert s.strips_to_delete_max == 3 and s.settings()["strips_to_delete_max"] == 3
+    assert parse_study(MINIMAL, "s.toml").topology == [] and "topology" not in parse_study(MINIMAL, "s.toml").settings()
+    assert refusal(MINIMAL + '[metrics]\ntopology = ["colourable"]\n').startswith(
+        "s.toml:6: [metrics] topology = ['colourable']: a list of distinct names among two_colourable, strips_to_delete")
+    assert "s.toml:6: [metrics] strips_to_delete_max must be between 0 and 6" in refusal(
+        MINIMAL + '[metrics]\nstrips_to_delete_max = -1\n')
+    assert "a condition name is a word that is not a column" in refusal(
+        MINIMAL + '[structure.conditions]\ntwo_colourable = "boundary"\n')
+
+
 def test_a_wrong_type_names_its_line():
     text = '[study]\nexample = "british-museum"\n[relax]\niterations = "many"\n[[design]]\nname = "0"\n'
     message = refusal(text)

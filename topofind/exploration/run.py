@@ -154,11 +154,22 @@ def _failure(exc: BaseException) -> str:
     return f"internal error {exc.__class__.__name__}{where}: {exc}"
 
 
+def _topology(geometry: GeometryResult, names, strips_max: int) -> dict:
+    """The topology metrics of the design's coarse mesh (cheap: computed with the record, not cached)."""
+    if not names:
+        return {}
+    from topofind.formats.topofind_json import mesh_from_dict
+    from topofind.metrics.topology import topology_metrics
+
+    return topology_metrics(mesh_from_dict(geometry.coarse, "coarse mesh"), names, strips_max)
+
+
 def _record(design, geometry: GeometryResult | None, sizing: dict, conditions: list[str],
-            error: str | None) -> DesignRecord:
+            error: str | None, topology=(), strips_max: int = 2) -> DesignRecord:
     if error is not None or geometry is None:
         return DesignRecord(design.name, design.sequence, Status.FAILED, error or "no geometry")
-    rec = DesignRecord(design.name, design.sequence, Status.OK, metrics=dict(geometry.metrics),
+    metrics = dict(geometry.metrics, **_topology(geometry, topology, strips_max))
+    rec = DesignRecord(design.name, design.sequence, Status.OK, metrics=metrics,
                        counts=dict(geometry.counts), coarse=geometry.drawing["coarse"],
                        seconds={"geometry": round(geometry.seconds, 3)})
     missing = []
@@ -300,7 +311,7 @@ class _Run:
         if name in self.records or (name not in self.errors and len(self.sizing[name]) < len(self.conditions)):
             return
         rec = _record(self.by_name[name], self.geometry.get(name), self.sizing[name], self.conditions,
-                      self.errors.get(name))
+                      self.errors.get(name), self.study.topology, self.study.strips_to_delete_max)
         _write_design(self.folder, rec, self.geometry.get(name), self.sizing[name])  # sets its files
         self.records[name] = rec
 

@@ -7,7 +7,8 @@
     [densify]      target_length | density, quick_target_length
     [pattern]      operator
     [relax]        iterations, damping
-    [metrics]      planarity, fabrication (which of C, S, L the table shows)
+    [metrics]      planarity, fabrication (which of C, S, L the table shows), topology
+                   (two_colourable, strips_to_delete), strips_to_delete_max
     [structure]    thickness, deflection_limit, utilisation, D_max
     [structure.conditions]   NAME = "boundary" | "corners" | "corners+midpoints" | [[x, y], ...]
     [[design]]     name, sequence        (one table per design)
@@ -56,7 +57,7 @@ SCHEMA: dict[str, dict[str, object]] = {
     "densify": {"target_length": NUMBER, "density": int, "quick_target_length": NUMBER},
     "pattern": {"operator": str},
     "relax": {"iterations": int, "damping": NUMBER, "embedding": str, "fold_guard": bool},
-    "metrics": {"planarity": str, "fabrication": list},
+    "metrics": {"planarity": str, "fabrication": list, "topology": list, "strips_to_delete_max": int},
     "structure": {"thickness": NUMBER, "deflection_limit": NUMBER, "utilisation": str, "D_max": NUMBER,
                   "conditions": dict},
     "design": {"name": str, "sequence": str},
@@ -73,7 +74,7 @@ MAX_NAME = 100
 NAME = r"[A-Za-z0-9][A-Za-z0-9_.\-]{0,%d}" % (MAX_NAME - 1)
 #: the CSV's own columns: a support condition names a column too (its mass), so it may not take
 #: these names, nor start like a per-condition column (the record keeps conditions apart already)
-RESERVED = ("C", "S", "L", "L_relative", "design", "status")
+RESERVED = ("C", "S", "L", "L_relative", "two_colourable", "strips_to_delete", "design", "status")
 RESERVED_PREFIXES = ("D_", "governing_", "deflection_", "utilisation_", "buckling_factor_", "status_")
 #: ``surface = "flat"``: a study without a surface says so (else a forgotten surface runs flat unseen)
 FLAT = "flat"
@@ -113,6 +114,8 @@ class Study:
     fold_guard: bool = True
     planarity: str = "segments"
     fabrication: list = field(default_factory=lambda: ["C", "S", "L"])
+    topology: list = field(default_factory=list)  # coarse-mesh metrics (topofind.metrics.topology)
+    strips_to_delete_max: int = 2
     thickness: float = 0.040
     deflection_limit: float = 0.060
     utilisation: str = "linear"
@@ -126,8 +129,9 @@ class Study:
 
     @property
     def metric_names(self) -> list[str]:
-        """The table's columns: the fabrication metrics (C, S, L) and one mass per support condition."""
-        return [*self.fabrication, *self.conditions]
+        """The table's columns: the fabrication metrics (C, S, L), the topology metrics asked for
+        (two_colourable, strips_to_delete) and one mass per support condition."""
+        return [*self.fabrication, *self.topology, *self.conditions]
 
     @property
     def source(self) -> dict:
@@ -146,6 +150,7 @@ class Study:
             "embedding": self.embedding, "fold_guard": self.fold_guard,
             "planarity": self.planarity, "thickness": self.thickness, "deflection_limit": self.deflection_limit,
             "utilisation": self.utilisation, "D_max": self.D_max, "conditions": self.conditions,
+            **({"topology": self.topology, "strips_to_delete_max": self.strips_to_delete_max} if self.topology else {}),
         }
 
 
@@ -275,6 +280,20 @@ def _numbers(values: dict, errors: "_Errors") -> dict:
         if not all(isinstance(m, str) and m in ("C", "S", "L") for m in chosen) or len(set(chosen)) != len(chosen):
             raise errors.at(("metrics",), None, "fabrication", f"[metrics] fabrication = {chosen!r}: a list of distinct names among C, S, L")
         kwargs["fabrication"] = list(chosen)
+    if ("metrics", "topology") in values:
+        from topofind.metrics.topology import TOPOLOGY_METRICS
+
+        chosen = values[("metrics", "topology")]
+        if not all(isinstance(m, str) and m in TOPOLOGY_METRICS for m in chosen) or len(set(chosen)) != len(chosen):
+            raise errors.at(("metrics",), None, "topology", f"[metrics] topology = {chosen!r}: a list of distinct "
+                            f"names among {', '.join(TOPOLOGY_METRICS)}")
+        kwargs["topology"] = list(chosen)
+    if ("metrics", "strips_to_delete_max") in values:
+        k = values[("metrics", "strips_to_delete_max")]
+        if not 0 <= k <= 6:
+            raise errors.at(("metrics",), None, "strips_to_delete_max",
+                            f"[metrics] strips_to_delete_max must be between 0 and 6, got {k!r}")
+        kwargs["strips_to_delete_max"] = k
     return kwargs
 
 

@@ -17,7 +17,7 @@ from topofind.formats.atomic import write_text_atomic
 
 from ..fidelity import fidelity, fidelity_rows
 from ..records import DesignRecord, Status
-from .tables import table_cells
+from .tables import higher_is_better_note, table_cells
 from .values import MISSING, as_records, number
 from .values import units as column_units
 
@@ -102,7 +102,7 @@ def _html_table2(records: Sequence[DesignRecord], metrics: Sequence[str], units:
     out.append("</tbody></table>")
     out.append('<p class="note">Rank 1 = lowest = best (green), the highest red; equal values share a rank; '
                "– = failed, not ranked. St. dev. = sample standard deviation (as the paper's Table 2). "
-               "Hover a design for its rule sequence.</p>")
+               f"Hover a design for its rule sequence.{_e(higher_is_better_note(metrics))}</p>")
     return "\n".join(out)
 
 

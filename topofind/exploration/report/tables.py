@@ -21,13 +21,15 @@ from typing import Any, Sequence
 import numpy as np
 
 from topofind.formats.atomic import atomic_write, write_text_atomic
+from topofind.metrics.topology import HIGHER_IS_BETTER, TOPOLOGY_METRICS
 
 from ..fidelity import REFERENCES, reference_table
 from ..records import DesignRecord
 from .values import as_records, column_stats, format_value, number, rank_values
 from .values import units as column_units
 
-__all__ = ["CONDITION_FIELDS", "write_table_csv", "table_markdown", "write_table_md", "table_cells"]
+__all__ = ["CONDITION_FIELDS", "write_table_csv", "table_markdown", "write_table_md", "table_cells",
+           "higher_is_better_note"]
 
 #: Per-condition columns of the CSV, named ``<field>_<condition>`` (fields of a `SizingResult`;
 #: ``status`` is its status text).
@@ -54,6 +56,11 @@ def _cell(value: Any) -> str:
     return str(value)
 
 
+def _counted(value, metric: str):
+    """A topology metric as the integer it is (two_colourable 1/0, strips_to_delete)."""
+    return int(value) if value is not None and metric in TOPOLOGY_METRICS else value
+
+
 def _condition_cells(record: DesignRecord, conditions: Sequence[str]) -> list[str]:
     row = []
     for c in conditions:
@@ -73,7 +80,8 @@ def _condition_cells(record: DesignRecord, conditions: Sequence[str]) -> list[st
 def write_table_csv(records: Sequence[DesignRecord], path: str | os.PathLike, metrics: Sequence[str]) -> Path:
     """Write the study's table as CSV, one row per design in study order.
 
-    Columns: ``design``, the metrics (masses in tonnes), ``L_relative`` (unless among the metrics),
+    Columns: ``design``, the metrics (masses in tonnes; the topology metrics as integers:
+    two_colourable 1/0, strips_to_delete), ``L_relative`` (unless among the metrics),
     ``status``, then per support condition ``D_<c>, governing_<c>, deflection_<c>,
     utilisation_<c>, buckling_factor_<c>, status_<c>``. A failed design keeps its row, with empty
     cells and its status saying why.
@@ -103,7 +111,7 @@ def write_table_csv(records: Sequence[DesignRecord], path: str | os.PathLike, me
         writer = csv.writer(fh, lineterminator="\n")
         writer.writerow(header)
         for r in records:
-            writer.writerow([r.design, *[_cell(r.value(m)) for m in metrics + extra], r.status_text,
+            writer.writerow([r.design, *[_cell(_counted(r.value(m), m)) for m in metrics + extra], r.status_text,
                              *_condition_cells(r, conditions)])
     return path
 
@@ -115,7 +123,7 @@ def table_cells(records: Sequence[DesignRecord], metrics: Sequence[str], referen
     for m in metrics:
         values = [r.value(m) for r in records]
         mean, std = column_stats(values)
-        columns[m] = {"text": [format_value(v, m) for v in values], "rank": rank_values(values),
+        columns[m] = {"text": [format_value(v, m) for v in values], "rank": rank_values(values, m in HIGHER_IS_BETTER),
                       "n": sum(v is not None for v in values),
                       "mean": format_value(mean, m), "std": format_value(std, m)}
     extra = []
@@ -190,7 +198,17 @@ def table_markdown(records: Sequence[DesignRecord], metrics: Sequence[str], refe
             "St. dev. = sample standard deviation.")
     if reference and "L" in metrics:
         note += " The paper's L is dimensionless (ours in the L column is in metres)."
+    note += higher_is_better_note(metrics)
     return "\n".join(lines) + "\n\n" + note + "\n"
+
+
+def higher_is_better_note(metrics: Sequence[str]) -> str:
+    """The tables' note on the columns ranked highest first (none: the empty string).
+
+    >>> higher_is_better_note(["C", "two_colourable"])
+    ' two_colourable: 1 = two-colourable, ranked first.'
+    """
+    return "".join(f" {m}: 1 = two-colourable, ranked first." for m in metrics if m in HIGHER_IS_BETTER)
 
 
 def _md_escape(text: str) -> str:

@@ -1,6 +1,7 @@
 """Values as the report shows them: number formats, ranks, column statistics, the records.
 
-Ranks: 1 is the lowest value (the best: every metric is to be minimised); values within
+Ranks: 1 is the lowest value (the best: every metric is to be minimised, except those of
+``topofind.metrics.topology.HIGHER_IS_BETTER``, two_colourable, ranked highest first); values within
 `TIE` of each other (relative, or absolute below 1) share the smaller rank ("min" ranking);
 missing values (failed design or condition) are shown as "–" and not ranked. A value within `TIE`
 of zero is numerically zero: shown as 0 (never "-0.000"). The paper's own ties (e.g. C = 0.016
@@ -29,8 +30,8 @@ __all__ = ["MISSING", "FORMATS", "DEFAULT_UNITS", "TIE", "format_value", "rank_v
 MISSING = "–"  # en dash, as in the paper's tables
 
 #: Number formats of the known metrics; a mass "M<k>" is in integer tonnes, others 4 significant.
-FORMATS = {"C": ".3f", "S": ".3f", "L": ".2f", "L_relative": ".2f"}
-DEFAULT_UNITS = {"C": "-", "S": "-", "L": "m", "L_relative": "-"}
+FORMATS = {"C": ".3f", "S": ".3f", "L": ".2f", "L_relative": ".2f", "two_colourable": ".0f", "strips_to_delete": ".0f"}
+DEFAULT_UNITS = {"C": "-", "S": "-", "L": "m", "L_relative": "-", "two_colourable": "-", "strips_to_delete": "-"}
 
 #: Values closer than this (relative to their size, absolute below 1) are equal: they share a rank.
 TIE = 1e-12
@@ -63,8 +64,9 @@ def format_value(value: Any, metric: str) -> str:
     return format(0.0 if abs(x) <= TIE else x, _spec(metric))
 
 
-def rank_values(values: Sequence[Any]) -> list[int | None]:
-    """Ranks, 1 = lowest; values within `TIE` share the smaller rank; missing values get None.
+def rank_values(values: Sequence[Any], higher_is_better: bool = False) -> list[int | None]:
+    """Ranks, 1 = lowest (the highest with ``higher_is_better``); values within `TIE` share the
+    smaller rank; missing values get None.
 
     Examples
     --------
@@ -72,7 +74,11 @@ def rank_values(values: Sequence[Any]) -> list[int | None]:
     [3, 1, None, 3, 2]
     >>> rank_values([1e-17, 3e-17, 2e-17])     # numerical noise about zero: one rank
     [1, 1, 1]
+    >>> rank_values([0, 1, 1, None], higher_is_better=True)   # two_colourable: 1 first
+    [3, 1, 1, None]
     """
+    if higher_is_better:
+        return rank_values([None if (x := number(v)) is None else -x for v in values])
     xs = [number(v) for v in values]
     present = np.sort([x for x in xs if x is not None])
     # the rank of x is 1 + how many values are lower by more than the tie tolerance
