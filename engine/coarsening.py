@@ -16,7 +16,14 @@ the middle of the longer arc), so that every patch has corners.
   for one rung u-v of each strip, so `topofind densify` with those densities gives back the same
   dense topology.
 
-Dense poles follow the pseudo-quad convention: triangles with their pole.
+Dense poles follow the pseudo-quad convention: triangles with their pole. A densified
+pseudo-quad is a fan of triangles at its pole, and the edges between them are inside it, as its
+degenerate side (p, p) is: chains leave a pole only along the sides of its fans (edges with a quad
+or another pole's triangle beside them), and along an edge inside a fan only when the straight
+line from the pole first meets the other chains at a corner (the fan then holds two
+pseudo-quads); a fan all round its pole is split in three places at least, as a boundary loop.
+So the coarse mesh is the minimal one, whatever the density (a pole with every edge a chain would
+give one pseudo-quad per dense triangle).
 
 Examples
 --------
@@ -132,7 +139,7 @@ def coarsen_faces(vertices, quads, triangles=(), triangle_pole=()) -> QuadMesh:
         raise CoarseningError("the dense mesh has no faces")
     d = _Dense(len(vertices), quads, triangles)
     poles = set(int(p) for p in np.unique(triangle_pole)) if len(triangle_pole) else set()
-    cut = _decomposition(d, poles)
+    cut = _decomposition(d, poles, np.concatenate([np.full(len(quads), -1), triangle_pole]))
     return _build(d, vertices, cut, poles, triangle_pole, len(quads))
 
 
@@ -170,13 +177,18 @@ def _trace(d: _Dense, h: int, stop, cut: np.ndarray) -> None:
             return
 
 
-def _decomposition(d: _Dense, poles) -> np.ndarray:
+def _decomposition(d: _Dense, poles, face_pole) -> np.ndarray:
     cut = d.twin < 0  # every boundary half-edge
     singular = _singular_mask(d, poles)
     stop = lambda v: singular[v]  # noqa: E731
-    # chains leave every singular vertex along every edge that is not a boundary edge
+    # in_fan[h]: h leaves a pole between two of that pole's own triangles
+    pole_of = face_pole[d.face]
+    in_fan = (pole_of == d.tail) & (d.twin >= 0) & (pole_of[np.maximum(d.twin, 0)] == d.tail)
+    # chains leave every singular vertex along every edge that is not a boundary edge; a pole only
+    # along the sides of its pseudo-quads (an edge between two of its triangles is inside one, as
+    # the degenerate side (p, p) of a pseudo-quad is: the pseudo-quad convention), see _pole_fans
     for h in np.nonzero(singular[d.tail])[0]:
-        if d.twin[h] >= 0 and not cut[h]:
+        if d.twin[h] >= 0 and not cut[h] and not in_fan[h]:
             _trace(d, int(h), stop, cut)
     # boundary loops split in fewer than three places get extra chains
     for _ in range(3):
@@ -184,26 +196,78 @@ def _decomposition(d: _Dense, poles) -> np.ndarray:
         added = False
         for loop in loops:
             marks = [i for i, v in enumerate(loop) if singular[v] or _has_inner_cut(d, v, cut)]
-            n = len(loop)
-            if len(marks) >= 3:
-                continue
-            if not marks:
-                starts = [0, n // 3, 2 * n // 3]
-            elif len(marks) == 1:
-                i = marks[0]
-                starts = [(i - 2 * n // 3) % n, (i - n // 3) % n]
-            else:
-                a, b = marks
-                arc1, arc2 = (b - a) % n, (a - b) % n
-                starts = [(a + arc1 // 2) % n] if arc1 >= arc2 else [(b + arc2 // 2) % n]
-            for s in starts:
-                h = _inner_edge(d, loop[s])
-                if h is not None and not cut[h]:
+            added |= _split_loop(d, loop, marks, lambda v: _inner_edge(d, v), stop, cut)
+        if not added:
+            break
+    if poles:
+        _pole_fans(d, poles, singular, stop, cut, in_fan)
+    return cut
+
+
+def _split_loop(d: _Dense, items, marks, edge_at, stop, cut) -> bool:
+    """compas_quad's rule for a loop split in fewer than three places (none: at 0, n/3 and 2n/3;
+    one at i: i - 2n/3 and i - n/3; two: the middle of the longer arc): trace chains there."""
+    n = len(items)
+    if len(marks) >= 3:
+        return False
+    if not marks:
+        starts = [0, n // 3, 2 * n // 3]
+    elif len(marks) == 1:
+        i = marks[0]
+        starts = [(i - 2 * n // 3) % n, (i - n // 3) % n]
+    else:
+        a, b = marks
+        arc1, arc2 = (b - a) % n, (a - b) % n
+        starts = [(a + arc1 // 2) % n] if arc1 >= arc2 else [(b + arc2 // 2) % n]
+    added = False
+    for s in starts:
+        h = edge_at(items[s])
+        if h is not None and not cut[h]:
+            _trace(d, h, stop, cut)
+            added = True
+    return added
+
+
+def _cut_degree(d: _Dense, v: int, cut) -> int:
+    """The number of chain and boundary edges at v (the boundary edge arriving at v included)."""
+    return sum(1 for h in _outgoing(d, v) if cut[h]) + int(d.boundary[v])
+
+
+def _pole_fans(d: _Dense, poles, singular, stop, cut, in_fan) -> None:
+    """Split the triangle fans of the poles only where the coarse mesh needs it.
+
+    An edge between two triangles of a pole is a chain only if the straight line along it from
+    the pole first meets the other chains at a corner (a singular vertex, or where chains meet):
+    then the triangles on either side belong to two pseudo-quads. Repeated until nothing changes
+    (each chain may make new corners). A fan of triangles all round its pole (a full pole) is
+    then split in at least three places, as a boundary loop is.
+    """
+    for _ in range(len(d.tail)):
+        added = False
+        for p in sorted(poles):
+            for h in _outgoing(d, p):
+                if not cut[h] and in_fan[h] and _meets_a_corner(d, h, singular, cut):
                     _trace(d, h, stop, cut)
                     added = True
         if not added:
             break
-    return cut
+    for p in sorted(poles):
+        fan = _outgoing(d, p)
+        if all(in_fan[h] for h in fan):
+            marks = [i for i, h in enumerate(fan) if cut[h]]
+            _split_loop(d, fan, marks, lambda h: h, stop, cut)
+
+
+def _meets_a_corner(d: _Dense, h: int, singular, cut) -> bool:
+    """Whether the straight line from half-edge h (leaving a pole) first meets a chain, the
+    boundary or a singular vertex at a corner of the patch it runs in."""
+    for _ in range(len(d.tail)):
+        v = int(d.head[h])
+        degree = _cut_degree(d, v, cut)
+        if singular[v] or d.boundary[v] or degree:
+            return bool(singular[v]) or degree not in (0, 2)
+        h = _opposite(d, h)
+    return False  # pragma: no cover - a straight line that never ends: only on a corrupted mesh
 
 
 def _boundary_loops(d: _Dense) -> list[list[int]]:

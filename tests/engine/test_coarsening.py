@@ -86,3 +86,82 @@ def test_a_triangle_without_a_pole_is_refused():
     v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], float)
     with pytest.raises(CoarseningError, match="triangle without a pole"):
         coarsen_faces(v, np.zeros((0, 4), int), [[0, 1, 2]], [])
+
+
+def bm_pole_version():
+    """Topology 0 with each corner quad split into two pseudo-quads at the corner (strip-grammar.md
+    §1: 20/36/16, interior {6: 4})."""
+    m = topology_0()
+    for pole in [v for v in m.vertex if m.is_corner(v)]:
+        (f,) = m.vertex_faces(pole)
+        cycle = m.face[f]
+        k = cycle.index(pole)
+        p, a, c, b = cycle[k:] + cycle[:k]
+        m.delete_face(f)
+        m.add_face([p, a, c], pole=p)
+        m.add_face([p, c, b], pole=p)
+    return m
+
+
+def full_pole(k: int, ring: bool):
+    """k pseudo-quads all round an interior pole 0 (a full pole), with a ring of k quads outside if ``ring``."""
+    import math
+
+    vertices = {0: (0.0, 0.0)}
+    faces = {}
+    for i in range(k):
+        a = 2 * math.pi * i / k
+        vertices[i + 1] = (math.cos(a), math.sin(a))
+        vertices[k + i + 1] = (2 * math.cos(a), 2 * math.sin(a))
+        faces[i] = [0, i + 1, (i + 1) % k + 1]
+        if ring:
+            faces[k + i] = [i + 1, k + i + 1, k + (i + 1) % k + 1, (i + 1) % k + 1]
+    if not ring:
+        vertices = {v: x for v, x in vertices.items() if v <= k}
+    return QuadMesh.from_vertices_and_faces(vertices, faces, poles=dict.fromkeys(range(k), 0))
+
+
+def grid_pole():
+    m = grid(3, 3)
+    apply_rule(m, LIB["G"], (5, 6))
+    return m
+
+
+# (mesh, the minimal coarse mesh's V/E/F): the coarse mesh of a densified mesh with poles does not
+# depend on the density; where the input is itself minimal it comes back
+POLE_CASES = [
+    (with_poles, "28/49/21"), (bm_pole_version, "20/36/16"), (grid_pole, "16/25/10"),
+    (lambda: full_pole(4, ring=False), "4/6/3"), (lambda: full_pole(5, ring=True), "4/6/3"),
+]
+
+
+@pytest.mark.parametrize("make, vef", POLE_CASES)
+def test_poles_coarsen_to_the_minimal_mesh_at_every_density(make, vef):
+    m = make()
+    results = []
+    for density in (1, 2, 3):
+        dense = densify(m, density=density, use_surface=False)
+        coarse, again = round_trip(dense)
+        assert is_isomorphic(as_mesh(again), as_mesh(dense))
+        assert f"{coarse.number_of_vertices()}/{coarse.number_of_edges()}/{coarse.number_of_faces()}" == vef
+        assert coarse.poles()
+        results.append(coarse)
+    assert all(is_isomorphic(c, results[0]) for c in results[1:])
+    if vef == f"{m.number_of_vertices()}/{m.number_of_edges()}/{m.number_of_faces()}":
+        assert is_isomorphic(results[0], m)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.data())
+def test_the_coarse_mesh_does_not_depend_on_the_density(data):
+    m = grid(data.draw(st.integers(1, 3)), data.draw(st.integers(1, 3)))
+    for _ in range(data.draw(st.integers(1, 3))):
+        name = data.draw(st.sampled_from(["G", "Gd", "G", "A", "D"]))
+        sites = [x.site for x in LIB[name].matches(m)]
+        if sites:
+            try:
+                apply_rule(m, LIB[name], data.draw(st.sampled_from(sites)))
+            except Exception:
+                pass
+    coarse = [round_trip(densify(m, density=n, use_surface=False))[0] for n in (1, 2, 3)]
+    assert is_isomorphic(coarse[0], coarse[1]) and is_isomorphic(coarse[0], coarse[2])
