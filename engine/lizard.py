@@ -15,7 +15,8 @@ strip-grammar.md §4; our semantics are written out here):
   lizard pivots first and then stands on the merged vertex, looking at the merged pivot head.
 
 Any number of additions and deletions per string are allowed. A string is a genome that needs
-no vertex keys: `lizard_start` gives a start fixed by the mesh alone.
+no vertex keys: `lizard_start` gives a start fixed by the mesh alone, and `lizard_sites` the
+starts a site-less step ``L[...]`` ranges over (every half-edge, one per symmetry class).
 
 The whole walk runs in one transaction: an unknown letter, a strip that cannot be added (an
 open path ending inside the mesh, ...) or an unclosed ``a`` leaves the mesh unchanged.
@@ -52,6 +53,7 @@ __all__ = [
     "lizard_start",
     "all_lizard_strings",
     "random_lizard_string",
+    "lizard_sites",
 ]
 
 LETTERS = "tpad"
@@ -215,3 +217,54 @@ def random_lizard_string(length: int, rng: random.Random | int | None = None, we
     letters, w = zip(*weights.items())
     s = "".join(rng.choices(letters, weights=w, k=length))
     return s + "a" if s.count("a") % 2 else s
+
+
+def lizard_sites(mesh: QuadMesh, form=None) -> list[tuple[int, int]]:
+    """The starts a site-less lizard step ``L[letters]`` ranges over: every half-edge of the mesh,
+    one per class of the mesh's orientation-preserving symmetries.
+
+    A walk is made of ``next`` and ``twin`` steps and strip additions and deletions, which every
+    orientation-preserving automorphism commutes with: two starts of one class give the same
+    topology, whatever the string. (A reflection does not: it turns ``t`` into a walk the other
+    way round the face.) The representatives are the canonically smallest of their classes, the
+    classes in canonical order, as `topofind.engine.symmetry.site_classes` gives them for rules.
+
+    Parameters
+    ----------
+    mesh : QuadMesh
+    form : Canonical, optional
+        The mesh's canonical form with its group (feature vertices coloured if the mesh has any).
+
+    Examples
+    --------
+    >>> from topofind.engine.examples import grid
+    >>> len(lizard_sites(grid(2, 2)))   # 24 half-edges, four to a class under the quarter turns
+    6
+    """
+    from .canonical import canonical_form
+    from .symmetry import preserving_generators
+
+    sites = sorted((u, v) for u in mesh.halfedge for v in mesh.halfedge[u])
+    if not sites:
+        return []
+    if form is None:
+        form = canonical_form(mesh, features=any(a.get("feature") for a in mesh.vertex.values()))
+    parent = {s: s for s in sites}
+
+    def find(x):
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    for g in preserving_generators(form) or ():
+        for s in sites:
+            a, b = find(s), find((g[s[0]], g[s[1]]))
+            if a != b:
+                parent[max(a, b)] = min(a, b)
+    rank = form.rank
+    classes: dict = {}
+    for s in sites:
+        classes.setdefault(find(s), []).append(s)
+    reps = [min(c, key=lambda s: (rank[s[0]], rank[s[1]])) for c in classes.values()]
+    return sorted(reps, key=lambda s: (rank[s[0]], rank[s[1]]))

@@ -6,12 +6,14 @@ from collections import Counter
 
 import pytest
 
-from topofind.engine.examples import grid
+from topofind.engine import apply_rule
+from topofind.engine.examples import grid, topology_0
 from topofind.engine.library import builtin_library
 from topofind.engine.lizard import (
     LizardError,
     LizardStringError,
     all_lizard_strings,
+    lizard_sites,
     lizard_start,
     random_lizard_string,
     run_lizard,
@@ -129,3 +131,41 @@ def test_random_strings_keep_the_mesh_valid_or_unchanged():
         except (LizardError, LizardStringError):
             assert m.state() == before, s
     assert applied > 10
+
+
+def _outcomes(mesh, string, starts):
+    """The certificate of the result of walking ``string`` from each start ('refused' if refused)."""
+    from topofind.engine.canonical import certificate
+
+    out = {}
+    for s in starts:
+        m = mesh.copy()
+        try:
+            run_lizard(m, string, s)
+        except LizardError:
+            out[s] = "refused"
+            continue
+        out[s] = certificate(m)
+    return out
+
+
+def _g_edited():
+    m = grid(3, 3)
+    apply_rule(m, builtin_library()["G"], (5, 6))
+    return m
+
+
+@pytest.mark.parametrize("make", [lambda: grid(2, 2), lambda: grid(3, 2), topology_0, _g_edited])
+@pytest.mark.parametrize("string", ["atta", "attta", "atpta", "atttta", "d", "tpd", "attatta"])
+def test_site_less_lizard_starts_give_every_outcome_once_per_class(make, string):
+    mesh = make()
+    every = sorted((u, v) for u in mesh.halfedge for v in mesh.halfedge[u])
+    reps = lizard_sites(mesh)
+    assert len(set(reps)) == len(reps) and set(reps) <= set(every)
+    assert set(_outcomes(mesh, string, reps).values()) == set(_outcomes(mesh, string, every).values())
+
+
+def test_lizard_sites_are_classes_of_the_rotations():
+    assert len(lizard_sites(grid(2, 2))) == 24 // 4  # four quarter turns, no half-edge fixed
+    assert len(lizard_sites(topology_0())) == 64 // 4
+    assert len(lizard_sites(grid(3, 2))) == 34 // 2  # the half turn
