@@ -287,3 +287,4 @@ def test_topology_metrics_reach_the_record_design_json_and_table(tmp_path):
     table = (tmp_path / "out" / "table.md").read_text()
     assert "| plain |" in table and " 1 (1) | 0 (1) |" in table  # two_colourable ranks 1 first
     assert "two_colourable: 1 = two-colourable, ranked first." in table
+    assert "| three |" in table and " 0 (2) | > 2 (3) |" in table  # more than the bound k = 2

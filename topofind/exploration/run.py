@@ -161,7 +161,10 @@ def _topology(geometry: GeometryResult, names, strips_max: int) -> dict:
     from topofind.formats.topofind_json import mesh_from_dict
     from topofind.metrics.topology import topology_metrics
 
-    return topology_metrics(mesh_from_dict(geometry.coarse, "coarse mesh"), names, strips_max)
+    out = topology_metrics(mesh_from_dict(geometry.coarse, "coarse mesh"), names, strips_max)
+    if "strips_to_delete" in out:
+        out["strips_to_delete_max"] = strips_max  # the bound the value was computed with (k + 1: more than k)
+    return out
 
 
 def _record(design, geometry: GeometryResult | None, sizing: dict, conditions: list[str],

@@ -116,6 +116,14 @@ def write_table_csv(records: Sequence[DesignRecord], path: str | os.PathLike, me
     return path
 
 
+def _text(record: DesignRecord, value, metric: str) -> str:
+    """A value as the tables print it; a strips_to_delete beyond its record's bound k as "> k"."""
+    k = record.metrics.get("strips_to_delete_max") if metric == "strips_to_delete" else None
+    if k is not None and value is not None and value > k:
+        return f"> {int(k)}"
+    return format_value(value, metric)
+
+
 def table_cells(records: Sequence[DesignRecord], metrics: Sequence[str], reference: str | None) -> dict[str, Any]:
     """Everything the Markdown and HTML tables show: per design the formatted value and rank of
     each metric, the mean / std rows, and the reference's mean / std when it has the metric."""
@@ -123,7 +131,8 @@ def table_cells(records: Sequence[DesignRecord], metrics: Sequence[str], referen
     for m in metrics:
         values = [r.value(m) for r in records]
         mean, std = column_stats(values)
-        columns[m] = {"text": [format_value(v, m) for v in values], "rank": rank_values(values, m in HIGHER_IS_BETTER),
+        columns[m] = {"text": [_text(r, v, m) for r, v in zip(records, values)],
+                      "rank": rank_values(values, m in HIGHER_IS_BETTER),
                       "n": sum(v is not None for v in values),
                       "mean": format_value(mean, m), "std": format_value(std, m)}
     extra = []
