@@ -282,7 +282,7 @@ def test_topology_metrics_reach_the_record_design_json_and_table(tmp_path):
     assert saved["metrics"]["two_colourable"] == 0 and saved["metrics"]["strips_to_delete"] == 1
     with open(tmp_path / "out" / "table.csv") as fh:
         rows = list(csv.DictReader(fh))
-    assert list(rows[0])[:7] == ["design", "C", "S", "L", "two_colourable", "strips_to_delete", "M1"]
+    assert list(rows[0])[:8] == ["design", "family", "C", "S", "L", "two_colourable", "strips_to_delete", "M1"]
     assert [(r["two_colourable"], r["strips_to_delete"]) for r in rows] == [("1", "0"), ("0", "1"), ("0", "3")]
     table = (tmp_path / "out" / "table.md").read_text()
     assert "| plain |" in table and " 1 (1) | 0 (1) |" in table  # two_colourable ranks 1 first

@@ -286,6 +286,9 @@ def test_load_json_styles(tmp_path):
         load_json(path, style="plain")
     with pytest.raises(ValueError, match="style"):
         load_json(path, style="terse")
+    path.write_text('{"version": ' + "9" * 5000 + "}")  # beyond int()'s digit limit: an input error
+    with pytest.raises(InputError, match="a number has more than .* digits"):
+        load_json(path)
 
 
 def _json_readers():

@@ -31,6 +31,7 @@ import contextvars
 import json
 import math
 import os
+import sys
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Callable, Iterator, Mapping
@@ -193,6 +194,8 @@ def load_json(path: str | os.PathLike, what: str = "mesh file", *, style: str = 
         raise InputError(invalid.format(source=source, line=exc.lineno, column=exc.colno, msg=exc.msg)) from None
     except RecursionError:
         raise InputError(too_deep.format(source=source)) from None
+    except ValueError:  # json raises it for an integer beyond Python's digit limit for int(str)
+        raise InputError(f"{source}: not valid input: a number has more than {sys.get_int_max_str_digits()} digits") from None
 
 
 def sniff_json(data, source: str) -> str:
