@@ -49,7 +49,7 @@ from .topology import singularity_census
 
 __all__ = [
     "Enumeration", "LevelReport", "Result", "enumerate_sequence", "batch_choices", "invariants",
-    "MemorySink", "estimate_count", "sample_sequence", "step_label",
+    "MemorySink", "estimate_count", "sample_sequence", "step_label", "apply_choice", "LizardWalk",
 ]
 
 STOP_REASONS = ("exhaustive", "max_results", "max_attempts", "time_limit")
@@ -138,9 +138,12 @@ def batch_choices(batch: Batch, library: dict[str, CompiledRule], mesh: QuadMesh
 
     A batch with one step and no site is tried at one site per class (`site_classes`); several
     steps range over the product of their sites (each site-less step over all its matches), the
-    same site never twice.
+    same site never twice. A site-less lizard step ``L[letters]`` starts at every half-edge, one
+    per class of the orientation-preserving symmetries (`lizard.lizard_sites`).
     """
     items = batch.items
+    if len(items) == 1 and items[0].lizard is not None:
+        return _lizard_choices(items[0], mesh, prune)
     if prune and len(items) == 1 and items[0].site is None:
         rule = library[items[0].rule]
         n_sites = sum(1 for _ in rule.matches(mesh))
@@ -153,6 +156,51 @@ def batch_choices(batch: Batch, library: dict[str, CompiledRule], mesh: QuadMesh
         options.append([(rule, step.site)] if step.site is not None else [(rule, m.site) for m in rule.matches(mesh)])
     combos = [list(c) for c in itertools.product(*options) if len(c) == 1 or len({s for _, s in c}) == len(c)]
     return combos, 0
+
+
+@dataclass(frozen=True)
+class LizardWalk:
+    """A lizard string as a step of an attempt: ``L[letters]``, walked from a site (a half-edge)."""
+
+    letters: str
+
+    @property
+    def name(self) -> str:
+        return f"L[{self.letters}]"
+
+
+def _lizard_choices(step, mesh: QuadMesh, prune: bool):
+    """The starts of a lizard step: its site, or every half-edge up to the mesh's symmetries."""
+    walk = LizardWalk(step.lizard)
+    if step.site is not None:
+        return [[(walk, step.site)]], 0
+    every = sorted((u, v) for u in mesh.halfedge for v in mesh.halfedge[u])
+    if not prune:
+        return [[(walk, s)] for s in every], 0
+    from .lizard import lizard_sites
+
+    features = any(a.get("feature") for a in mesh.vertex.values())
+    starts = lizard_sites(mesh, canonical_form(mesh, features=features))
+    return [[(walk, s)] for s in starts], len(every) - len(starts)
+
+
+def apply_choice(mesh: QuadMesh, combo, atomic: bool = True) -> None:
+    """Apply one choice of `batch_choices`: rules at sites (`apply_batch`), or a lizard walk.
+
+    Raises `RuleRefused` when it does not apply; with ``atomic`` the mesh is then as it was.
+    """
+    first = combo[0][0]
+    if isinstance(first, LizardWalk):
+        from topofind.errors import Refusal, RewriteError
+
+        from .lizard import run_lizard
+
+        try:
+            run_lizard(mesh, first.letters, combo[0][1])  # its own transaction: a refusal rolls back
+        except RewriteError as exc:
+            raise RuleRefused(str(exc), Refusal.LIZARD) from None
+        return
+    apply_batch(mesh, combo, atomic=atomic)
 
 
 class _Budget:
@@ -223,7 +271,7 @@ def attempt(mesh: QuadMesh, combo, seen: set, history: str):
     try:
         with mesh.transaction():
             try:
-                apply_batch(mesh, combo)
+                apply_choice(mesh, combo)
             except (RuleRefused, NoMatch, MeshError):
                 outcome = "refused"
                 raise _Rollback() from None
@@ -239,7 +287,7 @@ def attempt(mesh: QuadMesh, combo, seen: set, history: str):
 def _attempt_on_copy(mesh: QuadMesh, combo, seen: set, history: str):
     result = mesh.copy()
     try:
-        apply_batch(result, combo, atomic=False)
+        apply_choice(result, combo, atomic=False)
     except (RuleRefused, NoMatch, MeshError):
         return "refused", None
     cert = certificate(result)
@@ -480,7 +528,7 @@ def estimate_count(mesh: QuadMesh, sequence: str | Sequence, library, enumeratio
                 break
             weight *= len(combos)
             try:
-                apply_batch(current, rng.choice(combos))
+                apply_choice(current, rng.choice(combos))
             except (RuleRefused, NoMatch, MeshError):
                 weight = 0.0
                 break
@@ -532,7 +580,7 @@ def sample_sequence(mesh: QuadMesh, sequence: str | Sequence, library, n: int, s
             for combo in combos:
                 attempts += 1
                 try:
-                    apply_batch(current, combo)
+                    apply_choice(current, combo)
                 except (RuleRefused, NoMatch, MeshError):
                     continue
                 label = step_label(combo)

@@ -184,3 +184,19 @@ class TestFolder:
         with pytest.raises(InputError, match="not an enumeration folder"):
             FolderSink(other, topology_0(), "G", fresh=True)
         assert (other / "precious.txt").exists()
+
+
+@pytest.mark.parametrize("letters", ["atttpa", "attpa", "a"])
+@pytest.mark.parametrize("mesh", [grid(3, 3), topology_0()], ids=["grid3x3", "topology0"])
+def test_a_site_less_lizard_step_starts_everywhere_up_to_symmetry(letters, mesh):
+    from topofind.engine.canonical import certificate
+    from topofind.engine.runner import Runner
+
+    pruned = enumerate_sequence(mesh, f"G-L[{letters}]", LIBRARY)
+    full = enumerate_sequence(mesh, f"G-L[{letters}]", LIBRARY, prune=False)
+    assert pruned.count == full.count and sorted(_certs(pruned)) == sorted(_certs(full))
+    assert enumerate_sequence(mesh, f"L[{letters}]", LIBRARY).levels[0].pruned > 0  # a symmetric start
+    for history, result in zip(pruned.histories, pruned.meshes):  # each history replays to its result
+        assert f"L[{letters}]@(" in history
+        replayed = Runner(LIBRARY).run(mesh.copy(), history).mesh
+        assert certificate(replayed) == certificate(result)
