@@ -171,14 +171,21 @@ def place_on_source(mesh, source: Source, embedding: str = "tutte"):
     return mesh, placed
 
 
-def densify_coarse(mesh, target_length: float | None = None, density: int | None = None, curves=None):
+def densify_coarse(mesh, target_length: float | None = None, density: int | None = None, curves=None,
+                   at_least_two=()):
     """The dense quad mesh (curved edges followed, boundary vertices on the true ``curves`` when
-    given), at ``density`` for every strip or by ``target_length``."""
-    from topofind.dense.densify import densify
+    given), at ``density`` for every strip or by ``target_length``; the strips of the edges
+    ``at_least_two`` (`Embedding.flat_edges`) get a density of 2 at least."""
+    from topofind.dense.densify import densify, edge_strip_index, strip_densities
+    from topofind.engine.strips import collect_strips
 
-    if density:
-        return densify(mesh, density=int(density), curved=True, curves=curves)
-    return densify(mesh, float(target_length), curved=True, curves=curves)
+    size = {"density": int(density)} if density else {"target_length": float(target_length)}
+    overrides = None
+    if at_least_two:
+        by_edge = edge_strip_index(collect_strips(mesh))
+        dens = strip_densities(mesh, curved=True, **size)
+        overrides = {e: max(2, dens[by_edge[e]]) for e in at_least_two}
+    return densify(mesh, curved=True, curves=curves, overrides=overrides, **size)
 
 
 def relax_on_source(vertices, faces, source: Source, fixed, iterations: int, damping: float, fold_guard: bool = True):
@@ -223,7 +230,7 @@ def design_geometry(start, source: Source, *, sequence: str = "", library=None, 
     if library is None:
         library = rule_library()
     mesh, placed = place_on_source(edit_coarse(start, sequence, library), source, embedding)
-    dense = densify_coarse(mesh, target_length, density, source.exact_curves())
+    dense = densify_coarse(mesh, target_length, density, source.exact_curves(), placed.flat_edges if placed else ())
     if placed is not None:  # a Coons patch may still fold next to a curved boundary: untangle it
         from topofind.geometry.embedding import untangle
 

@@ -18,7 +18,10 @@ non-convex outer loop, the pinned holes may still fold faces next to them. They 
 folded region (the faces' vertices and one ring around) is re-solved with uniform weights, then
 with mean-value weights taken on the current positions, up to `REPAIR_ROUNDS` times, then
 untangled by optimisation (`untangle`). What is left is counted in the `Embedding` report,
-never hidden.
+never hidden. A face whose vertices are all pinned — a quad with its four corners on one straight
+side of the boundary, which a strip added along a boundary polyedge (rule S) makes — is flat in
+every map of the coarse mesh: it is counted and left to the dense mesh, whose vertices on its
+interior edges are free (`untangle` gives its dense faces their area).
 
 Mean-value weights have linear precision: a vertex lying inside the polygon of its neighbours is
 reproduced where the rules put it, so the map moves what is tangled and little else.
@@ -68,6 +71,9 @@ class Embedding:
     min_area : the smallest signed face area in plan after the repair
     moved : vertices re-placed (the unknowns of the solve)
     seconds : wall-clock time
+    flat_edges : the interior edges ``(u, v)`` of the folded faces whose vertices are all pinned
+        (flat in every map of the coarse mesh): densify their strips at least twice, so that the
+        dense mesh has a free vertex on each to give those faces their area
     """
 
     folded: int
@@ -76,6 +82,7 @@ class Embedding:
     min_area: float
     moved: int
     seconds: float = 0.0
+    flat_edges: tuple = ()
 
     def to_dict(self) -> dict:
         return {k: (round(v, 6) if isinstance(v, float) else v) for k, v in self.__dict__.items()}
@@ -230,12 +237,15 @@ def embed(mesh, weights: str = "mean-value", pinned=None):
     new = embed_positions(XY, faces, fixed, weights)
     folded = folded_faces(new, faces)
     before = int(folded.sum())
+    # a face with every vertex pinned no map can change (a quad on one straight side of the
+    # boundary, as a strip added along it leaves): counted, and left to the dense untangling
+    movable = ((faces >= 0) & ~fixed[np.where(faces >= 0, faces, 0)]).any(axis=1)
     rounds = 0
-    while folded.any() and rounds < REPAIR_ROUNDS:
-        new = _repair(new, faces, fixed, folded, "uniform" if rounds % 2 == 0 else "mean-value")
+    while (folded & movable).any() and rounds < REPAIR_ROUNDS:
+        new = _repair(new, faces, fixed, folded & movable, "uniform" if rounds % 2 == 0 else "mean-value")
         folded = folded_faces(new, faces)
         rounds += 1
-    if folded.any():
+    if (folded & movable).any():
         new = _untangle_corners(new, faces, fixed, 1.0)
         folded = folded_faces(new, faces)
     area = face_signed_areas(new, faces)
@@ -251,10 +261,17 @@ def embed(mesh, weights: str = "mean-value", pinned=None):
     out.attributes.pop(EDGE_POLYLINES_3D, None)
     for k in out.vertex:
         out.vertex[k].pop(SURFACE_XYZ, None)
+    fkeys = sorted(mesh.face)
+    flat = sorted({tuple(sorted(e)) for i in np.flatnonzero(folded & ~movable) for e in _face_edges(mesh.face[fkeys[i]])
+                   if not mesh.is_boundary_edge(*e)})
     report = Embedding(folded=int(folded.sum()), folded_before_repair=before, repair_rounds=rounds,
                        min_area=float(area.min()) if len(area) else 0.0, moved=int((~fixed).sum()),
-                       seconds=time.perf_counter() - t0)
+                       seconds=time.perf_counter() - t0, flat_edges=tuple(flat))
     return out, report
+
+
+def _face_edges(cycle) -> list[tuple[int, int]]:
+    return [(u, v) for u, v in zip(cycle, [*cycle[1:], cycle[0]]) if u != v]
 
 
 def untangle(XY, faces, pinned, rounds: int = REPAIR_ROUNDS) -> tuple[np.ndarray, int, int]:
