@@ -234,7 +234,9 @@ def design_geometry(start, source: Source, *, sequence: str = "", library=None, 
     if placed is not None:  # a Coons patch may still fold next to a curved boundary: untangle it
         from topofind.geometry.embedding import untangle
 
-        dense.vertices[:, :2], placed.dense_folds, _ = untangle(dense.vertices, dense.faces, dense.boundary | dense.fixed)
+        pinned = dense.boundary | dense.fixed
+        pinned[dense.poles] = dense.boundary[dense.poles]  # an interior pole moves with its fan
+        dense.vertices[:, :2], placed.dense_folds, _ = untangle(dense.vertices, dense.faces, pinned)
     relaxed = relax_on_source(dense.vertices, dense.faces, source, np.flatnonzero(dense.fixed), relax_iterations,
                               damping, fold_guard)
     out = {op: pattern_of(dense, relaxed.vertices, op, source, relax_iterations, damping, fold_guard)

@@ -241,13 +241,17 @@ def embed(mesh, weights: str = "mean-value", pinned=None):
     # boundary, as a strip added along it leaves): counted, and left to the dense untangling
     movable = ((faces >= 0) & ~fixed[np.where(faces >= 0, faces, 0)]).any(axis=1)
     rounds = 0
+    best = (int(folded.sum()), new, folded)  # a repair may make things worse: the best is kept
     while (folded & movable).any() and rounds < REPAIR_ROUNDS:
         new = _repair(new, faces, fixed, folded & movable, "uniform" if rounds % 2 == 0 else "mean-value")
         folded = folded_faces(new, faces)
+        best = min(best, (int(folded.sum()), new, folded), key=lambda b: b[0])
         rounds += 1
     if (folded & movable).any():
         new = _untangle_corners(new, faces, fixed, 1.0)
         folded = folded_faces(new, faces)
+        best = min(best, (int(folded.sum()), new, folded), key=lambda b: b[0])
+    _, new, folded = best
     area = face_signed_areas(new, faces)
     out = mesh.copy()
     moved = np.flatnonzero(np.linalg.norm(new - XY, axis=1) > 1e-12 * max(1.0, float(np.abs(XY).max())))
