@@ -141,12 +141,63 @@ def test_random_rule_sequences_from_topology_0_relax_without_folds(bm_start, dat
     _sound(_geometry(data.draw(rule_sequences(bm_start))))
 
 
-@pytest.mark.xfail(strict=False, reason="a known gap: with the strip grammar's S and Jb drawn too, hypothesis "
-                   "found a sequence (22/35/13 V/E/F) that relaxes with an inverted face; issue 11 stays open")
 @given(data=st.data())
 @settings(max_examples=200 if DEV else 8)
 def test_random_sequences_with_the_strip_grammar_relax_without_folds(bm_start, data):
+    """The strip grammar's S (strip addition along a polyedge) and Jb (collapse keeping the
+    boundaries) drawn too. Open and Handle stay out: they add a hole or a handle, a boundary no
+    curve of the domain pins."""
     _sound(_geometry(data.draw(rule_sequences(bm_start, strip_grammar=True))))
+
+
+# Sequences that folded (hypothesis and a targeted search found them), each for its own cause.
+FOUND = {
+    # S along a boundary edge (22/35/13, the hypothesis find): the strip's end copies coincide
+    # on the boundary, pinned in a quad of no area (spread along the loop, the corner to the
+    # 2-valent copy)
+    "S along the boundary at a corner": [("S", (0, 1))],
+    # the same mid-side: the new quad has its four corners on one straight side, flat in any
+    # coarse map (its strip densified twice, the dense vertex on its inner edge free)
+    "S along the boundary mid-side": [("S", (1, 2))],
+    "S along the boundary, one dense row": [("D", (5, 4)), ("E", (6, 33)), ("A", (18, 17)), ("S", (65, 64))],
+    # S along the edge an earlier S made interior: its copies land across the first ones
+    "S across an earlier S": [("S", (18, 17)), ("I", (18, 14)), ("Gd", (26, 3)), ("S", (18, 17))],
+    # a pole next to the opening: the dense untangling must move the pole with its fan
+    "FP next to the opening": [("FP", (5, 8))],
+    # the embedding's repair rounds folded more than the solve: the best is kept
+    "Jb and a pole by the opening": [("Jb", (16, 17)), ("D", (2, 3)), ("Jb", (29, 30)), ("Jb", (0, 2)), ("H", (28, 24))],
+}
+
+
+@pytest.mark.parametrize("name", sorted(FOUND))
+def test_sequences_that_folded_relax_without_folds(bm_start, name):
+    from topofind.engine import apply_rule
+    from topofind.engine.library import builtin_library
+
+    library = builtin_library()
+    mesh = bm_start.copy()
+    for rule, site in FOUND[name]:
+        apply_rule(mesh, library[rule], site)
+    _sound(_geometry(mesh))
+
+
+def test_a_strip_along_the_boundary_is_spread_and_its_flat_quad_reported(bm_start):
+    from topofind.engine import apply_rule
+    from topofind.engine.library import builtin_library
+    from topofind.exploration.source import resolve_source
+    from topofind.geometry.remap import fit_boundary
+
+    curves = resolve_source(example="british-museum").curves()
+    for site, flat in [((0, 1), ()), ((1, 2), ((1, 2),))]:
+        mesh = bm_start.copy()
+        apply_rule(mesh, builtin_library()["S"], site)
+        copies = sorted(set(mesh.vertex) - set(bm_start.vertex))
+        assert [mesh.xyz(k) for k in copies] == [bm_start.xyz(k) for k in site]  # the rule's coincident copies
+        fitted = fit_boundary(mesh, curves)
+        xy = {fitted.xyz(k)[:2] for k in fitted.vertex if fitted.is_boundary_vertex(k)}
+        assert len(xy) == sum(fitted.is_boundary_vertex(k) for k in fitted.vertex)  # no two coincide
+        out, report = embed(fitted)
+        assert report.flat_edges == flat and report.folded == len(flat) and report.repair_rounds == 0
 
 
 def test_design_11_is_tangled_by_the_rules_and_untangled_by_the_embedding(bm_start):

@@ -2,6 +2,7 @@
 mesh of an edited British Museum topology keeps the Reading Room round."""
 
 import numpy as np
+import pytest
 
 from topofind.dense.densify import densify
 from topofind.engine.examples import grid, topology_0
@@ -53,3 +54,39 @@ def test_collapsing_the_radial_strips_keeps_the_opening_round():
     on_rectangle = (np.abs(np.abs(b[:, 0]) - 36.625) < 1e-6) | (np.abs(b[:, 1] - 46.025) < 1e-6) | (np.abs(b[:, 1] + 51.125) < 1e-6)
     assert (on_circle | on_rectangle).all()
     assert on_circle.sum() >= 20
+
+
+def test_boundary_vertices_in_order_are_left_where_they_are():
+    from topofind.geometry.remap import order_on_loop
+
+    s = np.array([3.0, 2.0, 1.5, 0.2])  # the cycle runs against the loop
+    out, direction = order_on_loop(s, 4.0, [3, 3, 3, 3], kinks=[0.0, 1.0, 2.0, 3.0])
+    assert direction == -1 and out is s
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_coincident_and_crossed_boundary_vertices_come_out_in_order(seed):
+    """Whatever the rules left, the cycle goes once round the loop, no two vertices at one
+    point, and the most vertices that were in order stay put."""
+    from topofind.geometry.remap import order_on_loop
+
+    rng = np.random.default_rng(seed)
+    n, perimeter = int(rng.integers(4, 12)), 10.0
+    s = np.sort(rng.uniform(0, perimeter, n))
+    s[rng.integers(1, n)] = s[0]  # a coincident copy
+    i = int(rng.integers(1, n - 1))
+    s[[i, i + 1]] = s[[i + 1, i]]  # two crossed
+    valence = rng.integers(2, 6, n)
+    out, direction = order_on_loop(s, perimeter, valence, kinks=[0.0, 5.0])
+    assert direction == 1
+    gaps = (np.roll(out, -1) - out) % perimeter
+    assert np.isclose(gaps.sum(), perimeter) and (gaps > 1e-6 * perimeter).all()
+    assert (out == s).sum() >= n - 3
+
+
+def test_a_corner_goes_to_the_2_valent_copy():
+    from topofind.geometry.remap import order_on_loop
+
+    s = np.array([0.0, 0.0, 1.0, 2.0, 3.0])  # vertex 0 (3-valent) and its copy 1 (2-valent) at a corner
+    out, _ = order_on_loop(s, 4.0, [3, 2, 3, 3, 3], kinks=[0.0])
+    assert out[1] == 0.0 and 3.0 < out[0] < 4.0
