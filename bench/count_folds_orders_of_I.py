@@ -73,6 +73,9 @@ def main(argv=None) -> int:
             folded_designs += 1
             inverted += counts["inverted_faces"]
             print(f"order {[points[i] for i in order]}: {counts['inverted_faces']} inverted faces", flush=True)
+        if (run + refused) % 100 == 0:
+            print(f"  {run + refused} orders: {folded_designs} with a fold, {inverted} inverted faces "
+                  f"({time.perf_counter() - t0:.0f} s)", flush=True)
     print(f"{run:,} orders run ({refused} refused: a strip would cross itself), {folded_designs} with a fold, "
           f"{inverted} inverted faces in all; boundary vertices within {worst:.2g} m of their curve; "
           f"{time.perf_counter() - t0:.0f} s", flush=True)

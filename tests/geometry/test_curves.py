@@ -159,3 +159,22 @@ def test_curve_samples_are_copies_by_identity():
     assert s.cid[i].tolist()[1:4] == s.cid[i].tolist()[5:8][::-1]
     assert s.curve_end[i].tolist() == [True, False, False, False, True, False, False, False]
     assert len(set(s.cid[i].tolist())) == 5
+
+
+def test_a_rational_nurbs_circle_or_arc_is_recognised_and_nothing_else():
+    from topofind.geometry.curves import Nurbs, as_circle
+
+    h = np.sqrt(0.5)
+    square = [[3, 0], [3, 2], [1, 2], [-1, 2], [-1, 0], [-1, -2], [1, -2], [3, -2], [3, 0]]
+    circle = Nurbs(2, [0, 0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 4], square, [1, h, 1, h, 1, h, 1, h, 1])
+    out = as_circle(circle)
+    assert out.kind == "circle" and np.allclose(out.c, (1, 0), atol=1e-12) and abs(out.r - 2) < 1e-12
+    P = np.array([[5.0, 1.0], [1.0, -0.5]])
+    assert np.allclose(out.closest(P), circle.closest(P), atol=1e-9)
+    cw = as_circle(Nurbs(2, [0, 0, 0, 1, 1, 1], [[0, 2], [2, 2], [2, 0]], [1, h, 1]))  # clockwise quarter
+    assert cw.kind == "arc" and not cw.ccw and np.allclose(cw.p0, (0, 2)) and np.allclose(cw.p1, (2, 0))
+    assert abs(abs(cw.sweep) - np.pi / 2) < 1e-9
+    ellipse = Nurbs(2, [0, 0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 4], [[3 * x, y] for x, y in square], [1, h, 1, h, 1, h, 1, h, 1])
+    assert as_circle(ellipse) is ellipse
+    approx = Nurbs(3, [0, 0, 0, 0, 1, 1, 1, 1], [[1, 0], [1, 0.5523], [0.5523, 1], [0, 1]])  # the cubic Bezier quarter
+    assert as_circle(approx) is approx

@@ -74,17 +74,22 @@ def test_read_plan_curves_as_true_curves(tmp_path):
         pl.Add(x, y, 0)
     model.Objects.AddPolyline(pl)
     model.Objects.AddCurve(rhino3dm.ArcCurve.CreateFromCircle(rhino3dm.Circle(rhino3dm.Point3d(1, 0.5, 0), 3.0)))
-    ellipse = rhino3dm.NurbsCurve.CreateFromCircle(rhino3dm.Circle(rhino3dm.Point3d(-6, 0, 0), 1.5))
+    model.Objects.AddCurve(rhino3dm.NurbsCurve.CreateFromCircle(rhino3dm.Circle(rhino3dm.Point3d(-6, 0, 0), 1.5)))
+    ellipse = rhino3dm.NurbsCurve.CreateFromCircle(rhino3dm.Circle(rhino3dm.Point3d(0, 0, 0), 1.0))
+    ellipse.Transform(rhino3dm.Transform.Scale(rhino3dm.Plane.WorldXY(), 1.5, 1.0, 1.0))
+    ellipse.Transform(rhino3dm.Transform.Translation(7, -4, 0))
     model.Objects.AddCurve(ellipse)
     path = tmp_path / "plan.3dm"
     model.Write(str(path), 7)
     domain, srf = read_3dm(path)
-    assert srf is None and len(domain.holes) == 2 and domain.is_exact()
+    assert srf is None and len(domain.holes) == 3 and domain.is_exact()
     kinds = sorted(p.kind for c in domain.loop_curves[1:] for p in c.pieces)
-    assert kinds == ["circle", "nurbs"]
-    circle = next(c for c in domain.loop_curves[1:] if c.pieces[0].kind == "circle")
-    P = np.array([[5.0, 0.5], [1.0, 9.0]])
-    assert np.allclose(np.hypot(*(circle.closest(P) - (1, 0.5)).T), 3.0, atol=1e-12)
+    assert kinds == ["circle", "circle", "nurbs"]  # the NURBS circle read as the circle it is, not the ellipse
+    P = np.array([[5.0, 0.5], [1.0, 9.0], [-6.0, 3.0]])
+    for centre, radius in [((1, 0.5), 3.0), ((-6, 0), 1.5)]:
+        circle = next(c for c in domain.loop_curves[1:] if np.allclose(getattr(c.pieces[0], "c", None), centre))
+        assert circle.pieces[0].kind == "circle" and abs(circle.pieces[0].r - radius) < 1e-12
+        assert np.allclose(np.hypot(*(circle.closest(P) - centre).T), radius, atol=1e-12)
     nurbs = next(c for c in domain.loop_curves[1:] if c.pieces[0].kind == "nurbs")
-    assert np.abs(np.hypot(*(nurbs.polygon - (-6, 0)).T) - 1.5).max() < 1e-9  # a rational circle, exactly
+    assert np.abs(np.hypot(*((nurbs.polygon - (7, -4)) / (1.5, 1.0)).T) - 1.0).max() < 1e-9  # an exact ellipse
     assert isinstance(nurbs, CurveLoop)

@@ -32,7 +32,7 @@ import numpy as np
 from topofind.errors import InputError
 
 __all__ = ["Piece", "Segment", "Arc", "Circle", "Nurbs", "Polyline", "CurveLoop", "parse_loop", "closest_on_loops",
-           "is_curve_loop", "DEGREES_PER_VERTEX"]
+           "is_curve_loop", "as_circle", "DEGREES_PER_VERTEX"]
 
 DEGREES_PER_VERTEX = 1.0
 """Polygon resolution of arcs and circles: one vertex per degree of turn (a 360-gon circle)."""
@@ -272,6 +272,47 @@ class Nurbs(Piece):
     def to_dict(self):
         return {"type": "nurbs", "degree": self.p, "knots": self.U.tolist(), "control_points": self.C.tolist(),
                 "weights": self.w.tolist()}
+
+
+def as_circle(piece: Piece, tol: float = 1e-9) -> Piece:
+    """A NURBS ``piece`` that is a circle or a circular arc (a rational NURBS circle, as Rhino writes
+    one), as the `Circle` or `Arc` it is; any other piece as it is.
+
+    The test: every point of a sampling four times the closest-point grid's (128 per knot span)
+    at one distance, within ``tol`` of the curve's size, from the centre fitted to them. A
+    polynomial approximation of a circle is off by far more than that and stays a NURBS curve.
+
+    >>> h = math.sqrt(0.5)
+    >>> quarter = Nurbs(2, [0, 0, 0, 1, 1, 1], [[2, 0], [2, 2], [0, 2]], [1, h, 1])
+    >>> arc = as_circle(quarter)
+    >>> arc.kind, arc.c.round(12).tolist(), round(arc.r, 12), arc.ccw
+    ('arc', [0.0, 0.0], 2.0, True)
+    >>> as_circle(Nurbs(2, [0, 0, 0, 1, 1, 1], [[2, 0], [2, 2], [0, 2]])).kind     # not rational: a parabola
+    'nurbs'
+    """
+    if not isinstance(piece, Nurbs):
+        return piece
+    spans = np.unique(piece.U[piece.p : -piece.p])
+    t = np.unique(np.concatenate([np.linspace(a, b, 129) for a, b in zip(spans[:-1], spans[1:])]))
+    P = piece.evaluate(t)
+    # algebraic (Kasa) fit: x^2 + y^2 = 2 a x + 2 b y + c, least squares
+    A = np.column_stack([2 * P, np.ones(len(P))])
+    (a, b, c), *_ = np.linalg.lstsq(A, (P**2).sum(axis=1), rcond=None)
+    centre = np.array([a, b])
+    r2 = c + a * a + b * b
+    scale = max(1.0, float(np.abs(P).max()))
+    if not r2 > 0:
+        return piece
+    r = math.sqrt(r2)
+    if np.abs(np.linalg.norm(P - centre, axis=1) - r).max() > tol * scale or r <= tol * scale:
+        return piece
+    if piece.closed:
+        return Circle(centre, r)
+    d = np.diff(P, axis=0)
+    turn = float(np.sum((P[:-1, 0] - a) * d[:, 1] - (P[:-1, 1] - b) * d[:, 0]))
+    # the ends exactly on the fitted circle (the arc checks them against its radius)
+    ends = [centre + r * (q - centre) / np.linalg.norm(q - centre) for q in (P[0], P[-1])]
+    return Arc(centre, ends[0], ends[1], ccw=turn > 0)
 
 
 class Polyline(Piece):

@@ -6,7 +6,10 @@ Room circle), and the dense mesh built on it folds when the relaxation slides it
 onto the curve. `fit_boundary` maps every coarse boundary loop onto its domain loop (paper §3.2:
 the coarse mesh is remapped before densification): each boundary vertex moves to its closest point
 on the loop, and each boundary edge gets the stretch of the loop between its two ends as its
-``edge_polylines`` entry, so that densification follows the curve. Interior vertices keep the positions the rules gave them
+``edge_polylines`` entry, so that densification follows the curve. The boundary vertices come
+out in order round their loop, no two at one point (`order_on_loop`): a strip added along a
+boundary polyedge leaves coincident copies there, which no map of the interior could pull apart.
+Interior vertices keep the positions the rules gave them
 (docs/algorithms.md §0.2: initial guesses, settled by the relaxation of the dense mesh): re-placing them
 by a harmonic map was tried and pulled vertices into the openings (a harmonic map knows nothing of
 holes), giving five times more folded faces on the British Museum's sixteen designs.

@@ -98,10 +98,11 @@ def _sample_curve(crv, n: int = 48) -> np.ndarray:
 
 def curve_pieces(crv, what: str = "curve") -> list:
     """The pieces (`topofind.geometry.curves`) of a plan Rhino curve, as the curves they are: a
-    line, an arc or circle, a polyline, a NURBS curve, or a poly-curve of those (z dropped)."""
+    line, an arc or circle (a rational NURBS circle or arc too, `as_circle`), a polyline, a NURBS
+    curve, or a poly-curve of those (z dropped)."""
     import rhino3dm
 
-    from .curves import Arc, Circle, Nurbs, Polyline, Segment
+    from .curves import Arc, Circle, Nurbs, Polyline, Segment, as_circle
 
     if isinstance(crv, rhino3dm.PolyCurve):
         return [p for i in range(crv.SegmentCount) for p in curve_pieces(crv.SegmentCurve(i), what)]
@@ -125,7 +126,7 @@ def curve_pieces(crv, what: str = "curve") -> list:
     w = [getattr(p, "W", 1.0) for p in pts]
     xy = [[p.X / wi, p.Y / wi] if ncrv.IsRational else [p.X, p.Y] for p, wi in zip(pts, w)]
     knots = [ncrv.Knots[i] for i in range(len(ncrv.Knots))]
-    return [Nurbs(ncrv.Order - 1, knots, xy, w if ncrv.IsRational else None)]
+    return [as_circle(Nurbs(ncrv.Order - 1, knots, xy, w if ncrv.IsRational else None))]  # a NURBS circle: a circle
 
 
 def _plan_domain(curves, points, name: str):
