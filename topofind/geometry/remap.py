@@ -131,27 +131,8 @@ def order_on_loop(s, perimeter: float, valence, kinks=(), tol: float = 1e-6) -> 
     # a kept vertex scores 1, and less than 1/n more for the valence it is best kept for
     rank = valence / (valence.max() + 1.0)
     weight = 1.0 + (np.where(corner, 1.0 - rank, rank)) / (n + 1.0)
-    best, keep = -1.0, None
-    for r in range(n):
-        order = np.roll(np.arange(n), -r)
-        u = ((s[order] - s[r]) * direction) % perimeter
-        u[u > perimeter * (1 - 1e-9)] = 0.0
-        score = np.full(n, -np.inf)
-        prev = np.full(n, -1)
-        score[0] = weight[order[0]]
-        for i in range(1, n):
-            ok = np.flatnonzero((u[:i] < u[i] - tol * perimeter) & np.isfinite(score[:i]))
-            if len(ok) and u[i] < perimeter * (1 - tol):
-                j = ok[np.argmax(score[ok])]
-                score[i], prev[i] = score[j] + weight[order[i]], j
-        i = int(np.argmax(score))
-        if score[i] > best:
-            best, chain = score[i], []
-            while i >= 0:
-                chain.append(order[i])
-                i = prev[i]
-            keep = chain[::-1]
-    if keep is None or len(keep) < 2:
+    keep = _kept_in_order(s, direction, perimeter, weight, tol)
+    if len(keep) < 2:
         return s, direction
     out = s.copy()
     position = {v: i for i, v in enumerate(keep)}
@@ -166,6 +147,33 @@ def order_on_loop(s, perimeter: float, valence, kinks=(), tol: float = 1e-6) -> 
         for k, v in enumerate(between, 1):
             out[v] = (s[a] + direction * span * k / (len(between) + 1)) % perimeter
     return out, direction
+
+
+def _kept_in_order(s, direction: int, perimeter: float, weight, tol: float) -> list[int]:
+    """The cycle's vertices of greatest total ``weight`` that go round the loop in order, more
+    than ``tol`` x ``perimeter`` apart (a longest increasing subsequence, tried from every start)."""
+    n = len(s)
+    best, keep = -1.0, []
+    for r in range(n):
+        order = np.roll(np.arange(n), -r)
+        u = ((s[order] - s[r]) * direction) % perimeter
+        u[u > perimeter * (1 - 1e-9)] = 0.0  # a rounding error short of a whole turn: at the start
+        score = np.full(n, -np.inf)
+        prev = np.full(n, -1)
+        score[0] = weight[order[0]]
+        for i in range(1, n):
+            ok = np.flatnonzero((u[:i] < u[i] - tol * perimeter) & np.isfinite(score[:i]))
+            if len(ok) and u[i] < perimeter * (1 - tol):
+                j = ok[np.argmax(score[ok])]
+                score[i], prev[i] = score[j] + weight[order[i]], j
+        i = int(np.argmax(score))
+        if score[i] > best:
+            best, chain = score[i], []
+            while i >= 0:
+                chain.append(int(order[i]))
+                i = prev[i]
+            keep = chain[::-1]
+    return keep
 
 
 def _arc(loop: np.ndarray, s0: float, s1: float, direction: int) -> np.ndarray:
