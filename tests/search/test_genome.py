@@ -8,7 +8,7 @@ from topofind.engine.isomorphism import is_isomorphic
 from topofind.engine.library import builtin_library
 from topofind.engine.mesh import QuadMesh
 from topofind.engine.runner import Runner
-from topofind.search.genome import OFF, decode, genome_of_sequence
+from topofind.search.genome import OFF, SCOPES, decode, genome_of_sequence
 from topofind.search.sites import candidate_sites
 
 LIBRARY = builtin_library()
@@ -28,7 +28,8 @@ def relabelled(mesh, seed):
     return QuadMesh.from_vertices_and_faces({vmap[v]: mesh.xyz(v) for v in vkeys}, faces, poles=poles)
 
 
-genes = st.lists(st.tuples(st.sampled_from([OFF, *ALPHABET]), st.floats(0, 0.999)), min_size=1, max_size=4)
+genes = st.lists(st.tuples(st.sampled_from([OFF, *ALPHABET]), st.floats(0, 0.999), st.sampled_from(SCOPES)),
+                 min_size=1, max_size=4)
 
 
 @settings(max_examples=25, deadline=None)
@@ -44,7 +45,7 @@ def test_the_same_genome_on_a_relabelled_mesh_gives_an_isomorphic_design(genome,
 
 def test_decoding_is_deterministic_and_the_sequence_replays_the_design():
     start = topology_0()
-    genome = [("G", 0.1), ("J", 0.7), (OFF, 0.2), ("K", 0.5)]
+    genome = [("G", 0.1, "orbit"), ("J", 0.7), (OFF, 0.2), ("K", 0.5, "orbit")]
     a, b = decode(start, genome, LIBRARY), decode(start, genome, LIBRARY)
     assert a.sequence == b.sequence and a.mesh.state() == b.mesh.state()
     replay = start.copy()
@@ -74,3 +75,38 @@ def test_a_study_sequence_becomes_a_genome_that_decodes_to_it():
     Runner(LIBRARY).run(mesh, "J@(5,8)")
     assert is_isomorphic(decode(start, genome, LIBRARY).mesh, mesh)
     assert genome_of_sequence(start, "J@(5,8)-J@(0,1)", LIBRARY, 1) is None  # more steps than genes
+
+
+def test_an_orbit_gene_applies_the_rule_at_the_four_symmetric_corners_as_table_1_does():
+    start = topology_0()
+    d = decode(start, [("G", 0.0, "orbit")], LIBRARY)
+    assert d.sequence.startswith("[G@") and d.sequence.count("+") == 3
+    table1 = start.copy()
+    Runner(LIBRARY).run(table1, "[G@(0,1)+G@(3,7)+G@(19,18)+G@(16,12)]")
+    assert is_isomorphic(d.mesh, table1)
+    single = decode(start, [("G", 0.0, "site")], LIBRARY)
+    assert single.sequence.count("@") == 1 and not is_isomorphic(single.mesh, table1)
+
+
+def test_an_orbit_of_strips_is_collapsed_one_strip_after_the_other():
+    d = decode(topology_0(), [("J", 0.0, "orbit")], LIBRARY)
+    assert "[" not in d.sequence and d.sequence.count("J@") > 1
+    replay = topology_0()
+    assert Runner(LIBRARY).run(replay, d.sequence).stop_reason == "completed"
+    assert replay.state() == d.mesh.state()
+
+
+TABLE1 = {"2": "J@(0,4)-J@(14,15)-J@(12,16)-J@(12,13)", "12": "[G@(0,1)+G@(3,7)+G@(19,18)+G@(16,12)]",
+          "14": "[G@(0,1)+G@(3,7)+G@(19,18)+G@(16,12)]-H@(1,2)-H@(7,15)-H@(18,17)-H@(12,4)"}
+
+
+def test_table_1_designs_become_orbit_genes():
+    start = topology_0()
+    for name, sequence in TABLE1.items():
+        genome = genome_of_sequence(start, sequence, LIBRARY, 3)
+        assert genome is not None, name
+        assert all(g[2] == "orbit" for g in genome if g[0] != OFF), name
+        mesh = start.copy()
+        Runner(LIBRARY).run(mesh, sequence)
+        assert is_isomorphic(decode(start, genome, LIBRARY).mesh, mesh), name
+    assert genome_of_sequence(start, "[G@(0,1)+G@(3,7)]", LIBRARY, 3) is None  # half an orbit: no gene

@@ -1,64 +1,53 @@
 """The search's genome and its decoding into a rule sequence with sites.
 
-A genome is ``max_steps`` genes; a gene is a rule of the alphabet (or ``"-"``: the step is off)
-and a number ``u`` in [0, 1). Decoding applies the genes in order to a copy of the start
-topology: a gene's site is ``candidate_sites(mesh, rule)[floor(u * n)]`` on the mesh as it is
-then. A gene whose rule matches nowhere, or is refused at its site, is skipped (the mesh is left
-as it was), and the decoded record keeps it, with the reason. The result is an ordinary sequence with sites (``J@(5,8)-G@(0,1)``): `topofind
-explore` applies it to the same start topology and gets the same mesh.
+A genome is ``max_steps`` genes; a gene is a rule of the alphabet (or ``"-"``: the step is off),
+a number ``u`` in [0, 1) and a scope, ``"site"`` or ``"orbit"``. Decoding applies the genes in
+order to a copy of the start topology. A gene picks the orbit ``floor(u * n)`` of the rule's
+``n`` site orbits on the mesh as it is then (`topofind.search.sites`, canonical order):
+
+* scope ``"site"``: the rule at the orbit's first site;
+* scope ``"orbit"``: the rule at every site of the orbit, as one batch propagated once
+  (``[G@(0,1)+G@(3,7)+...]``, as the paper's Table 1 designs apply a rule at the four symmetric
+  corners); a strip rule (J, K) at one site per strip of the orbit, one strip after the other
+  (``J@(0,4)-J@(14,15)-...``, as Table 1 does). If the batch is refused, or for strips, each
+  group's first site that still applies is applied in turn, as long as one applies. A mesh keeps its symmetry
+  under an orbit step, so a genome of orbit steps stays in the symmetric designs.
+
+A gene whose rule matches nowhere, or is refused, is skipped (the mesh is left as it was), and
+the decoded record keeps it, with the reason. The result is an ordinary sequence with sites
+(``J@(5,8)-[G@(0,1)+G@(3,7)]``): `topofind explore` applies it to the same start topology and
+gets the same mesh.
 
 Examples
 --------
 >>> from topofind.engine.examples import topology_0
 >>> from topofind.engine.library import builtin_library
->>> d = decode(topology_0(), [("J", 0.0), ("-", 0.3), ("K", 0.99)], builtin_library())
->>> d.sequence.count("@"), [s["status"] for s in d.steps]
-(2, ['applied', 'off', 'applied'])
+>>> d = decode(topology_0(), [("G", 0.0, "orbit"), ("-", 0.3), ("J", 0.5)], builtin_library())
+>>> d.sequence.count("@"), [s["status"] for s in d.steps]  # G at the four corners, then one J
+(5, ['applied', 'off', 'applied'])
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from topofind.engine.apply import apply_rule
+from topofind.engine.apply import apply_batch, apply_rule
 from topofind.engine.isomorphism import canonical_hash
+from topofind.engine.symmetry import acts_on_strip
 from topofind.engine.topology import is_singular
 from topofind.errors import RuleRefused
 
-from .sites import mesh_key, result_hash, site_classes, site_key, stable_colours
+from .sites import SiteMemo, orbit_sites
 
-__all__ = ["OFF", "Decoded", "decode", "genome_of_sequence", "SiteMemo"]
+__all__ = ["OFF", "SCOPES", "Decoded", "decode", "genome_of_sequence", "SiteMemo", "gene"]
 
 OFF = "-"
+SCOPES = ("site", "orbit")
 
 
-class SiteMemo:
-    """Site lists memoised by (rule, mesh snapshot): the genomes of one search share prefixes."""
-
-    def __init__(self, size: int = 4096):
-        self.size, self.table, self.colours = size, {}, {}
-
-    def __call__(self, mesh, rule) -> list:
-        key = mesh_key(mesh)
-        hit = self.table.get((rule.name, key))
-        if hit is None:
-            if len(self.table) >= self.size:
-                self.table.clear()
-                self.colours.clear()
-            colours = self.colours.get(key)
-            if colours is None:
-                colours = self.colours[key] = stable_colours(mesh)
-            hit = self.table[(rule.name, key)] = site_classes(mesh, rule, colours)
-        return hit
-
-    def key_of(self, mesh, rule, site) -> tuple:
-        """The class key of ``rule`` at ``site`` (NoMatch if it does not match there)."""
-        colours = self.colours.get(mesh_key(mesh)) or stable_colours(mesh)
-        base = site_key(colours, rule.match(mesh, *site))
-        keys = [k for k, _ in self(mesh, rule) if k[:-1] == base]
-        if len(keys) == 1:
-            return keys[0]
-        return base + (result_hash(mesh, rule, site),)
+def gene(g) -> tuple:
+    """A gene as ``(rule, u, scope)`` (a two-field gene is a single site)."""
+    return (g[0], float(g[1]), g[2] if len(g) > 2 else "site")
 
 
 @dataclass
@@ -83,58 +72,150 @@ def _index(u: float, n: int) -> int:
     return min(max(int(float(u) * n), 0), n - 1)
 
 
+def _label(rule, site) -> str:
+    return f"{rule.name}@({site[0]},{site[1]})"
+
+
+def _apply_orbit(mesh, rule, groups) -> str:
+    """Apply ``rule`` at every group of an orbit; the sequence text, RuleRefused if none applies.
+    A strip rule goes one strip after the other (a collapse changes the strips it crosses)."""
+    firsts = [g[0] for g in groups]
+    if len(firsts) > 1 and not acts_on_strip(rule):
+        try:
+            apply_batch(mesh, [(rule, s) for s in firsts])
+            return "[" + "+".join(_label(rule, s) for s in firsts) + "]"
+        except RuleRefused:
+            pass  # one after the other, below
+    done, last = [], None
+    for group in groups:
+        for site in group:
+            if site[0] not in mesh.vertex or site[1] not in mesh.vertex:
+                continue
+            try:
+                apply_rule(mesh, rule, site)
+            except RuleRefused as exc:
+                last = exc
+                continue
+            done.append(_label(rule, site))
+            break
+    if not done:
+        raise last or RuleRefused(f"{rule.name}: no site of the orbit applies")
+    return "-".join(done)
+
+
 def decode(start, genome, library, memo=None) -> Decoded:
-    """Apply ``genome`` (a list of ``(rule or "-", u)``) to a copy of ``start``."""
+    """Apply ``genome`` (a list of ``(rule or "-", u[, scope])``) to a copy of ``start``."""
     memo = memo or SiteMemo()
     mesh = start.copy()
     steps, applied = [], []
-    for rule_name, u in genome:
+    for rule_name, u, scope in map(gene, genome):
         if rule_name == OFF:
-            steps.append({"rule": OFF, "u": float(u), "site": None, "status": "off"})
+            steps.append({"rule": OFF, "u": u, "scope": scope, "site": None, "status": "off"})
             continue
         rule = library[rule_name]
-        classes = memo(mesh, rule)
-        if not classes:
-            steps.append({"rule": rule_name, "u": float(u), "site": None,
+        orbits = memo(mesh, rule)
+        if not orbits:
+            steps.append({"rule": rule_name, "u": u, "scope": scope, "site": None,
                           "status": f"skipped: rule {rule_name} applies nowhere on this mesh"})
             continue
-        site = classes[_index(u, len(classes))][1]
+        orbit = orbits[_index(u, len(orbits))]
+        step = {"rule": rule_name, "u": u, "scope": scope, "site": list(orbit[0]), "of": len(orbits)}
         try:
-            apply_rule(mesh, rule, site)
+            if scope == "orbit":
+                applied.append(_apply_orbit(mesh, rule, orbit_sites(mesh, rule, orbit)))
+            else:
+                apply_rule(mesh, rule, orbit[0])
+                applied.append(_label(rule, orbit[0]))
         except RuleRefused as exc:  # the mesh is as it was; the record keeps the step
-            steps.append({"rule": rule_name, "u": float(u), "site": list(site), "of": len(classes),
-                          "status": f"skipped: {str(exc).splitlines()[0]}"})
+            steps.append({**step, "status": f"skipped: {str(exc).splitlines()[0]}"})
             continue
-        applied.append(f"{rule_name}@({site[0]},{site[1]})")
-        steps.append({"rule": rule_name, "u": float(u), "site": list(site), "status": "applied",
-                      "of": len(classes)})
+        steps.append({**step, "status": "applied", "applied": applied[-1]})
     return Decoded("-".join(applied), steps, mesh, canonical_hash(mesh))
+
+
+def _orbit_of(memo, mesh, rule, site):
+    """(index, orbit) of the orbit holding ``site``; None when the rule does not match there."""
+    for i, orbit in enumerate(memo(mesh, rule)):
+        if tuple(site) in orbit:
+            return i, orbit
+    return None
+
+
+def _orbit_steps(batches, p, rule, groups) -> list[int] | None:
+    """Indices of the batches that apply ``rule`` at every group of an orbit, or None: the batch
+    at ``p`` if it does, else single steps of the run of ``rule``'s single steps from ``p``
+    (in any order: Table 1 collapses two orbits of strips alternately)."""
+    def group(site):
+        return next((k for k, g in enumerate(groups) if tuple(site) in g), None)
+
+    if len(groups) < 2:
+        return None
+    if len(batches[p]) > 1:
+        ks = [group(s) for r, s in batches[p]]
+        same = all(r == rule.name for r, _ in batches[p])
+        return [p] if same and None not in ks and sorted(ks) == list(range(len(groups))) else None
+    taken, seen = [], set()
+    for q in range(p, len(batches)):
+        if len(batches[q]) > 1 or batches[q][0][0] != rule.name or len(seen) == len(groups):
+            break
+        k = group(batches[q][0][1])
+        if k is not None and k not in seen:
+            seen.add(k)
+            taken.append(q)
+    return taken if len(seen) == len(groups) else None
+
+
+def _genes_of(start, batches, library, memo, orbits: bool):
+    """Genes for the batches of a sequence (each a list of (rule, site)), or None. With
+    ``orbits``, a batch, or single steps of one run, that cover one orbit become an orbit gene."""
+    mesh, genes, batches = start.copy(), [], list(batches)
+    while batches:
+        batch = batches[0]
+        rule = library[batch[0][0]]
+        found = _orbit_of(memo, mesh, rule, batch[0][1])
+        if found is None:
+            return None
+        i, orbit = found
+        n = len(memo(mesh, rule))
+        taken = _orbit_steps(batches, 0, rule, orbit_sites(mesh, rule, orbit)) if orbits else None
+        if taken is None and len(batch) > 1:
+            return None  # a batch that is not one orbit: no gene applies it
+        genes.append((rule.name, (i + 0.5) / n, "site" if taken is None else "orbit"))
+        for q in taken or [0]:
+            try:
+                apply_batch(mesh, [(library[r], tuple(s)) for r, s in batches[q]])
+            except RuleRefused:
+                return None
+        batches = [b for q, b in enumerate(batches) if q not in set(taken or [0])]
+    return genes
 
 
 def genome_of_sequence(start, sequence, library, max_steps: int, memo=None):
     """A genome that decodes to a design isomorphic to ``sequence`` applied to ``start``, or None.
 
-    Each step of the sequence (a bracket's steps one after the other) becomes a gene whose ``u``
-    is the middle of its site class; None when a step does not apply alone on the mesh of the
-    step before, or when there are more than ``max_steps`` steps. (The decoded design applies
-    the class's first site, which is the given one up to a symmetry of the mesh.)
+    A batch, or a run of single steps of one rule, that covers one orbit of the rule's sites
+    becomes an orbit gene; any other step a single-site gene whose ``u`` is the middle of its
+    orbit's range. None when a step does not apply on the mesh of the step before, when a batch
+    is not one orbit, when there are more than ``max_steps`` genes, or when the genome's design
+    is not the sequence's (checked).
     """
-    from topofind.engine.rewrite import NoMatch
+    from topofind.engine.isomorphism import is_isomorphic
+    from topofind.engine.runner import Runner
     from topofind.grammar.sequence import parse_sequence
 
     memo = memo or SiteMemo()
-    flat = [(s.rule, s.site) for batch in parse_sequence(sequence).steps for s in batch.items] if sequence else []
-    if len(flat) > max_steps or any(site is None for _, site in flat):
+    parsed = parse_sequence(sequence).steps if sequence else ()
+    batches = [[(s.rule, s.site) for s in b.items] for b in parsed]
+    if any(site is None for b in batches for _, site in b):
         return None
-    mesh, genome = start.copy(), []
-    for name, site in flat:
-        rule = library[name]
-        keys = [k for k, _ in memo(mesh, rule)]
-        try:
-            key = memo.key_of(mesh, rule, tuple(site))
-            apply_rule(mesh, rule, tuple(site))
-        except (NoMatch, RuleRefused):
-            return None
-        i = keys.index(key)
-        genome.append((name, (i + 0.5) / len(keys)))
-    return genome + [(OFF, 0.0)] * (max_steps - len(genome))
+    target = start.copy()
+    if sequence:
+        Runner(library).run(target, sequence)
+    for orbits in (True, False):
+        genes = _genes_of(start, batches, library, memo, orbits)
+        if genes is None or len(genes) > max_steps:
+            continue
+        genome = genes + [(OFF, 0.0, "site")] * (max_steps - len(genes))
+        if is_isomorphic(decode(start, genome, library, memo).mesh, target):
+            return genome
+    return None

@@ -243,15 +243,11 @@ def _seed(plan, evaluator, ostudy, space, memo, report, order: int) -> None:
     """Evaluate the study's own designs; those a genome can express are told to the sampler."""
     from optuna.trial import create_trial
 
-    from topofind.engine.isomorphism import is_isomorphic
-
     cands = []
     for name, sequence, mesh in plan.seeds:
         genome = genome_of_sequence(plan.start, sequence, plan.library, plan.config.max_steps, memo)
-        if genome is not None and any(r not in plan.alphabet and r != "-" for r, _ in genome):
+        if genome is not None and any(g[0] not in plan.alphabet and g[0] != "-" for g in genome):
             genome = None
-        if genome is not None and not is_isomorphic(decode(plan.start, genome, plan.library, memo).mesh, mesh):
-            genome = None  # the interim site classes merged sites that are not symmetric
         cands.append(_candidate(plan, f"study-{name}", sequence, mesh, "study", genome))
     records = evaluator.evaluate(cands)
     extra = []

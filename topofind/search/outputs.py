@@ -37,7 +37,7 @@ def _fmt(v):
 
 
 def _steps_text(steps) -> str:
-    return "; ".join(f"{s['rule']}: {s['status']}" for s in steps or [])
+    return "; ".join(f"{s['rule']}{' (orbit)' if s.get('scope') == 'orbit' else ''}: {s['status']}" for s in steps or [])
 
 
 def _q(value) -> str:

@@ -15,16 +15,17 @@ Examples
 --------
 >>> space = genome_space(["G", "J"], 2)
 >>> sorted(space)
-['rule_0', 'rule_1', 'site_0', 'site_1']
->>> genome_from_params({"rule_0": "G", "site_0": 0.25, "rule_1": "-", "site_1": 0.5}, 2)
-[('G', 0.25), ('-', 0.5)]
+['rule_0', 'rule_1', 'scope_0', 'scope_1', 'site_0', 'site_1']
+>>> genome_from_params({"rule_0": "G", "site_0": 0.25, "scope_0": "orbit", "rule_1": "-", "site_1": 0.5,
+...                     "scope_1": "site"}, 2)
+[('G', 0.25, 'orbit'), ('-', 0.5, 'site')]
 """
 
 from __future__ import annotations
 
 from topofind.errors import InputError
 
-from .genome import OFF
+from .genome import OFF, SCOPES, gene
 
 __all__ = ["SAMPLERS", "genome_space", "genome_from_params", "params_from_genome", "make_sampler", "open_storage",
            "require_optuna"]
@@ -42,24 +43,27 @@ def require_optuna():
 
 
 def genome_space(alphabet, max_steps: int) -> dict:
-    """Optuna distributions of a genome: per step a rule (or off) and a site number in [0, 1)."""
+    """Optuna distributions of a genome: per step a rule (or off), a site number in [0, 1) and a
+    scope (the orbit's first site, or the whole orbit)."""
     from optuna.distributions import CategoricalDistribution, FloatDistribution
 
     space = {}
     for i in range(max_steps):
         space[f"rule_{i}"] = CategoricalDistribution([OFF, *alphabet])
         space[f"site_{i}"] = FloatDistribution(0.0, 1.0)
+        space[f"scope_{i}"] = CategoricalDistribution(list(SCOPES))
     return space
 
 
 def genome_from_params(params: dict, max_steps: int) -> list:
-    return [(params[f"rule_{i}"], min(float(params[f"site_{i}"]), 1.0 - 1e-12)) for i in range(max_steps)]
+    return [(params[f"rule_{i}"], min(float(params[f"site_{i}"]), 1.0 - 1e-12), params.get(f"scope_{i}", "site"))
+            for i in range(max_steps)]
 
 
 def params_from_genome(genome) -> dict:
     out = {}
-    for i, (rule, u) in enumerate(genome):
-        out[f"rule_{i}"], out[f"site_{i}"] = rule, float(u)
+    for i, g in enumerate(genome):
+        out[f"rule_{i}"], out[f"site_{i}"], out[f"scope_{i}"] = gene(g)
     return out
 
 
