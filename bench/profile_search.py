@@ -112,7 +112,10 @@ def main(argv=None) -> int:
         status = Counter(r["status"].split(" ")[0].rstrip(":") if r["status"] != "ok" else "ok" for r in recs)
         folded = sum(1 for r in recs if "folded" in r["status"])
         print(f"  evaluation ({where}): {t_eval:.1f} s for {len(cands)} distinct designs, "
-              f"{t_eval / len(cands):.2f} s each; statuses {dict(status)}, {folded} folded")
+              f"{t_eval / len(cands):.2f} s each; statuses {dict(status)}, {folded} folded, "
+              f"{ev.stages.get('screened', 0)} screened out before sizing")
+        own = ", ".join(f"{k} {v / len(cands):.2f} s" for k, v in ev.seconds.items())
+        print(f"  the stages' own seconds per distinct design: {own or 'not recorded'}")
     finally:
         shutil.rmtree(folder, ignore_errors=True)
     return 0

@@ -36,7 +36,8 @@ def test_a_resumed_search_gives_the_front_of_an_uninterrupted_one(tmp_path):
     calls = []
 
     def stop_in_the_third_batch(sub):
-        calls.append(len(sub.designs))
+        if not sub.conditions:  # each batch's geometry comes first, then its sizing
+            calls.append(len(sub.designs))
         if len(calls) == 3:
             raise KeyboardInterrupt
         records = explore(sub, tmp_path / "cut", SerialExecutor(), quick=True, report=False).records
@@ -52,7 +53,7 @@ def test_a_resumed_search_gives_the_front_of_an_uninterrupted_one(tmp_path):
 
 def test_front_toml_re_evaluated_by_explore_gives_the_same_objectives(tmp_path):
     outcome = search(plan_for(tmp_path, budget=6), tmp_path / "s", SerialExecutor())
-    for name in ("front.csv", "trials.csv", "front.toml", "report.html", "search.db"):
+    for name in ("front.csv", "trials.csv", "front.toml", "report.html", "search.journal"):
         assert (tmp_path / "s" / name).is_file()
     assert all((tmp_path / "s" / "designs" / t["name"] / "design.json").is_file() for t in outcome.front_trials)
     study = load_study(tmp_path / "s" / "front.toml")

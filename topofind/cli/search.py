@@ -3,8 +3,8 @@
 Searches rule sequences (up to the [search] table's max_steps, rules of its alphabet, a site per
 step chosen among the rule's distinct sites) for designs that are good on several objectives
 (``--objectives S,M2``). Every candidate runs through the stages of ``explore`` and shares its
-cache; isomorphic candidates reuse the results. The trials are kept in an Optuna storage (SQLite
-in DIR, or ``--storage URL``): running the same command again resumes. Writes DIR/front.csv,
+cache; isomorphic candidates reuse the results. The trials are kept in an Optuna storage (a
+journal file in DIR, or ``--storage URL``): running the same command again resumes. Writes DIR/front.csv,
 trials.csv, front.toml (a study ``explore`` re-evaluates), report.html and designs/NAME/.
 """
 
@@ -33,7 +33,7 @@ def register(sub) -> None:
     p.add_argument("--population", type=integer, metavar="N", help="designs per generation (default 20)")
     p.add_argument("--no-seed-designs", action="store_true", help="do not evaluate the study's own designs first")
     p.add_argument("--quick", action="store_true", help="the study at its coarse density")
-    p.add_argument("--storage", metavar="URL", help="Optuna RDB storage (default sqlite:///DIR/search.db; "
+    p.add_argument("--storage", metavar="URL", help="Optuna RDB storage (default: the journal file DIR/search.journal; "
                    "postgresql://user@host/db shares a search between machines)")
     p.add_argument("--workers", type=integer, metavar="N", help="worker processes (default: the number of cores)")
     p.add_argument("--executor", choices=["process", "serial", "dask"], default="process")
@@ -112,7 +112,7 @@ def run(args) -> int:
             with _Bar(plan.budget, show) as bar:
                 outcome = search(plan, output, executor, progress=bar)
         except KeyboardInterrupt:
-            print(f"\ninterrupted: the finished evaluations are in {plan.storage_url or output / 'search.db'}; "
+            print(f"\ninterrupted: the finished evaluations are in {plan.storage_url or output / 'search.journal'}; "
                   "run the same command again to resume", file=sys.stderr)
             return 130
     hv = outcome.history[-1] if outcome.history else 0.0

@@ -11,7 +11,10 @@ content-hash cache in ``DIR/.cache``, the same ``designs/NAME/`` folders. Before
 
 Invalid geometry is a violation, never a good score: a refused geometry stage (a failed
 relaxation), folded faces, and a sizing that is a mechanism or infeasible for an objective's
-condition.
+condition. The geometry stage runs first for the whole batch (a study with no support
+condition): a failed or folded candidate is a violation there and is never sized (sizing is
+most of an evaluation's time, and about half the candidates fold at the quick density); the
+others are sized in a second study, whose geometry comes from the cache.
 """
 
 from __future__ import annotations
@@ -57,7 +60,8 @@ class Evaluator:
         self.executor = executor
         self.run_study = run_study or self._explore
         self.known: dict[str, list] = {}  # certificate -> [(graph, record)]
-        self.stages = {"computed": 0, "cached": 0}
+        self.stages = {"computed": 0, "cached": 0, "screened": 0}
+        self.seconds: dict[str, float] = {}  # stage kind -> the stages' own seconds, summed
 
     def _explore(self, sub_study):
         from topofind.exploration.run import explore
@@ -98,10 +102,7 @@ class Evaluator:
                 run.append(rec)
             out.append((cand, rec))
         if run:
-            sub = dataclasses.replace(self.sub, designs=[Design(r["name"], r["sequence"]) for r in run])
-            records = {r["design"]: r for r in self.run_study(sub)}
-            for rec in run:
-                self._score(rec, records[rec["name"]])
+            self._run(run)
         seconds = (time.perf_counter() - t0) / max(1, len(candidates))
         ran = {id(r) for r in run}
         for cand, rec in out:
@@ -110,18 +111,43 @@ class Evaluator:
                 self.remember(cand["mesh"], rec)
         return [rec for _, rec in out]
 
+    def _run(self, run: list[dict]) -> None:
+        """Geometry for all of ``run``, then sizing for those whose geometry is valid."""
+        def study_of(recs, **change):
+            return dataclasses.replace(self.sub, designs=[Design(r["name"], r["sequence"]) for r in recs], **change)
+
+        if self.sub.conditions:
+            shapes = {r["design"]: r for r in self.run_study(study_of(run, conditions={}))}
+            self._time(shapes.values(), ("geometry",))
+            sized = []
+            for rec in run:
+                if _geometry_violation(shapes[rec["name"]]) is None:
+                    sized.append(rec)
+                else:
+                    self._score(rec, shapes[rec["name"]])
+                    self.stages["screened"] += 1
+            run = sized
+        if run:
+            records = {r["design"]: r for r in self.run_study(study_of(run))}
+            self._time(records.values(), ("sizing",) if self.sub.conditions else ("geometry",))
+            for rec in run:
+                self._score(rec, records[rec["name"]])
+
+    def _time(self, rows, kinds) -> None:
+        """Add the stages' own seconds (as their records give them, cached ones included)."""
+        for row in rows:
+            for stage, t in (row.get("seconds") or {}).items():
+                kind = "geometry" if stage == "geometry" else "sizing"
+                if kind in kinds:
+                    self.seconds[kind] = self.seconds.get(kind, 0.0) + t
+
     def _score(self, rec: dict, explored: dict) -> None:
-        counts = explored.get("counts") or {}
-        metrics = {k: explored.get(k) for k in ("C", "S", "L", "L_relative", *self.sub.conditions)}
+        metrics = dict(explored["metrics"])
         metrics.update(rec["counts"])
         rec["metrics"] = metrics
         status = explored["status"]
-        why = None
-        if status.startswith("failed"):
-            why = status
-        elif counts.get("inverted_faces", 0) > 0:
-            why = f"violates: {counts['inverted_faces']} folded faces"
-        else:
+        why = _geometry_violation(explored)
+        if why is None:
             missing = [o for o in self.objectives if metrics.get(o) is None]
             if missing:
                 why = f"violates: no {', '.join(missing)} ({status})"
@@ -131,10 +157,18 @@ class Evaluator:
         rec.update(status="ok", values=[float(metrics[o]) for o in self.objectives])
 
 
+def _geometry_violation(explored: dict) -> str | None:
+    """Why an explored design's geometry is invalid (a failed stage, folded faces), or None."""
+    if explored["status"].startswith("failed"):
+        return explored["status"]
+    folds = (explored.get("counts") or {}).get("inverted_faces", 0)
+    return f"violates: {folds} folded faces" if folds > 0 else None
+
+
 def _flat(record, conditions) -> dict:
     """An explore `DesignRecord` as the flat row the scoring reads: design, status text, counts,
-    the fabrication metrics and a mass per support condition."""
-    row = {"design": record.design, "status": record.status_text, "counts": dict(record.counts)}
-    for k in ("C", "S", "L", "L_relative", *conditions):
-        row[k] = record.value(k)
-    return row
+    and ``metrics``: every metric the record has, by name (the fabrication metrics and any other
+    the study computes), and a mass per support condition."""
+    names = [*record.metrics, *(c for c in conditions if c not in record.metrics)]
+    return {"design": record.design, "status": record.status_text, "counts": dict(record.counts),
+            "metrics": {k: record.value(k) for k in names}, "seconds": dict(record.seconds)}

@@ -2,7 +2,8 @@
 
 `prepare` checks everything before anything is written (objectives, alphabet, the budget, the
 seeds' sequences, a storage URL given); `search` runs the loop and writes the outputs
-(`topofind.search.outputs`). Trials live in Optuna's storage (SQLite in DIR by default): each
+(`topofind.search.outputs`). Trials live in Optuna's storage (a journal file, DIR/search.journal,
+by default; an RDB URL with ``--storage``): each
 trial keeps its record (sequence with sites, every step's fate, certificate, metrics, status) as
 user attributes, so a second run resumes from the storage and the stage cache.
 """
@@ -19,14 +20,16 @@ from .config import COUNT_OBJECTIVES, PENDING_OBJECTIVES
 from .evaluate import Evaluator
 from .genome import SiteMemo, decode, genome_of_sequence
 from .pareto import hypervolume, non_dominated, normaliser
-from .samplers import genome_from_params, genome_space, make_sampler, open_storage, params_from_genome, require_optuna
+from .samplers import (genome_from_params, genome_space, journal_storage, make_sampler, open_storage, params_from_genome,
+                       require_optuna)
 
 __all__ = ["Plan", "prepare", "search", "SearchOutcome", "front_of", "study_objectives"]
 
 
 def study_objectives(study) -> list[str]:
-    """The objectives a study computes: its metrics and masses, and the coarse mesh's counts."""
-    return ["C", "S", "L", "L_relative", *study.conditions, *COUNT_OBJECTIVES]
+    """The objectives a study computes: its metrics (C, S, L, L_relative and any other metric the
+    study lists, by name), a mass per support condition, and the coarse mesh's counts."""
+    return list(dict.fromkeys(["C", "S", "L", "L_relative", *study.metric_names, *COUNT_OBJECTIVES]))
 
 
 @dataclass
@@ -63,7 +66,7 @@ def prepare(study, config, *, sampler="nsga2", seed=0, budget=200, quick=True, s
         raise InputError(f"--budget must be a positive number of evaluations, got {budget!r}")
     known = study_objectives(study)
     for o in config.objectives:
-        if o in PENDING_OBJECTIVES:
+        if o in PENDING_OBJECTIVES and o not in known:
             raise InputError(f"{config.path}: objective {o!r}: topofind does not compute it yet")
         if o not in known:
             raise InputError(f"{config.path}: objective {o!r} is not computed by the study "
@@ -193,7 +196,7 @@ def search(plan: Plan, output, executor, *, progress=None, run_study=None) -> Se
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InputError(f"output folder {folder}: {exc.strerror or exc}") from None
-    storage = open_storage(plan.storage_url or f"sqlite:///{(folder / 'search.db').resolve()}")
+    storage = open_storage(plan.storage_url) if plan.storage_url else journal_storage(folder / "search.journal")
     config = plan.config
     k = len(config.objectives)
     ostudy = optuna.create_study(study_name=plan.study_name, storage=storage, directions=["minimize"] * k,

@@ -3,8 +3,10 @@
 Optuna won the comparison with pymoo on this problem (``bench/bench_search.py --compare``; the
 figures are in the README): its NSGA-II and TPE samplers take the genome's categorical rule genes
 as categories (pymoo's NSGA-II needs them encoded as numbers), it handles constraint violations in
-both samplers, and its RDB storage makes a run resumable (SQLite in DIR) and shareable between
-machines (a PostgreSQL URL) with no code of ours. pymoo keeps the whole algorithm in memory.
+both samplers, and its storages make a run resumable (a journal file in DIR) and shareable
+between machines (an RDB URL, PostgreSQL) with no code of ours. pymoo keeps the whole algorithm
+in memory. The journal file is the default because SQLite costs a transaction per attribute
+(``bench/profile_search.py`` prints the three storages' time per trial).
 
 Resuming gives the run an uninterrupted one would have: each batch is asked of a sampler seeded
 by (seed, trials done so far), and the samplers keep no other state than the storage's trials;
@@ -28,7 +30,7 @@ from topofind.errors import InputError
 from .genome import OFF, SCOPES, gene
 
 __all__ = ["SAMPLERS", "genome_space", "genome_from_params", "params_from_genome", "make_sampler", "open_storage",
-           "require_optuna"]
+           "journal_storage", "require_optuna"]
 
 SAMPLERS = ("nsga2", "tpe", "random")
 
@@ -78,6 +80,16 @@ def make_sampler(kind: str, seed: int, population: int):
     if kind == "random":
         return optuna.samplers.RandomSampler(seed=seed)
     raise InputError(f"--sampler {kind!r}: expected one of {', '.join(SAMPLERS)}")
+
+
+def journal_storage(path):
+    """Optuna's journal file storage at ``path`` (the default in DIR: appends one line per
+    change, so a trial costs milliseconds where SQLite costs a transaction per attribute; a
+    killed run loses at most the line being written, and the next run replays the file)."""
+    optuna = require_optuna()
+    from optuna.storages.journal import JournalFileBackend
+
+    return optuna.storages.JournalStorage(JournalFileBackend(str(path)))
 
 
 def open_storage(url: str):

@@ -5,9 +5,10 @@ site or at the whole orbit. For the same genome to mean the same design on a rel
 the mesh, the list of orbits must be the same up to the relabelling: it is the engine's
 `topofind.engine.symmetry.site_orbits` (sites exchanged by an orientation-preserving
 automorphism of the mesh are one orbit; for a rule that acts on a whole strip, every site of the
-strips exchanged so), each orbit and the list ordered by the canonical ranks of
-`topofind.engine.canonical.canonical_form`. The canonical form is computed once per mesh and
-shared by the rules (`SiteMemo`).
+strips exchanged so), each orbit and the list ordered by the canonical ranks (of the site's
+edge, then of its first vertex) of
+`topofind.engine.canonical.canonical_form` (turned to one orientation, `oriented_form`). The
+canonical form is computed once per mesh and shared by the rules (`SiteMemo`).
 
 `orbit_sites` is what "the whole orbit" applies: every site of the orbit, or for a strip rule the
 first site of each strip of the orbit, in canonical order.
@@ -26,12 +27,14 @@ Examples
 
 from __future__ import annotations
 
+import dataclasses
+
 from topofind.engine.canonical import canonical_form
 from topofind.engine.mesh import MeshError
 from topofind.engine.strips import collect_strips
 from topofind.engine.symmetry import acts_on_strip, site_orbits
 
-__all__ = ["SiteMemo", "candidate_sites", "orbit_sites", "mesh_key"]
+__all__ = ["SiteMemo", "candidate_sites", "orbit_sites", "oriented_form", "mesh_key"]
 
 
 def mesh_key(mesh) -> tuple:
@@ -40,9 +43,34 @@ def mesh_key(mesh) -> tuple:
             mesh.next_vertex_key, mesh.next_face_key)
 
 
-def _form(mesh):
+def _oriented_faces(mesh, rank) -> list:
+    """The faces as cycles of ranks (each at its least rotation, not reflected), sorted."""
+    out = []
+    for cycle in mesh.face.values():
+        ring = [rank[x] for x in cycle]
+        out.append(min(tuple(ring[i:] + ring[:i]) for i in range(len(ring))))
+    return sorted(out)
+
+
+def oriented_form(mesh):
+    """The mesh's canonical form, its ranks turned to one orientation.
+
+    The canonical labelling does not see orientation: on a mesh with a reflection symmetry ``r``,
+    two isomorphic copies may get labellings that correspond through a reflection, and a site
+    and its mirror image (which a rule that is not mirror-symmetric tells apart) would swap
+    places in the order. Of the two labellings ``rank`` and ``rank o r``, the one whose faces,
+    written in ranks, come first is kept: the kept labellings of two copies then correspond
+    through an orientation-preserving isomorphism.
+    """
     features = any(a.get("feature") for a in mesh.vertex.values())
-    return canonical_form(mesh, features=features)
+    form = canonical_form(mesh, features=features)
+    mirror = next((g.vertex for g in form.generators if g.preserving is False), None)
+    if mirror is None:
+        return form
+    other = {v: form.rank[mirror[v]] for v in form.rank}
+    if _oriented_faces(mesh, other) < _oriented_faces(mesh, form.rank):
+        return dataclasses.replace(form, rank=other)
+    return form
 
 
 class SiteMemo:
@@ -62,9 +90,21 @@ class SiteMemo:
                 self.forms.clear()
             form = self.forms.get(key)
             if form is None:
-                form = self.forms[key] = _form(mesh)
-            hit = self.table[(rule.name, key)] = site_orbits(mesh, rule, form)
+                form = self.forms[key] = oriented_form(mesh)
+            hit = self.table[(rule.name, key)] = _in_order(site_orbits(mesh, rule, form), form.rank)
         return hit
+
+
+def _in_order(orbits, rank) -> list:
+    """Orbits and their sites sorted by the canonical ranks of the site's edge, then its first
+    vertex: a strip rule matches an edge once, in a direction its keys give, so the direction
+    must not count before the edge does."""
+    def key(site):
+        a, b = rank[site[0]], rank[site[1]]
+        return (min(a, b), max(a, b), a)
+
+    out = [sorted(o, key=key) for o in orbits]
+    return sorted(out, key=lambda o: key(o[0]))
 
 
 def candidate_sites(mesh, rule, memo: SiteMemo | None = None) -> list[tuple[int, int]]:
