@@ -56,9 +56,10 @@ def baseline_run(study, objectives, folder, executor):
     return time.perf_counter() - t0, table1_points(out.records, objectives)
 
 
-def goal(objectives, budget, workers, seed, folder):
+def goal(objectives, budget, workers, seed, folder, max_steps=6, population=20):
     study = british_museum_study()
-    config = SearchConfig(objectives=tuple(objectives))
+    config = SearchConfig(objectives=tuple(objectives), max_steps=max_steps, population=population)
+    load0 = os.getloadavg()[0]
     with open_executor("process", workers) as (executor, where):
         t_base, base = baseline_run(study, objectives, folder, executor)
         t0 = time.perf_counter()
@@ -68,11 +69,19 @@ def goal(objectives, budget, workers, seed, folder):
     front = [t["values"] for t in outcome.front_trials]
     hv_base, hv_front = hv_of(base, base), hv_of(front, base)
     new = [t for t in outcome.front_trials if t["origin"] == "search"]
-    print(f"({', '.join(objectives)}), {budget} evaluations, {where}, load average {os.getloadavg()[0]:.1f} at the end")
+    print(f"({', '.join(objectives)}), {budget} evaluations, max_steps {max_steps}, population {population}, seed {seed}, "
+          f"{where}, load average {load0:.1f} at the start, {os.getloadavg()[0]:.1f} at the end")
     print(f"  the 16 Table 1 designs: hypervolume {hv_base:.4f} ({len(base)} with these objectives), explored in {t_base:.1f} s")
     print(f"  the search's front:     hypervolume {hv_front:.4f}, {len(front)} designs, {len(new)} isomorphic to none of the 16")
     print(f"  ratio {hv_front / hv_base:.3f} (goal >= 1.3); search {t_search:.0f} s = {t_search / 60:.1f} min (goal < 10), "
           f"{t_search / t_base:.1f} x the 16 designs' explore; stages {outcome.stages}")
+    searched = [t for t in outcome.trials if t["origin"] == "search"]
+    fates = {}
+    for t in searched:
+        kind = "duplicate" if t.get("duplicate_of") else "ok" if t["status"] == "ok" else \
+            "folded" if "folded" in t["status"] else "no step applied" if not t["sequence"] else "other violation"
+        fates[kind] = fates.get(kind, 0) + 1
+    print(f"  the {len(searched)} searched trials: {fates}")
     for t in outcome.front_trials:
         print(f"    {t['name']:>10} " + " ".join(f"{o}={v:.4g}" for o, v in zip(objectives, t["values"])) + f"  {t['sequence']}")
     return hv_front / hv_base
@@ -187,6 +196,8 @@ def main(argv=None) -> int:
     p.add_argument("--budget", type=int, default=200)
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--max-steps", type=int, default=6)
+    p.add_argument("--population", type=int, default=20)
     p.add_argument("--compare", action="store_true")
     p.add_argument("-o", "--output", help="keep the run's folder here (default: a temporary folder)")
     args = p.parse_args(argv)
@@ -195,7 +206,7 @@ def main(argv=None) -> int:
         if args.compare:
             compare(args.budget, args.workers, args.seed, folder, objectives=tuple(args.objectives.split(",")))
         else:
-            goal(args.objectives.split(","), args.budget, args.workers, args.seed, folder)
+            goal(args.objectives.split(","), args.budget, args.workers, args.seed, folder, args.max_steps, args.population)
     finally:
         if not args.output:
             shutil.rmtree(folder, ignore_errors=True)

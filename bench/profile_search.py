@@ -114,6 +114,10 @@ def main(argv=None) -> int:
         print(f"  evaluation ({where}): {t_eval:.1f} s for {len(cands)} distinct designs, "
               f"{t_eval / len(cands):.2f} s each; statuses {dict(status)}, {folded} folded, "
               f"{ev.stages.get('screened', 0)} screened out before sizing")
+        for r in sorted(recs, key=lambda r: r["counts"]["faces"]):
+            secs = r.get("stage_seconds", {})
+            print(f"    {r['counts']['faces']:4d} coarse faces  geometry {secs.get('geometry', 0):6.2f} s  "
+                  f"sizing {secs.get('sizing', 0):6.2f} s  {r['status'][:40]}")
         own = ", ".join(f"{k} {v / len(cands):.2f} s" for k, v in ev.seconds.items())
         print(f"  the stages' own seconds per distinct design: {own or 'not recorded'}")
     finally:

@@ -110,3 +110,18 @@ def test_table_1_designs_become_orbit_genes():
         Runner(LIBRARY).run(mesh, sequence)
         assert is_isomorphic(decode(start, genome, LIBRARY).mesh, mesh), name
     assert genome_of_sequence(start, "[G@(0,1)+G@(3,7)]", LIBRARY, 3) is None  # half an orbit: no gene
+
+
+every_rule = st.lists(st.tuples(st.sampled_from([OFF, *sorted(LIBRARY)]), st.floats(0, 0.999), st.sampled_from(SCOPES)),
+                      min_size=1, max_size=4)
+
+
+@settings(max_examples=20, deadline=None)
+@given(every_rule)
+def test_a_decoded_sequence_replays_to_the_same_mesh_with_any_rule(genome):
+    start = topology_0()
+    d = decode(start, genome, LIBRARY)  # polyedge rules (S) write their polyedge as the site
+    replay = start.copy()
+    report = Runner(LIBRARY).run(replay, d.sequence) if d.sequence else None
+    assert report is None or report.stop_reason == "completed", (d.sequence, report.message)
+    assert replay.state() == d.mesh.state()

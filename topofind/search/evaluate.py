@@ -142,6 +142,9 @@ class Evaluator:
                     self.seconds[kind] = self.seconds.get(kind, 0.0) + t
 
     def _score(self, rec: dict, explored: dict) -> None:
+        own = explored.get("seconds") or {}
+        rec["stage_seconds"] = {"geometry": own.get("geometry", 0.0),
+                                "sizing": sum(t for k, t in own.items() if k != "geometry")}
         metrics = dict(explored["metrics"])
         metrics.update(rec["counts"])
         rec["metrics"] = metrics

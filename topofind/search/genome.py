@@ -73,7 +73,8 @@ def _index(u: float, n: int) -> int:
 
 
 def _label(rule, site) -> str:
-    return f"{rule.name}@({site[0]},{site[1]})"
+    """``G@(0,1)``; a polyedge rule's site is its polyedge ``S@(0,4,8)``."""
+    return f"{rule.name}@({','.join(str(k) for k in site)})"
 
 
 def _apply_orbit(mesh, rule, groups) -> str:

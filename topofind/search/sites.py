@@ -96,12 +96,12 @@ class SiteMemo:
 
 
 def _in_order(orbits, rank) -> list:
-    """Orbits and their sites sorted by the canonical ranks of the site's edge, then its first
-    vertex: a strip rule matches an edge once, in a direction its keys give, so the direction
-    must not count before the edge does."""
+    """Orbits and their sites sorted by the canonical ranks of the site's keys read in the
+    direction that comes first, then as given: a strip rule matches an edge once (a polyedge
+    rule a polyedge), in a direction its keys give, so the direction must not count first."""
     def key(site):
-        a, b = rank[site[0]], rank[site[1]]
-        return (min(a, b), max(a, b), a)
+        r = tuple(rank[k] for k in site)
+        return (min(r, r[::-1]), r)
 
     out = [sorted(o, key=key) for o in orbits]
     return sorted(out, key=lambda o: key(o[0]))
