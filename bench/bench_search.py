@@ -56,9 +56,10 @@ def baseline_run(study, objectives, folder, executor):
     return time.perf_counter() - t0, table1_points(out.records, objectives)
 
 
-def goal(objectives, budget, workers, seed, folder, max_steps=6, population=20):
+def goal(objectives, budget, workers, seed, folder, max_steps=6, population=20, alphabet=None):
     study = british_museum_study()
-    config = SearchConfig(objectives=tuple(objectives), max_steps=max_steps, population=population)
+    config = SearchConfig(objectives=tuple(objectives), max_steps=max_steps, population=population,
+                          alphabet=tuple(alphabet) if alphabet else None)
     load0 = os.getloadavg()[0]
     with open_executor("process", workers) as (executor, where):
         t_base, base = baseline_run(study, objectives, folder, executor)
@@ -69,7 +70,8 @@ def goal(objectives, budget, workers, seed, folder, max_steps=6, population=20):
     front = [t["values"] for t in outcome.front_trials]
     hv_base, hv_front = hv_of(base, base), hv_of(front, base)
     new = [t for t in outcome.front_trials if t["origin"] == "search"]
-    print(f"({', '.join(objectives)}), {budget} evaluations, max_steps {max_steps}, population {population}, seed {seed}, "
+    print(f"({', '.join(objectives)}), {budget} evaluations, alphabet {','.join(plan.alphabet)}, max_steps {max_steps}, "
+          f"population {population}, seed {seed}, "
           f"{where}, load average {load0:.1f} at the start, {os.getloadavg()[0]:.1f} at the end")
     print(f"  the 16 Table 1 designs: hypervolume {hv_base:.4f} ({len(base)} with these objectives), explored in {t_base:.1f} s")
     print(f"  the search's front:     hypervolume {hv_front:.4f}, {len(front)} designs, {len(new)} isomorphic to none of the 16")
@@ -198,6 +200,7 @@ def main(argv=None) -> int:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--max-steps", type=int, default=6)
     p.add_argument("--population", type=int, default=20)
+    p.add_argument("--alphabet", help="the rules a step may use, A,B,... (default: every rule of the study)")
     p.add_argument("--compare", action="store_true")
     p.add_argument("-o", "--output", help="keep the run's folder here (default: a temporary folder)")
     args = p.parse_args(argv)
@@ -206,7 +209,8 @@ def main(argv=None) -> int:
         if args.compare:
             compare(args.budget, args.workers, args.seed, folder, objectives=tuple(args.objectives.split(",")))
         else:
-            goal(args.objectives.split(","), args.budget, args.workers, args.seed, folder, args.max_steps, args.population)
+            goal(args.objectives.split(","), args.budget, args.workers, args.seed, folder, args.max_steps, args.population,
+                 args.alphabet.split(",") if args.alphabet else None)
     finally:
         if not args.output:
             shutil.rmtree(folder, ignore_errors=True)

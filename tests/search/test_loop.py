@@ -112,3 +112,13 @@ def test_a_dask_cluster_finds_the_front_of_the_serial_run(tmp_path):
     assert out["dask"] and [s for s, _ in out["dask"]] == [s for s, _ in out["serial"]]
     for (_, a), (_, b) in zip(out["dask"], out["serial"]):
         assert a == pytest.approx(b, rel=1e-12)
+
+
+def test_an_rdb_storage_url_holds_the_trials_and_resumes(tmp_path):
+    url = f"sqlite:///{tmp_path / 'shared.db'}"
+    study = write_study(tmp_path)
+    first = search(prepare(study, CONFIG, seed=3, budget=4, quick=True, storage=url), tmp_path / "s", SerialExecutor())
+    assert (tmp_path / "shared.db").is_file() and not (tmp_path / "s" / "search.journal").exists()
+    again = search(prepare(study, CONFIG, seed=3, budget=5, quick=True, storage=url), tmp_path / "s", SerialExecutor())
+    assert again.resumed == 4 and len(again.trials) == 5
+    assert [t["sequence"] for t in again.trials[:4]] == [t["sequence"] for t in first.trials]
