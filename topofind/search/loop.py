@@ -20,8 +20,15 @@ from .config import COUNT_OBJECTIVES, PENDING_OBJECTIVES
 from .evaluate import Evaluator
 from .genome import SiteMemo, decode, genome_of_sequence
 from .pareto import hypervolume, non_dominated, normaliser
-from .samplers import (genome_from_params, genome_space, journal_storage, make_sampler, open_storage, params_from_genome,
-                       require_optuna)
+from .samplers import (
+    genome_from_params,
+    genome_space,
+    journal_storage,
+    make_sampler,
+    open_storage,
+    params_from_genome,
+    require_optuna,
+)
 
 __all__ = ["Plan", "prepare", "search", "SearchOutcome", "front_of", "study_objectives"]
 
