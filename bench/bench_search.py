@@ -84,6 +84,11 @@ def goal(objectives, budget, workers, seed, folder, max_steps=6, population=20, 
             "folded" if "folded" in t["status"] else "no step applied" if not t["sequence"] else "other violation"
         fates[kind] = fates.get(kind, 0) + 1
     print(f"  the {len(searched)} searched trials: {fates}")
+    ideal = np.min(np.asarray(base, float), axis=0)
+    ok = np.asarray([t["values"] for t in outcome.trials if t["values"] is not None and t["status"] == "ok"], float)
+    print(f"  ceiling: one design at the 16's best of every objective at once ({', '.join(f'{v:.4g}' for v in ideal)}) "
+          f"would give {hv_of([ideal], base) / hv_base:.3f} x; the trials' best per objective: "
+          + ", ".join(f"{o} {v:.4g}" for o, v in zip(objectives, ok.min(axis=0))))
     for t in outcome.front_trials:
         print(f"    {t['name']:>10} " + " ".join(f"{o}={v:.4g}" for o, v in zip(objectives, t["values"])) + f"  {t['sequence']}")
     return hv_front / hv_base
@@ -93,7 +98,7 @@ def goal(objectives, budget, workers, seed, folder, max_steps=6, population=20, 
 
 
 def run_pymoo(plan, folder, executor, population):
-    """pymoo's NSGA-II by ask and tell on the same genome (rule genes as numbers in [0, 1))."""
+    """pymoo's NSGA-II by ask and tell on the same genome (rule and scope genes as numbers in [0, 1))."""
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.core.problem import Problem
     from pymoo.core.termination import NoTermination
@@ -103,7 +108,7 @@ def run_pymoo(plan, folder, executor, population):
     from topofind.search.loop import _candidate
 
     k, alphabet = plan.config.max_steps, [OFF, *plan.alphabet]
-    problem = Problem(n_var=2 * k, n_obj=len(plan.config.objectives), n_ieq_constr=1, xl=0.0, xu=1.0 - 1e-9)
+    problem = Problem(n_var=3 * k, n_obj=len(plan.config.objectives), n_ieq_constr=1, xl=0.0, xu=1.0 - 1e-9)
     memo = SiteMemo()
     evaluator = Evaluator(plan.study, plan.config.objectives, folder, executor, quick=True, start=plan.start)
     seeds, x0 = [], []
@@ -111,10 +116,11 @@ def run_pymoo(plan, folder, executor, population):
         seeds.append(_candidate(plan, f"study-{name}", sequence, mesh, "study"))
         g = genome_of_sequence(plan.start, sequence, plan.library, k, memo)
         if g is not None:
-            x0.append([v for r, u in g for v in ((alphabet.index(r) + 0.5) / len(alphabet), u)])
+            x0.append([v for r, u, scope in g
+                       for v in ((alphabet.index(r) + 0.5) / len(alphabet), u, 0.75 if scope == "orbit" else 0.25)])
     trials = evaluator.evaluate(seeds)
     while len(x0) < population:
-        x0.append(np.random.default_rng(len(x0) + plan.seed).random(2 * k))
+        x0.append(np.random.default_rng(len(x0) + plan.seed).random(3 * k))
     algorithm = NSGA2(pop_size=population, sampling=np.array(x0[:population]))
     algorithm.setup(problem, termination=NoTermination(), seed=plan.seed, verbose=False)
     library_time = 0.0
@@ -126,7 +132,8 @@ def run_pymoo(plan, folder, executor, population):
         X = pop.get("X")[: plan.budget - len(trials)]
         cands = []
         for x in X:
-            genome = [(alphabet[min(int(x[2 * i] * len(alphabet)), len(alphabet) - 1)], float(x[2 * i + 1])) for i in range(k)]
+            genome = [(alphabet[min(int(x[3 * i] * len(alphabet)), len(alphabet) - 1)], float(x[3 * i + 1]),
+                       "orbit" if x[3 * i + 2] >= 0.5 else "site") for i in range(k)]
             d = decode(plan.start, genome, plan.library, memo)
             cands.append(_candidate(plan, f"p{n:04d}", d.sequence, d.mesh, "search", genome, d.steps))
             n += 1
@@ -173,13 +180,17 @@ def compare(budget, workers, seed, folder, population=10, objectives=("S", "M2")
 
 
 def _optuna_seconds(plan, population, trials=200):
-    """Optuna's own seconds per trial (ask + tell into SQLite) on this genome, objectives made up."""
+    """Optuna's own seconds per trial (ask + tell into the journal file, the search's default) on
+    this genome, objectives made up."""
     import optuna
 
     from topofind.search.samplers import genome_space, make_sampler
 
     with tempfile.TemporaryDirectory() as tmp:
-        s = optuna.create_study(storage=f"sqlite:///{tmp}/x.db", directions=["minimize"] * len(plan.config.objectives))
+        from topofind.search.samplers import journal_storage
+
+        s = optuna.create_study(storage=journal_storage(f"{tmp}/x.journal"),
+                                directions=["minimize"] * len(plan.config.objectives))
         space = genome_space(plan.alphabet, plan.config.max_steps)
         rng = np.random.default_rng(0)
         t0 = time.perf_counter()
