@@ -36,6 +36,8 @@ def test_a_small_search_writes_its_outputs_and_resumes(tmp_path, capsys):
     (["--objectives", "M2"], SEARCH, "objective 'M2' is not computed by the study"),  # the study has M1 and M3
     (["--objectives", "two_colourable"], SEARCH, "does not compute it yet"),
     ([], SEARCH.replace('["G", "J"]', '["G", "Z"]'), "alphabet: unknown rule 'Z'"),
+    (["--alphabet", "G,Z"], SEARCH, "--alphabet: .*unknown rule 'Z'"),
+    (["--alphabet", "G,G"], SEARCH, "--alphabet 'G,G': a comma-separated list of distinct names"),
     (["--budget", "0"], SEARCH, "--budget '0': expected a positive whole number"),
     (["--budget", "many"], SEARCH, "--budget 'many': expected a positive whole number"),
     (["--storage", "nosuchdb://x"], SEARCH, "--storage nosuchdb://x: cannot open the storage"),

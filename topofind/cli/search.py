@@ -29,6 +29,8 @@ def register(sub) -> None:
     p.add_argument("--budget", metavar="N", default="200", help="evaluations (default 200)")
     p.add_argument("--sampler", choices=["nsga2", "tpe", "random"], default="nsga2", help="default nsga2")
     p.add_argument("--seed", type=integer, default=0, metavar="S", help="random seed (default 0)")
+    p.add_argument("--alphabet", metavar="A,B", help="the rules a step may use (default: the [search] table's, or every "
+                   "rule of the study)")
     p.add_argument("--max-steps", type=integer, metavar="K", help="steps in a genome (default: the [search] table's, or 6)")
     p.add_argument("--population", type=integer, metavar="N", help="designs per generation (default 20)")
     p.add_argument("--no-seed-designs", action="store_true", help="do not evaluate the study's own designs first")
@@ -51,6 +53,16 @@ def _budget(text: str) -> int:
     if value < 1:
         raise InputError(f"--budget {text!r}: expected a positive whole number of evaluations")
     return value
+
+
+def _names(text, option):
+    """A comma-separated list of distinct names, or None."""
+    if text is None:
+        return None
+    names = tuple(n.strip() for n in text.split(","))
+    if not all(names) or len(set(names)) != len(names):
+        raise InputError(f"{option} {text!r}: a comma-separated list of distinct names")
+    return names
 
 
 def _interrupt(signum, frame):
@@ -89,15 +101,15 @@ def run(args) -> int:
     if bool(args.study) == bool(args.example):
         raise InputError("give a study file or --example british-museum (one of them)")
     study, config = load_search_study(args.study, args.example)
-    objectives = tuple(o.strip() for o in args.objectives.split(",")) if args.objectives else None
-    if objectives is not None and (not all(objectives) or len(set(objectives)) != len(objectives)):
-        raise InputError(f"--objectives {args.objectives!r}: a comma-separated list of distinct names")
-    config = config.with_options(objectives=objectives, max_steps=args.max_steps, population=args.population,
-                                 seed_with_study=False if args.no_seed_designs else None)
+    objectives = _names(args.objectives, "--objectives")
+    alphabet = _names(args.alphabet, "--alphabet")
+    config = config.with_options(objectives=objectives, alphabet=alphabet, max_steps=args.max_steps,
+                                 population=args.population, seed_with_study=False if args.no_seed_designs else None)
     if config.max_steps < 1 or config.population < 2:
         raise InputError("--max-steps must be at least 1 and --population at least 2")
-    if objectives is not None:
-        config = config.with_options(path="--objectives")
+    if objectives is not None or alphabet is not None:
+        config = config.with_options(path="--objectives" if alphabet is None else "--alphabet" if objectives is None
+                                     else "--objectives/--alphabet")
     output = Path(args.output or f"out/{study.name}-search{'-quick' if args.quick else ''}")
     if output.exists() and not output.is_dir():
         raise InputError(f"-o {output}: exists and is not a folder")

@@ -58,7 +58,12 @@ class Plan:
 
     @property
     def study_name(self) -> str:
-        return f"{self.study.name}-{'-'.join(self.config.objectives)}-{self.sampler}-seed{self.seed}" + \
+        """The search's name in the storage: a run resumes the one with the same settings (the
+        genome's space, its alphabet and number of steps, is part of it)."""
+        import hashlib
+
+        space = hashlib.blake2b(f"{','.join(self.alphabet)}|{self.config.max_steps}".encode(), digest_size=3).hexdigest()
+        return f"{self.study.name}-{'-'.join(self.config.objectives)}-{self.sampler}-seed{self.seed}-{space}" + \
             ("-quick" if self.quick else "")
 
 
