@@ -5,7 +5,7 @@
     [search]
     alphabet = ["A", "B", ..., "K"]   # the rules a step may use (default: every rule of the study)
     max_steps = 6                     # steps in a genome (a step may be off)
-    objectives = ["S", "M2"]          # any of the study's metrics (C, S, L, L_relative, one mass
+    objectives = ["S", "M2"]          # any metric the study computes, by name (C, S, L, L_relative, one mass
                                       # per support condition), faces, poles, singularities
     population = 20                   # designs per generation (NSGA-II), per batch otherwise
     seed_with_study = true            # evaluate the study's own designs first (they count)
