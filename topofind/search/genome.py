@@ -87,21 +87,45 @@ def _apply_orbit(mesh, rule, groups) -> str:
             return "[" + "+".join(_label(rule, s) for s in firsts) + "]"
         except RuleRefused:
             pass  # one after the other, below
-    done, last = [], None
+    done, last, alias = [], None, {}
+
+    def now(k):  # a vertex's key after the collapses so far (a collapsed rung keeps one of its two)
+        while k in alias:
+            k = alias[k]
+        return k
+
     for group in groups:
         for site in group:
-            if site[0] not in mesh.vertex or site[1] not in mesh.vertex:
+            u, v = now(site[0]), now(site[1])
+            if u == v or u not in mesh.vertex or v not in mesh.vertex or not mesh.has_edge(u, v):
                 continue
+            rungs = _rungs(mesh, (u, v))
             try:
-                apply_rule(mesh, rule, site)
+                apply_rule(mesh, rule, (u, v))
             except RuleRefused as exc:
                 last = exc
                 continue
-            done.append(_label(rule, site))
+            for a, b in rungs:  # which of a collapsed rung's keys survived depends on the keys
+                if a not in mesh.vertex and b in mesh.vertex:
+                    alias[a] = b
+                elif b not in mesh.vertex and a in mesh.vertex:
+                    alias[b] = a
+            done.append(_label(rule, (u, v)))
             break
     if not done:
         raise last or RuleRefused(f"{rule.name}: no site of the orbit applies")
     return "-".join(done)
+
+
+def _rungs(mesh, edge) -> tuple:
+    """The rungs of the strip through ``edge`` (none if the strips cannot be read)."""
+    from topofind.engine.mesh import MeshError
+    from topofind.engine.strips import collect_strips
+
+    try:
+        return next((s.rungs for s in collect_strips(mesh) if frozenset(edge) in s.edges), ())
+    except MeshError:
+        return ()
 
 
 def decode(start, genome, library, memo=None) -> Decoded:

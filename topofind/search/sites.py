@@ -30,7 +30,7 @@ from __future__ import annotations
 import dataclasses
 
 from topofind.engine.canonical import canonical_form
-from topofind.engine.mesh import MeshError
+from topofind.engine.mesh import MeshError, QuadMesh
 from topofind.engine.strips import collect_strips
 from topofind.engine.symmetry import acts_on_strip, site_orbits
 
@@ -52,6 +52,18 @@ def _oriented_faces(mesh, rank) -> list:
     return sorted(out)
 
 
+def _in_key_order(mesh):
+    """The mesh rebuilt in key order: its canonical labelling then depends on the topology and
+    the keys alone, not on the order rewrites left the mesh's tables in (which differs between
+    processes: a labelling differing by a symmetry picks another, symmetric, first site)."""
+    try:
+        return QuadMesh.from_vertices_and_faces(
+            {k: mesh.xyz(k) for k in sorted(mesh.vertex)}, {f: list(mesh.face[f]) for f in sorted(mesh.face)},
+            poles=dict(mesh.face_pole), features=[k for k, a in mesh.vertex.items() if a.get("feature")])
+    except MeshError:
+        return mesh
+
+
 def oriented_form(mesh):
     """The mesh's canonical form, its ranks turned to one orientation.
 
@@ -63,7 +75,7 @@ def oriented_form(mesh):
     through an orientation-preserving isomorphism.
     """
     features = any(a.get("feature") for a in mesh.vertex.values())
-    form = canonical_form(mesh, features=features)
+    form = canonical_form(_in_key_order(mesh), features=features)
     mirror = next((g.vertex for g in form.generators if g.preserving is False), None)
     if mirror is None:
         return form
