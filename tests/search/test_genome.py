@@ -125,3 +125,14 @@ def test_a_decoded_sequence_replays_to_the_same_mesh_with_any_rule(genome):
     report = Runner(LIBRARY).run(replay, d.sequence) if d.sequence else None
     assert report is None or report.stop_reason == "completed", (d.sequence, report.message)
     assert replay.state() == d.mesh.state()
+
+
+def test_an_orbit_of_crossing_strips_collapses_alike_on_relabelled_copies():
+    # which key of a collapsed rung survives depends on the keys: the later strips of the orbit
+    # must be found through the survivors, not through the keys they had
+    start = topology_0()
+    for u in (0.1, 0.5, 0.9):
+        a = decode(start, [("J", u, "orbit")], LIBRARY)
+        for seed in range(40):
+            b = decode(relabelled(start, seed), [("J", u, "orbit")], LIBRARY)
+            assert b.sequence.count("J@") == a.sequence.count("J@") and is_isomorphic(a.mesh, b.mesh), (u, seed)
