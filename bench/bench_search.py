@@ -56,9 +56,11 @@ def baseline_run(study, objectives, folder, executor):
     return time.perf_counter() - t0, table1_points(out.records, objectives)
 
 
-def goal(objectives, budget, workers, seed, folder):
+def goal(objectives, budget, workers, seed, folder, max_steps=6, population=20, alphabet=None):
     study = british_museum_study()
-    config = SearchConfig(objectives=tuple(objectives))
+    config = SearchConfig(objectives=tuple(objectives), max_steps=max_steps, population=population,
+                          alphabet=tuple(alphabet) if alphabet else None)
+    load0 = os.getloadavg()[0]
     with open_executor("process", workers) as (executor, where):
         t_base, base = baseline_run(study, objectives, folder, executor)
         t0 = time.perf_counter()
@@ -68,11 +70,25 @@ def goal(objectives, budget, workers, seed, folder):
     front = [t["values"] for t in outcome.front_trials]
     hv_base, hv_front = hv_of(base, base), hv_of(front, base)
     new = [t for t in outcome.front_trials if t["origin"] == "search"]
-    print(f"({', '.join(objectives)}), {budget} evaluations, {where}, load average {os.getloadavg()[0]:.1f} at the end")
+    print(f"({', '.join(objectives)}), {budget} evaluations, alphabet {','.join(plan.alphabet)}, max_steps {max_steps}, "
+          f"population {population}, seed {seed}, "
+          f"{where}, load average {load0:.1f} at the start, {os.getloadavg()[0]:.1f} at the end")
     print(f"  the 16 Table 1 designs: hypervolume {hv_base:.4f} ({len(base)} with these objectives), explored in {t_base:.1f} s")
     print(f"  the search's front:     hypervolume {hv_front:.4f}, {len(front)} designs, {len(new)} isomorphic to none of the 16")
     print(f"  ratio {hv_front / hv_base:.3f} (goal >= 1.3); search {t_search:.0f} s = {t_search / 60:.1f} min (goal < 10), "
           f"{t_search / t_base:.1f} x the 16 designs' explore; stages {outcome.stages}")
+    searched = [t for t in outcome.trials if t["origin"] == "search"]
+    fates = {}
+    for t in searched:
+        kind = "duplicate" if t.get("duplicate_of") else "ok" if t["status"] == "ok" else \
+            "folded" if "folded" in t["status"] else "no step applied" if not t["sequence"] else "other violation"
+        fates[kind] = fates.get(kind, 0) + 1
+    print(f"  the {len(searched)} searched trials: {fates}")
+    ideal = np.min(np.asarray(base, float), axis=0)
+    ok = np.asarray([t["values"] for t in outcome.trials if t["values"] is not None and t["status"] == "ok"], float)
+    print(f"  ceiling: one design at the 16's best of every objective at once ({', '.join(f'{v:.4g}' for v in ideal)}) "
+          f"would give {hv_of([ideal], base) / hv_base:.3f} x; the trials' best per objective: "
+          + ", ".join(f"{o} {v:.4g}" for o, v in zip(objectives, ok.min(axis=0))))
     for t in outcome.front_trials:
         print(f"    {t['name']:>10} " + " ".join(f"{o}={v:.4g}" for o, v in zip(objectives, t["values"])) + f"  {t['sequence']}")
     return hv_front / hv_base
@@ -82,7 +98,7 @@ def goal(objectives, budget, workers, seed, folder):
 
 
 def run_pymoo(plan, folder, executor, population):
-    """pymoo's NSGA-II by ask and tell on the same genome (rule genes as numbers in [0, 1))."""
+    """pymoo's NSGA-II by ask and tell on the same genome (rule and scope genes as numbers in [0, 1))."""
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.core.problem import Problem
     from pymoo.core.termination import NoTermination
@@ -92,7 +108,7 @@ def run_pymoo(plan, folder, executor, population):
     from topofind.search.loop import _candidate
 
     k, alphabet = plan.config.max_steps, [OFF, *plan.alphabet]
-    problem = Problem(n_var=2 * k, n_obj=len(plan.config.objectives), n_ieq_constr=1, xl=0.0, xu=1.0 - 1e-9)
+    problem = Problem(n_var=3 * k, n_obj=len(plan.config.objectives), n_ieq_constr=1, xl=0.0, xu=1.0 - 1e-9)
     memo = SiteMemo()
     evaluator = Evaluator(plan.study, plan.config.objectives, folder, executor, quick=True, start=plan.start)
     seeds, x0 = [], []
@@ -100,10 +116,11 @@ def run_pymoo(plan, folder, executor, population):
         seeds.append(_candidate(plan, f"study-{name}", sequence, mesh, "study"))
         g = genome_of_sequence(plan.start, sequence, plan.library, k, memo)
         if g is not None:
-            x0.append([v for r, u in g for v in ((alphabet.index(r) + 0.5) / len(alphabet), u)])
+            x0.append([v for r, u, scope in g
+                       for v in ((alphabet.index(r) + 0.5) / len(alphabet), u, 0.75 if scope == "orbit" else 0.25)])
     trials = evaluator.evaluate(seeds)
     while len(x0) < population:
-        x0.append(np.random.default_rng(len(x0) + plan.seed).random(2 * k))
+        x0.append(np.random.default_rng(len(x0) + plan.seed).random(3 * k))
     algorithm = NSGA2(pop_size=population, sampling=np.array(x0[:population]))
     algorithm.setup(problem, termination=NoTermination(), seed=plan.seed, verbose=False)
     library_time = 0.0
@@ -115,7 +132,8 @@ def run_pymoo(plan, folder, executor, population):
         X = pop.get("X")[: plan.budget - len(trials)]
         cands = []
         for x in X:
-            genome = [(alphabet[min(int(x[2 * i] * len(alphabet)), len(alphabet) - 1)], float(x[2 * i + 1])) for i in range(k)]
+            genome = [(alphabet[min(int(x[3 * i] * len(alphabet)), len(alphabet) - 1)], float(x[3 * i + 1]),
+                       "orbit" if x[3 * i + 2] >= 0.5 else "site") for i in range(k)]
             d = decode(plan.start, genome, plan.library, memo)
             cands.append(_candidate(plan, f"p{n:04d}", d.sequence, d.mesh, "search", genome, d.steps))
             n += 1
@@ -162,13 +180,17 @@ def compare(budget, workers, seed, folder, population=10, objectives=("S", "M2")
 
 
 def _optuna_seconds(plan, population, trials=200):
-    """Optuna's own seconds per trial (ask + tell into SQLite) on this genome, objectives made up."""
+    """Optuna's own seconds per trial (ask + tell into the journal file, the search's default) on
+    this genome, objectives made up."""
     import optuna
 
     from topofind.search.samplers import genome_space, make_sampler
 
     with tempfile.TemporaryDirectory() as tmp:
-        s = optuna.create_study(storage=f"sqlite:///{tmp}/x.db", directions=["minimize"] * len(plan.config.objectives))
+        from topofind.search.samplers import journal_storage
+
+        s = optuna.create_study(storage=journal_storage(f"{tmp}/x.journal"),
+                                directions=["minimize"] * len(plan.config.objectives))
         space = genome_space(plan.alphabet, plan.config.max_steps)
         rng = np.random.default_rng(0)
         t0 = time.perf_counter()
@@ -187,6 +209,9 @@ def main(argv=None) -> int:
     p.add_argument("--budget", type=int, default=200)
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--max-steps", type=int, default=6)
+    p.add_argument("--population", type=int, default=20)
+    p.add_argument("--alphabet", help="the rules a step may use, A,B,... (default: every rule of the study)")
     p.add_argument("--compare", action="store_true")
     p.add_argument("-o", "--output", help="keep the run's folder here (default: a temporary folder)")
     args = p.parse_args(argv)
@@ -195,7 +220,8 @@ def main(argv=None) -> int:
         if args.compare:
             compare(args.budget, args.workers, args.seed, folder, objectives=tuple(args.objectives.split(",")))
         else:
-            goal(args.objectives.split(","), args.budget, args.workers, args.seed, folder)
+            goal(args.objectives.split(","), args.budget, args.workers, args.seed, folder, args.max_steps, args.population,
+                 args.alphabet.split(",") if args.alphabet else None)
     finally:
         if not args.output:
             shutil.rmtree(folder, ignore_errors=True)

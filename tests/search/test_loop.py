@@ -36,7 +36,8 @@ def test_a_resumed_search_gives_the_front_of_an_uninterrupted_one(tmp_path):
     calls = []
 
     def stop_in_the_third_batch(sub):
-        calls.append(len(sub.designs))
+        if not sub.conditions:  # each batch's geometry comes first, then its sizing
+            calls.append(len(sub.designs))
         if len(calls) == 3:
             raise KeyboardInterrupt
         records = explore(sub, tmp_path / "cut", SerialExecutor(), quick=True, report=False).records
@@ -52,7 +53,7 @@ def test_a_resumed_search_gives_the_front_of_an_uninterrupted_one(tmp_path):
 
 def test_front_toml_re_evaluated_by_explore_gives_the_same_objectives(tmp_path):
     outcome = search(plan_for(tmp_path, budget=6), tmp_path / "s", SerialExecutor())
-    for name in ("front.csv", "trials.csv", "front.toml", "report.html", "search.db"):
+    for name in ("front.csv", "trials.csv", "front.toml", "report.html", "search.journal"):
         assert (tmp_path / "s" / name).is_file()
     assert all((tmp_path / "s" / "designs" / t["name"] / "design.json").is_file() for t in outcome.front_trials)
     study = load_study(tmp_path / "s" / "front.toml")
@@ -111,3 +112,13 @@ def test_a_dask_cluster_finds_the_front_of_the_serial_run(tmp_path):
     assert out["dask"] and [s for s, _ in out["dask"]] == [s for s, _ in out["serial"]]
     for (_, a), (_, b) in zip(out["dask"], out["serial"]):
         assert a == pytest.approx(b, rel=1e-12)
+
+
+def test_an_rdb_storage_url_holds_the_trials_and_resumes(tmp_path):
+    url = f"sqlite:///{tmp_path / 'shared.db'}"
+    study = write_study(tmp_path)
+    first = search(prepare(study, CONFIG, seed=3, budget=4, quick=True, storage=url), tmp_path / "s", SerialExecutor())
+    assert (tmp_path / "shared.db").is_file() and not (tmp_path / "s" / "search.journal").exists()
+    again = search(prepare(study, CONFIG, seed=3, budget=5, quick=True, storage=url), tmp_path / "s", SerialExecutor())
+    assert again.resumed == 4 and len(again.trials) == 5
+    assert [t["sequence"] for t in again.trials[:4]] == [t["sequence"] for t in first.trials]
