@@ -34,7 +34,7 @@ def test_a_small_search_writes_its_outputs_and_resumes(tmp_path, capsys):
 @pytest.mark.parametrize("extra, table, message", [
     (["--objectives", "S,Q"], SEARCH, "objective 'Q' is not computed by the study"),
     (["--objectives", "M2"], SEARCH, "objective 'M2' is not computed by the study"),  # the study has M1 and M3
-    (["--objectives", "two_colourable"], SEARCH, "does not compute it yet"),
+    (["--objectives", "two_colourable"], SEARCH, "objective 'two_colourable' is not computed by the study"),
     ([], SEARCH.replace('["G", "J"]', '["G", "Z"]'), "alphabet: unknown rule 'Z'"),
     (["--alphabet", "G,Z"], SEARCH, "--alphabet: .*unknown rule 'Z'"),
     (["--alphabet", "G,G"], SEARCH, "--alphabet 'G,G': a comma-separated list of distinct names"),

@@ -27,7 +27,7 @@ def test_every_key():
     ('[search]\npopulation = 1\n', r"s.toml:5: \[search\] population must be at least 2"),
     ('[search]\n[search.constraints]\nmax_face = 3\n', r"s.toml:6: \[search.constraints\] has an unknown key 'max_face'"),
     ('[search]\n[search.constraints]\nmax_faces = 0\n', r"s.toml:6: .*max_faces must be at least 1"),
-    ('[search]\n[search.constraints]\ntwo_colourable = true\n', r"s.toml:6: .*does not compute two-colourability yet"),
+    ('[search]\n[search.constraints]\ntwo_colourable = 1\n', r"s.toml:6: .*two_colourable = 1 has the wrong type"),
 ])
 def test_bad_keys_name_the_file_and_line(table, message):
     with pytest.raises(InputError, match=message):

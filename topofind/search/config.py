@@ -6,12 +6,14 @@
     alphabet = ["A", "B", ..., "K"]   # the rules a step may use (default: every rule of the study)
     max_steps = 6                     # steps in a genome (a step may be off)
     objectives = ["S", "M2"]          # any metric the study computes, by name (C, S, L, L_relative, one mass
-                                      # per support condition), faces, poles, singularities
+                                      # per support condition, two_colourable and strips_to_delete when its
+                                      # [metrics] topology asks for them), faces, poles, singularities
     population = 20                   # designs per generation (NSGA-II), per batch otherwise
     seed_with_study = true            # evaluate the study's own designs first (they count)
     [search.constraints]
     max_faces = 80                    # coarse faces; larger designs are refused before any stage
-    # two_colourable = true           # refused until the metric exists
+    two_colourable = true             # strips two-colourable (continuous beam families), checked on
+                                      # the coarse mesh before any stage
 
 The table is read here from the raw TOML (the study's own parser does not know it), with the
 file and line of each bad key. Command-line options override it.
@@ -35,15 +37,13 @@ from dataclasses import dataclass, replace
 
 from topofind.errors import InputError
 
-__all__ = ["SearchConfig", "parse_search_table", "strip_search_table", "COUNT_OBJECTIVES", "PENDING_OBJECTIVES"]
+__all__ = ["SearchConfig", "parse_search_table", "strip_search_table", "COUNT_OBJECTIVES"]
 
 SCHEMA = {"alphabet": list, "max_steps": int, "objectives": list, "population": int, "seed_with_study": bool,
           "constraints": dict}
 CONSTRAINTS = {"max_faces": int, "two_colourable": bool}
 #: objectives counted on the coarse mesh (cheap: known before any stage runs)
 COUNT_OBJECTIVES = ("faces", "poles", "singularities")
-#: objectives the issue names that topofind does not compute yet
-PENDING_OBJECTIVES = ("two_colourable",)
 MAX_STEPS = 20
 
 
@@ -138,7 +138,5 @@ def parse_search_table(text: str, source: str = "<study>") -> SearchConfig:
             raise err(table, key, f"[search.constraints] {key} = {value!r} has the wrong type")
         if key == "max_faces" and value < 1:
             raise err(table, key, f"[search.constraints] max_faces must be at least 1, got {value}")
-        if key == "two_colourable":
-            raise err(table, key, "[search.constraints] two_colourable: topofind does not compute two-colourability yet")
         values[key] = value
     return SearchConfig(path=source, **values)

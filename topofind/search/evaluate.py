@@ -5,9 +5,10 @@ and support conditions; only the conditions an objective needs are sized), run b
 `topofind.exploration.run.explore` into the search's folder: the same stage tasks, the same
 content-hash cache in ``DIR/.cache``, the same ``designs/NAME/`` folders. Before any stage runs:
 
-* a candidate isomorphic to a design already evaluated takes its results (certificate cache:
-  WL hash, then VF2++);
-* a candidate over ``max_faces`` is a constraint violation, with no stage run.
+* a candidate isomorphic to a design already evaluated takes its results (the certificate
+  cache: exact certificates, so a hit needs no isomorphism test);
+* a candidate over ``max_faces``, or whose strips are not two-colourable when the constraint
+  ``two_colourable = true`` asks for it, is a constraint violation, with no stage run.
 
 Invalid geometry is a violation, never a good score: a refused geometry stage (a failed
 relaxation), folded faces, and a sizing that is a mechanism or infeasible for an objective's
@@ -23,10 +24,9 @@ import dataclasses
 import time
 from pathlib import Path
 
-import networkx as nx
-
-from topofind.engine.isomorphism import incidence_graph
+from topofind.engine.colouring import strip_two_colouring
 from topofind.exploration.study import Design
+from topofind.metrics.topology import HIGHER_IS_BETTER
 
 __all__ = ["Evaluator", "objective_conditions"]
 
@@ -44,9 +44,11 @@ class Evaluator:
     pipeline function when it lands.
     """
 
-    def __init__(self, study, objectives, output, executor, *, quick=True, max_faces=None, run_study=None, start=None):
+    def __init__(self, study, objectives, output, executor, *, quick=True, max_faces=None, two_colourable=None,
+                 run_study=None, start=None):
         self.study, self.objectives, self.output = study, tuple(objectives), output
         self.max_faces = max_faces
+        self.two_colourable = two_colourable
         self.sub = dataclasses.replace(study, conditions=objective_conditions(study, objectives))
         if start is not None:
             # the start topology built once (the decomposition takes seconds), read back by every
@@ -59,7 +61,7 @@ class Evaluator:
         self.quick = quick
         self.executor = executor
         self.run_study = run_study or self._explore
-        self.known: dict[str, list] = {}  # certificate -> [(graph, record)]
+        self.known: dict[str, dict] = {}  # certificate -> the record of its first evaluation
         self.stages = {"computed": 0, "cached": 0, "screened": 0}
         self.seconds: dict[str, float] = {}  # stage kind -> the stages' own seconds, summed
 
@@ -74,14 +76,11 @@ class Evaluator:
     def remember(self, mesh, record) -> None:
         """Add an evaluated design to the certificate cache."""
         if record.get("duplicate_of") is None and record["certificate"]:
-            self.known.setdefault(record["certificate"], []).append((incidence_graph(mesh), record))
+            self.known.setdefault(record["certificate"], record)
 
     def lookup(self, mesh, certificate):
-        g = incidence_graph(mesh)
-        for other, rec in self.known.get(certificate, ()):
-            if nx.vf2pp_is_isomorphic(other, g, node_label="label"):
-                return rec
-        return None
+        """The record of an evaluated design isomorphic to ``mesh``, or None."""
+        return self.known.get(certificate)
 
     def evaluate(self, candidates) -> list[dict]:
         """Records of ``candidates`` (dicts with name, sequence, mesh, certificate, counts and
@@ -98,6 +97,8 @@ class Evaluator:
             elif self.max_faces is not None and cand["counts"]["faces"] > self.max_faces:
                 rec.update(status=f"violates: {cand['counts']['faces']} coarse faces > max_faces {self.max_faces}",
                            violation=float(cand["counts"]["faces"] - self.max_faces), metrics={})
+            elif self.two_colourable and strip_two_colouring(cand["mesh"]) is None:
+                rec.update(status="violates: the strips are not two-colourable", violation=1.0, metrics={})
             else:
                 run.append(rec)
             out.append((cand, rec))
@@ -157,7 +158,9 @@ class Evaluator:
         if why is not None:
             rec.update(status=why, violation=1.0)
             return
-        rec.update(status="ok", values=[float(metrics[o]) for o in self.objectives])
+        # the sampler minimises: a metric that is better higher (two_colourable) enters negated
+        rec.update(status="ok", values=[-float(metrics[o]) if o in HIGHER_IS_BETTER else float(metrics[o])
+                                        for o in self.objectives])
 
 
 def _geometry_violation(explored: dict) -> str | None:

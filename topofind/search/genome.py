@@ -32,7 +32,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from topofind.engine.apply import apply_batch, apply_rule
-from topofind.engine.isomorphism import canonical_hash
+from topofind.engine.canonical import certificate
 from topofind.engine.symmetry import acts_on_strip
 from topofind.engine.topology import is_singular
 from topofind.errors import RuleRefused
@@ -53,7 +53,8 @@ def gene(g) -> tuple:
 @dataclass
 class Decoded:
     """A decoded genome: the sequence with sites of its applied steps, every step's fate, the
-    coarse mesh and its certificate (isomorphism-invariant hash)."""
+    coarse mesh and its certificate (`topofind.engine.canonical.certificate`: equal exactly when
+    two designs are the same topology)."""
 
     sequence: str
     steps: list = field(default_factory=list)
@@ -155,7 +156,7 @@ def decode(start, genome, library, memo=None) -> Decoded:
             steps.append({**step, "status": f"skipped: {str(exc).splitlines()[0]}"})
             continue
         steps.append({**step, "status": "applied", "applied": applied[-1]})
-    return Decoded("-".join(applied), steps, mesh, canonical_hash(mesh))
+    return Decoded("-".join(applied), steps, mesh, certificate(mesh))
 
 
 def _orbit_of(memo, mesh, rule, site):

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from topofind.errors import InputError
 
-from .config import COUNT_OBJECTIVES, PENDING_OBJECTIVES
+from .config import COUNT_OBJECTIVES
 from .evaluate import Evaluator
 from .genome import SiteMemo, decode, genome_of_sequence
 from .pareto import hypervolume, non_dominated, normaliser
@@ -78,8 +78,6 @@ def prepare(study, config, *, sampler="nsga2", seed=0, budget=200, quick=True, s
         raise InputError(f"--budget must be a positive number of evaluations, got {budget!r}")
     known = study_objectives(study)
     for o in config.objectives:
-        if o in PENDING_OBJECTIVES and o not in known:
-            raise InputError(f"{config.path}: objective {o!r}: topofind does not compute it yet")
         if o not in known:
             raise InputError(f"{config.path}: objective {o!r} is not computed by the study "
                              f"(known: {', '.join(known)})")
@@ -216,7 +214,8 @@ def search(plan: Plan, output, executor, *, progress=None, run_study=None) -> Se
     space = genome_space(plan.alphabet, config.max_steps)
     memo = SiteMemo()
     evaluator = Evaluator(plan.study, config.objectives, folder, executor, quick=plan.quick,
-                          max_faces=config.max_faces, run_study=run_study, start=plan.start)
+                          max_faces=config.max_faces, two_colourable=config.two_colourable,
+                          run_study=run_study, start=plan.start)
     trials = _restore(plan, evaluator, ostudy, memo)
     resumed = len(trials)
 
