@@ -89,7 +89,7 @@ def darts(mesh: QuadMesh, features: bool = False) -> Darts | None:
     cycles = list(faces.values())
     lengths = np.fromiter(map(len, cycles), dtype=np.int64, count=len(cycles))
     flat = np.fromiter(itertools.chain.from_iterable(cycles), dtype=np.int64, count=int(lengths.sum()))
-    keys, src = np.unique(flat, return_inverse=True)
+    keys, src = _ranks(flat)
     nv = len(keys)
     if nv != len(mesh.halfedge):
         return None  # a vertex on no face
@@ -152,6 +152,18 @@ def mirror(d: Darts) -> Darts:
     return Darts(origin, previous, d.twin, colour + 16 * flags, d.vertices)
 
 
+def _ranks(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``np.unique(values, return_inverse=True)`` for non-negative integers; by a table instead of
+    a sort when their range is small (vertex keys, refinement classes: the common case)."""
+    top = int(values.max()) + 1 if len(values) else 0
+    if top > 8 * len(values) + 64:
+        return np.unique(values, return_inverse=True)
+    present = np.zeros(top, dtype=bool)
+    present[values] = True
+    rank = np.cumsum(present) - 1
+    return np.flatnonzero(present), rank[values]
+
+
 def refine(d: Darts, rounds: int = 8) -> np.ndarray:
     """Colour classes of the darts after up to ``rounds`` rounds of refinement by next and twin.
 
@@ -160,14 +172,14 @@ def refine(d: Darts, rounds: int = 8) -> np.ndarray:
     Stops early once a round splits no class, or when two rounds in a row leave the smallest class
     as large as it was: it is the start class, and more rounds cost more than they save.
     """
-    _, c = np.unique(d.colour, return_inverse=True)
+    _, c = _ranks(d.colour)
     classes = int(c.max()) + 1
     smallest, steady = len(c), 0
     for _ in range(rounds):
         k = classes
         if k ** 3 < 2 ** 62:
             key = (c * k + c[d.next]) * k + c[d.twin]
-            _, c2 = np.unique(key, return_inverse=True)
+            _, c2 = _ranks(key)
         else:  # pragma: no cover - beyond 2 million classes
             _, c2 = np.unique(np.stack([c, c[d.next], c[d.twin]], axis=1), axis=0, return_inverse=True)
         c2 = c2.ravel()
