@@ -41,26 +41,20 @@ def load() -> str:
     return f"load average {a:.1f} {b:.1f} {c:.1f} on {os.cpu_count()} cores"
 
 
-def per_call(f, seconds=0.5, least=3) -> float:
-    """Median seconds per call of f() over about ``seconds`` (at least ``least`` calls)."""
+def per_call(f, seconds=0.5, least=3, clock=time.perf_counter) -> float:
+    """Median seconds per call of f() over about ``seconds`` (at least ``least`` calls), by ``clock``."""
     times = []
     t_end = time.perf_counter() + seconds
     while len(times) < least or time.perf_counter() < t_end:
-        t0 = time.perf_counter()
+        t0 = clock()
         f()
-        times.append(time.perf_counter() - t0)
+        times.append(clock() - t0)
     return statistics.median(times)
 
 
-def cpu_per_call(f, least=3, seconds=0.3) -> float:
+def cpu_per_call(f) -> float:
     """Median CPU seconds per call (process time: what a shared machine's load does not add)."""
-    times = []
-    t_end = time.perf_counter() + seconds
-    while len(times) < least or time.perf_counter() < t_end:
-        t0 = time.process_time()
-        f()
-        times.append(time.process_time() - t0)
-    return statistics.median(times)
+    return per_call(f, 0.3, 3, clock=time.process_time)
 
 
 def small_meshes():

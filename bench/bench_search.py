@@ -180,27 +180,13 @@ def compare(budget, workers, seed, folder, population=10, objectives=("S", "M2")
 
 
 def _optuna_seconds(plan, population, trials=200):
-    """Optuna's own seconds per trial (ask + tell into the journal file, the search's default) on
-    this genome, objectives made up."""
-    import optuna
+    """Optuna's own seconds per trial (ask + tell into the journal file, the search's default)."""
+    from profile_search import optuna_seconds  # bench/ is the script's folder
 
-    from topofind.search.samplers import genome_space, make_sampler
+    from topofind.search.samplers import journal_storage
 
     with tempfile.TemporaryDirectory() as tmp:
-        from topofind.search.samplers import journal_storage
-
-        s = optuna.create_study(storage=journal_storage(f"{tmp}/x.journal"),
-                                directions=["minimize"] * len(plan.config.objectives))
-        space = genome_space(plan.alphabet, plan.config.max_steps)
-        rng = np.random.default_rng(0)
-        t0 = time.perf_counter()
-        for i in range(0, trials, population):
-            s.sampler = make_sampler("nsga2", i, population)
-            asked = [s.ask(space) for _ in range(population)]
-            for t in asked:
-                t.set_constraint("violation", 0.0)
-                s.tell(t, list(rng.random(len(plan.config.objectives))))
-        return (time.perf_counter() - t0) / trials
+        return optuna_seconds(plan, journal_storage(f"{tmp}/x.journal"), trials, population)
 
 
 def main(argv=None) -> int:

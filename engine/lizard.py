@@ -242,29 +242,11 @@ def lizard_sites(mesh: QuadMesh, form=None) -> list[tuple[int, int]]:
     6
     """
     from .canonical import canonical_form
-    from .symmetry import preserving_generators
+    from .symmetry import orbits
 
     sites = sorted((u, v) for u in mesh.halfedge for v in mesh.halfedge[u])
     if not sites:
         return []
     if form is None:
         form = canonical_form(mesh, features=any(a.get("feature") for a in mesh.vertex.values()))
-    parent = {s: s for s in sites}
-
-    def find(x):
-        while parent[x] != x:
-            parent[x] = parent[parent[x]]
-            x = parent[x]
-        return x
-
-    for g in preserving_generators(form) or ():
-        for s in sites:
-            a, b = find(s), find((g[s[0]], g[s[1]]))
-            if a != b:
-                parent[max(a, b)] = min(a, b)
-    rank = form.rank
-    classes: dict = {}
-    for s in sites:
-        classes.setdefault(find(s), []).append(s)
-    reps = [min(c, key=lambda s: (rank[s[0]], rank[s[1]])) for c in classes.values()]
-    return sorted(reps, key=lambda s: (rank[s[0]], rank[s[1]]))
+    return [c[0] for c in orbits(sites, form)]

@@ -30,7 +30,7 @@ from .mesh import MeshError, QuadMesh
 from .rewrite import CompiledRule
 from .strips import collect_strips
 
-__all__ = ["site_classes", "site_orbits", "preserving_generators", "acts_on_strip"]
+__all__ = ["site_classes", "site_orbits", "orbits", "preserving_generators", "acts_on_strip"]
 
 Site = tuple[int, int]
 
@@ -108,10 +108,17 @@ def site_orbits(mesh: QuadMesh, rule: CompiledRule, form: Canonical | None = Non
     if form is None:
         form = canonical_form(mesh, features=features)
     strip_of = _strip_index(mesh) if acts_on_strip(rule) else None
+    return orbits(sites, form, key=(lambda site: strip_of.get(frozenset(site))) if strip_of is not None else None)
 
-    def key(site):
-        return strip_of[frozenset(site)] if strip_of is not None else site
 
+def orbits(sites: list[Site], form: Canonical, key=None) -> list[list[Site]]:
+    """Sites (half-edges) in classes under the orientation-preserving automorphisms of ``form``.
+
+    ``key`` puts sites of one key into one class (the strip through a site, for strip rules);
+    a site whose image has no key (None), or is not among the sites, is not merged. Each class is
+    sorted by canonical rank, and the classes by their first site.
+    """
+    key = key or (lambda site: site)
     parent = {}
     for s in sites:
         parent.setdefault(key(s), key(s))
@@ -124,7 +131,7 @@ def site_orbits(mesh: QuadMesh, rule: CompiledRule, form: Canonical | None = Non
 
     for g in preserving_generators(form) or ():
         for s in sites:
-            image = key((g[s[0]], g[s[1]])) if strip_of is None or frozenset((g[s[0]], g[s[1]])) in strip_of else None
+            image = key((g[s[0]], g[s[1]]))
             if image in parent:
                 a, b = find(key(s)), find(image)
                 if a != b:
