@@ -73,13 +73,13 @@ class Evaluator:
         self.stages["cached"] += out.cached
         return [_flat(r, sub_study.conditions) for r in out.records]
 
-    def remember(self, mesh, record) -> None:
+    def remember(self, record) -> None:
         """Add an evaluated design to the certificate cache."""
         if record.get("duplicate_of") is None and record["certificate"]:
             self.known.setdefault(record["certificate"], record)
 
-    def lookup(self, mesh, certificate):
-        """The record of an evaluated design isomorphic to ``mesh``, or None."""
+    def lookup(self, certificate):
+        """The record of an evaluated design with this certificate (the same topology), or None."""
         return self.known.get(certificate)
 
     def evaluate(self, candidates) -> list[dict]:
@@ -90,7 +90,7 @@ class Evaluator:
         for cand in candidates:
             rec = {k: v for k, v in cand.items() if k != "mesh"}
             rec.update(duplicate_of=None, violation=0.0, values=None)
-            hit = self.lookup(cand["mesh"], cand["certificate"])
+            hit = self.lookup(cand["certificate"])
             if hit is not None:  # certificate cache: nothing runs
                 rec.update(status=hit["status"], values=hit["values"], violation=hit["violation"],
                            metrics=hit["metrics"], duplicate_of=hit["name"])
@@ -109,7 +109,7 @@ class Evaluator:
         for cand, rec in out:
             rec.setdefault("seconds", round(seconds, 3))
             if id(rec) in ran:
-                self.remember(cand["mesh"], rec)
+                self.remember(rec)
         return [rec for _, rec in out]
 
     def _run(self, run: list[dict]) -> None:

@@ -162,10 +162,7 @@ def _candidate(plan, name, sequence, mesh, origin, genome=None, steps=None) -> d
 def _restore(plan, evaluator, ostudy, memo) -> list[dict]:
     """The trials already in the storage (a resumed run), in evaluation order; the certificate
     cache learns them again."""
-    from topofind.engine.runner import Runner
-
     optuna = require_optuna()
-    runner = Runner(plan.library)
     done = []
     for t in ostudy.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)):
         rec = t.user_attrs.get("record")
@@ -175,12 +172,9 @@ def _restore(plan, evaluator, ostudy, memo) -> list[dict]:
     for rec in ostudy.user_attrs.get("extra_records", []):
         done.append(rec)
     done.sort(key=lambda r: r["order"])
-    for rec in done:
+    for rec in done:  # a resumed record keeps its certificate: the cache needs no replay
         if rec.get("duplicate_of") is None:
-            mesh = plan.start.copy()
-            if rec["sequence"]:
-                runner.run(mesh, rec["sequence"])
-            evaluator.remember(mesh, rec)
+            evaluator.remember(rec)
     return done
 
 
