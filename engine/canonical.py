@@ -66,55 +66,85 @@ class ColouredGraph:
     """The incidence graph as nauty wants it: nodes 0..n-1, colour classes in a fixed order."""
 
     n: int
-    edges: list[tuple[int, int]]
+    adjacency: dict[int, list[int]]  # node -> neighbours; nauty's rows (a vertex's lists each edge both ways)
     classes: list[tuple[str, list[int]]]  # (colour name, its nodes), fixed order, non-empty only
     vertices: list[int]  # node i < len(vertices) is vertex vertices[i]
     faces: list[int]  # node len(vertices) + j is face faces[j]
 
+    @property
+    def edges(self) -> list[tuple[int, int]]:
+        """Every edge once."""
+        nv = len(self.vertices)
+        return [(a, b) for a, row in self.adjacency.items() for b in row if a >= nv or a < b]
 
-def coloured_graph(mesh: QuadMesh, features: bool = False) -> ColouredGraph:
-    """The coloured incidence graph of the mesh (``features=True`` also colours feature vertices)."""
+
+def coloured_graph(mesh: QuadMesh, features: bool = False, keys_as_nodes: bool = False) -> ColouredGraph:
+    """The coloured incidence graph of the mesh (``features=True`` also colours feature vertices).
+
+    ``keys_as_nodes``: when the vertex keys are 0..n-1, number each vertex node by its key and
+    let the face rows be the mesh's own cycles (read only). A certificate does not depend on the
+    numbering; the ranks of symmetric vertices would, so `canonical_form` keeps the key order of
+    the mesh when it computes them.
+    """
     he = mesh.halfedge
-    vertices = list(he)
-    faces = list(mesh.face)
-    index = {v: i for i, v in enumerate(vertices)}
-    nv = len(vertices)
-    boundary = set()
-    edges = []
-    append = edges.append
-    for u, nbrs in he.items():
-        iu = index[u]
-        for w, f in nbrs.items():
-            if f is None:
-                boundary.add(u)
-                boundary.add(w)
-            if u < w:
-                append((iu, index[w]))
+    nv = len(he)
     poles = mesh._pole_faces
-    colours: dict[str, list[int]] = {}
-    for i, v in enumerate(vertices):
-        name = "vp" if v in poles else ("vb" if v in boundary else "vi")
-        if features and mesh.vertex[v].get("feature"):
-            name += "*"
-        colours.setdefault(name, []).append(i)
+    # enumeration builds a graph per attempt: the rows as pynauty reads them, built by C-level
+    # loops (a vertex's row lists each edge both ways: nauty sets the same bit twice)
+    if keys_as_nodes and mesh._next_vertex == nv:
+        vertices = list(range(nv))
+        node_of = None
+        adjacency = {u: list(nbrs) for u, nbrs in he.items()}
+        # an outgoing boundary side tells a boundary vertex (see topology.singularity_census)
+        boundary = [u for u, nbrs in he.items() if None in nbrs.values()]
+        pole_nodes = set(poles)
+    else:
+        vertices = list(he)
+        node_of = dict(zip(vertices, range(nv))).__getitem__
+        adjacency = dict(zip(range(nv), [list(map(node_of, nbrs)) for nbrs in he.values()]))
+        boundary = [i for i, nbrs in enumerate(he.values()) if None in nbrs.values()]
+        pole_nodes = set(map(node_of, poles))
+    on_boundary = set(boundary)
+    if features:
+        colours: dict[str, list[int]] = {}
+        for i, v in enumerate(vertices):
+            name = "vp" if i in pole_nodes else ("vb" if i in on_boundary else "vi")
+            if mesh.vertex[v].get("feature"):
+                name += "*"
+            colours.setdefault(name, []).append(i)
+    else:
+        colours = {
+            "vp": sorted(pole_nodes),
+            "vb": [i for i in boundary if i not in pole_nodes],
+            "vi": [i for i in range(nv) if i not in on_boundary and i not in pole_nodes],
+        }
+    faces = list(mesh.face)
     n = nv + len(faces)
     face_pole = mesh.face_pole
-    face = mesh.face
-    for j, f in enumerate(faces):
-        node = nv + j
-        cycle = face[f]
-        pole = face_pole.get(f)
-        colours.setdefault("fp" if pole is not None else _SIDES.get(len(cycle)) or f"f{len(cycle)}", []).append(node)
-        for x in cycle:
-            if x == pole:  # the pole side of a pseudo-quad, told apart by a marker node
-                append((node, n))
-                append((n, index[x]))
-                colours.setdefault("pm", []).append(n)
-                n += 1
+    quads = colours.setdefault("f4", [])
+    node = nv
+    for f, cycle in mesh.face.items():
+        pole = face_pole.get(f) if face_pole else None
+        if pole is None:
+            adjacency[node] = cycle if node_of is None else list(map(node_of, cycle))
+            if len(cycle) == 4:
+                quads.append(node)
             else:
-                append((node, index[x]))
-    classes = [(name, colours[name]) for name in sorted(colours, key=_colour_order)]
-    return ColouredGraph(n, edges, classes, vertices, faces)
+                k = len(cycle)
+                colours.setdefault(_SIDES.get(k) or f"f{k}", []).append(node)
+        else:  # the pole side of a pseudo-quad, told apart by a marker node
+            if node_of is None:
+                adjacency[node] = [x if x != pole else n for x in cycle]
+                adjacency[n] = [pole]
+            else:
+                adjacency[node] = [node_of(x) if x != pole else n for x in cycle]
+                adjacency[n] = [node_of(pole)]
+            colours.setdefault("fp", []).append(node)
+            colours.setdefault("pm", []).append(n)
+            n += 1
+        node += 1
+    classes = [(name, colours[name]) for name in sorted(colours, key=_colour_order) if colours[name]]
+    return ColouredGraph(n, adjacency, classes, vertices, faces)
 
 
 _SIDES = {3: "f3", 4: "f4"}
@@ -132,12 +162,7 @@ def _nauty(graph: ColouredGraph, want_group: bool):
     import pynauty
     from pynauty import nautywrap
 
-    adjacency: dict[int, list[int]] = {}
-    for a, b in graph.edges:
-        if a in adjacency:
-            adjacency[a].append(b)
-        else:
-            adjacency[a] = [b]
+    adjacency = graph.adjacency
     # pynauty.Graph's constructor re-checks every vertex in Python; the graph is valid by
     # construction, so fill in what the C wrapper reads and skip that
     g = object.__new__(pynauty.Graph)
@@ -237,7 +262,7 @@ def canonical_form(mesh: QuadMesh, group: bool = True, backend: str | None = Non
         if form is not None:
             return form
         backend = "bliss" if _available("igraph") else _graph_backend(0)  # bliss is the faster on large graphs
-    graph = coloured_graph(mesh, features=features)
+    graph = coloured_graph(mesh, features=features, keys_as_nodes=not group)
     cert, gens, order, labels = _BACKEND_FUNCTIONS[backend](graph, group)
     digest = hashlib.sha256(backend.encode() + b"|" + _header(graph) + b"|" + cert).hexdigest()
     vertices = graph.vertices

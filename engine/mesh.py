@@ -125,12 +125,13 @@ class QuadMesh:
     def copy(self) -> "QuadMesh":
         """A deep copy (no journal)."""
         other = QuadMesh()
-        other.vertex = {k: dict(a) for k, a in self.vertex.items()}
-        other.face = {k: list(c) for k, c in self.face.items()}
-        other.face_pole = dict(self.face_pole)
-        other.halfedge = {u: dict(nbrs) for u, nbrs in self.halfedge.items()}
-        other.hanging = {f: set(h) for f, h in self.hanging.items()}
-        other.attributes = dict(self.attributes)
+        # the methods' copies, not the constructors: enumeration copies a mesh per attempt
+        other.vertex = {k: a.copy() for k, a in self.vertex.items()}
+        other.face = {k: c.copy() for k, c in self.face.items()}
+        other.face_pole = self.face_pole.copy()
+        other.halfedge = {u: nbrs.copy() for u, nbrs in self.halfedge.items()}
+        other.hanging = {f: set(h) for f, h in self.hanging.items()} if self.hanging else {}
+        other.attributes = self.attributes.copy()
         other._next_vertex = self._next_vertex
         other._next_face = self._next_face
         other._n_edges = self._n_edges
@@ -243,17 +244,21 @@ class QuadMesh:
             raise MeshError(f"vertex {key} already exists")
         elif key < 0:
             raise MeshError(f"vertex key {key} is negative")
-        xyz = tuple(float(c) for c in xyz)
-        if len(xyz) == 2:
-            xyz = (xyz[0], xyz[1], 0.0)
-        if len(xyz) != 3:
-            raise MeshError(f"vertex {key}: expected 2 or 3 coordinates, got {len(xyz)}")
+        n = len(xyz)
+        if n == 3:
+            xyz = (float(xyz[0]), float(xyz[1]), float(xyz[2]))
+        elif n == 2:
+            xyz = (float(xyz[0]), float(xyz[1]), 0.0)
+        else:
+            raise MeshError(f"vertex {key}: expected 2 or 3 coordinates, got {n}")
         prev_next = self._next_vertex
         attr[XYZ] = xyz
         self.vertex[key] = attr
         self.halfedge[key] = {}
-        self._next_vertex = max(self._next_vertex, key + 1)
-        self._log(("add_vertex", key, prev_next))
+        if key >= prev_next:
+            self._next_vertex = key + 1
+        if self._journal is not None:
+            self._journal.append(("add_vertex", key, prev_next))
         return key
 
     def delete_vertex(self, key: int) -> None:
@@ -289,36 +294,44 @@ class QuadMesh:
             raise MeshError(f"face {key}: a face needs at least 3 vertices, got {cycle}")
         if len(set(cycle)) != n:
             raise MeshError(f"face {key}: repeated vertex in {cycle}")
-        for v in cycle:
-            if v not in self.vertex:
-                raise MeshError(f"face {key}: unknown vertex {v}")
         if pole is not None and pole not in cycle:
             raise MeshError(f"face {key}: pole {pole} is not a vertex of {cycle}")
-        he = self.halfedge
+        outs = list(map(self.halfedge.get, cycle))  # the vertices' half-edge rows (None: unknown)
         for i in range(n):
-            u, v = cycle[i], cycle[(i + 1) % n]
-            if he[u].get(v) is not None:
+            out = outs[i]
+            if out is None:
+                raise MeshError(f"face {key}: unknown vertex {cycle[i]}")
+            v = cycle[i + 1 - n]
+            if out.get(v) is not None:
+                u = cycle[i]
                 raise MeshError(
                     f"face {key}: edge {u}-{v} would have two faces on the same side "
-                    f"(face {he[u][v]} already traverses {u}->{v}); the mesh would not be manifold"
+                    f"(face {out[v]} already traverses {u}->{v}); the mesh would not be manifold"
                 )
         prev_next = self._next_face
-        self._add_face_raw(key, list(cycle), pole)
-        self._next_face = max(self._next_face, key + 1)
-        self._log(("add_face", key, prev_next))
+        self._add_face_raw(key, list(cycle), pole, outs)
+        if key >= prev_next:
+            self._next_face = key + 1
+        if self._journal is not None:
+            self._journal.append(("add_face", key, prev_next))
         return key
 
-    def _add_face_raw(self, key: int, cycle: list[int], pole: int | None) -> None:
-        he = self.halfedge
+    def _add_face_raw(self, key: int, cycle: list[int], pole: int | None, outs: list | None = None) -> None:
+        if outs is None:
+            outs = list(map(self.halfedge.__getitem__, cycle))
         n = len(cycle)
         self.face[key] = cycle
+        added = 0
+        # halfedge[u] has v exactly when halfedge[v] has u (every primitive writes both), so a
+        # side's edge is new when its far end does not know u
         for i in range(n):
-            u, v = cycle[i], cycle[(i + 1) % n]
-            if v not in he[u] and u not in he[v]:
-                self._n_edges += 1
-            he[u][v] = key
-            if u not in he[v]:
-                he[v][u] = None
+            u = cycle[i]
+            back = outs[i + 1 - n]
+            if u not in back:
+                back[u] = None
+                added += 1
+            outs[i][cycle[i + 1 - n]] = key
+        self._n_edges += added
         if pole is not None:
             self.face_pole[key] = pole
             self._pole_faces[pole] = self._pole_faces.get(pole, 0) + 1
@@ -328,22 +341,26 @@ class QuadMesh:
         cycle = self.face.get(key)
         if cycle is None:
             raise MeshError(f"no face {key}")
-        self._log(("delete_face", key, list(cycle), self.face_pole.get(key), self.hanging.get(key)))
+        if self._journal is not None:  # built only when journalled: attempts on copies run without
+            self._journal.append(("delete_face", key, list(cycle), self.face_pole.get(key), self.hanging.get(key)))
         self._delete_face_raw(key)
         return cycle
 
     def _delete_face_raw(self, key: int) -> None:
-        he = self.halfedge
         cycle = self.face.pop(key)
+        outs = list(map(self.halfedge.__getitem__, cycle))
         n = len(cycle)
+        removed = 0
         for i in range(n):
-            u, v = cycle[i], cycle[(i + 1) % n]
-            if he[v].get(u) is None:
-                del he[u][v]
-                he[v].pop(u, None)
-                self._n_edges -= 1
+            u, v = cycle[i], cycle[i + 1 - n]
+            back = outs[i + 1 - n]
+            if back[u] is None:  # no face on the other side: the edge goes
+                del outs[i][v]
+                del back[u]
+                removed += 1
             else:
-                he[u][v] = None
+                outs[i][v] = None
+        self._n_edges -= removed
         pole = self.face_pole.pop(key, None)
         if pole is not None:
             left = self._pole_faces[pole] - 1
@@ -360,28 +377,31 @@ class QuadMesh:
         the propagation re-grids the face from its corners. Done in place: O(len(new)).
         """
         cycle = self.face[fkey]
-        n = len(cycle)
         i = cycle.index(u)
-        if cycle[(i + 1) % n] != v:
+        if cycle[i + 1 - len(cycle)] != v:
             raise MeshError(f"face {fkey} does not traverse {u}->{v}")
         he = self.halfedge
         path = [u, *new, v]
-        for p, q in zip(path, path[1:]):
-            if p not in he or q not in he:
+        for k in range(len(path) - 1):
+            p, q = path[k], path[k + 1]
+            out = he.get(p)
+            if out is None or q not in he:
                 raise MeshError(f"face {fkey}: unknown vertex in {path}")
-            if he[p].get(q) is not None:
+            if out.get(q) is not None:
                 raise MeshError(
                     f"face {fkey}: edge {p}-{q} would have two faces on the same side "
-                    f"(face {he[p][q]} already traverses {p}->{q}); the mesh would not be manifold"
+                    f"(face {out[q]} already traverses {p}->{q}); the mesh would not be manifold"
                 )
         old_hanging = self.hanging.get(fkey)
-        self._log(("insert", fkey, i, len(new), u, v, set(old_hanging) if old_hanging else None))
+        if self._journal is not None:
+            self._journal.append(("insert", fkey, i, len(new), u, v, set(old_hanging) if old_hanging else None))
         self._detach_edge(u, v)
-        for p, q in zip(path, path[1:]):
-            self._attach_edge(p, q, fkey)
-        cycle[i + 1 : i + 1] = list(new)
-        hanging = set(old_hanging or ())
-        hanging.update(new)
+        for k in range(len(path) - 1):
+            self._attach_edge(path[k], path[k + 1], fkey)
+        cycle[i + 1 : i + 1] = new
+        hanging = set(new)
+        if old_hanging:
+            hanging.update(old_hanging)
         self.hanging[fkey] = hanging
 
     def _detach_edge(self, p: int, q: int) -> None:

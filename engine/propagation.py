@@ -117,6 +117,15 @@ def _lerp(p, q, t):
 
 def _regrid_face(mesh: QuadMesh, f: int) -> list[int]:
     """Replace face f by its Coons grid; return the faces that received new hanging vertices."""
+    cycle = mesh.face[f]
+    hanging = mesh.hanging.get(f, ())
+    if len(cycle) == 5 and len(hanging) == 1 and f not in mesh.face_pole:
+        return _split_quad(mesh, f, cycle, cycle.index(next(iter(hanging))))
+    return _coons_regrid(mesh, f)
+
+
+def _coons_regrid(mesh: QuadMesh, f: int) -> list[int]:
+    """The general case of `_regrid_face`: any counts of hanging vertices, pseudo-quads."""
     sides, pole = _sides(mesh, f)
     touched = []
     for a, b in ((0, 2), (1, 3)):
@@ -174,4 +183,39 @@ def _regrid_face(mesh: QuadMesh, f: int) -> list[int]:
                 mesh.add_face([pole, P[1][j], P[1][j + 1]], pole=pole)
             else:
                 mesh.add_face(cell)
+    return touched
+
+
+def _split_quad(mesh: QuadMesh, f: int, cycle: list[int], h: int) -> list[int]:
+    """`_regrid_face` of a quad with one hanging vertex (cycle index ``h``): two quads.
+
+    The front's usual step, nine in ten of the re-griddings of a strip addition, so it skips the
+    lattice. It makes the same vertex, the same faces and the same cycles, in the same order, as
+    the general case (a test compares the two).
+    """
+    # the corners in cycle order from the general case's first corner; side j runs c[j] -> c[j+1]
+    c = cycle[:h] + cycle[h + 1 :]
+    j = h - 1 if h else 3  # the long side: it starts at the corner before the hanging vertex
+    mid = cycle[h]
+    s, e = c[(j + 2) % 4], c[(j + 3) % 4]  # the opposite side, s -> e
+    x = mesh.add_vertex(_lerp(mesh.xyz(s), mesh.xyz(e), 0.5))
+    touched = []
+    g = mesh.halfedge[e][s]
+    if g is not None:
+        mesh.insert_on_side(g, e, s, [x])
+        touched.append(g)
+    mesh.delete_face(f)
+    c0, c1, c2, c3 = c
+    if j == 0:  # s1 = [c0, mid, c1], s3 = [c2, x, c3]
+        mesh.add_face([c0, mid, x, c3])
+        mesh.add_face([mid, c1, c2, x])
+    elif j == 2:  # s3 = [c2, mid, c3], s1 = [c0, x, c1]
+        mesh.add_face([c0, x, mid, c3])
+        mesh.add_face([x, c1, c2, mid])
+    elif j == 1:  # s2 = [c1, mid, c2], s4 = [c3, x, c0]
+        mesh.add_face([c0, c1, mid, x])
+        mesh.add_face([x, mid, c2, c3])
+    else:  # s4 = [c3, mid, c0], s2 = [c1, x, c2]
+        mesh.add_face([c0, c1, x, mid])
+        mesh.add_face([mid, x, c2, c3])
     return touched

@@ -16,7 +16,6 @@ True
 
 from __future__ import annotations
 
-from collections import Counter
 from fractions import Fraction
 
 from .mesh import QuadMesh
@@ -99,19 +98,20 @@ def singularity_census(mesh: QuadMesh) -> dict[str, dict[int, int]]:
     (The same count as `singularities`, in one pass over the half-edges: enumeration calls it
     for every result it keeps.)
     """
-    he = mesh.halfedge
     poles = mesh._pole_faces
-    interior: Counter = Counter()
-    boundary: Counter = Counter()
-    for v, nbrs in he.items():
+    interior: dict[int, int] = {}
+    boundary: dict[int, int] = {}
+    for v, nbrs in mesh.halfedge.items():
         if v in poles:
             continue
         k = len(nbrs)
-        if None in nbrs.values() or any(he[w][v] is None for w in nbrs):
+        # a vertex has as many boundary sides leaving it as reaching it (each face at v uses one
+        # of each), so an outgoing boundary side alone tells a boundary vertex
+        if None in nbrs.values():
             if k != 3:
-                boundary[k] += 1
+                boundary[k] = boundary.get(k, 0) + 1
         elif k != 4:
-            interior[k] += 1
+            interior[k] = interior.get(k, 0) + 1
     return {"interior": dict(sorted(interior.items())), "boundary": dict(sorted(boundary.items()))}
 
 
