@@ -18,6 +18,7 @@ Run: ``.venv/bin/python bench/bench_enumerate.py [--quick] [--limit SECONDS]``.
 from __future__ import annotations
 
 import argparse
+import gc
 import os
 import statistics
 import sys
@@ -106,28 +107,39 @@ def bench_attempts() -> None:
     faces = sorted(m.number_of_faces() for m in parents)
     # the split: copy and apply, certificate, the whole attempt (attempts on these meshes run on
     # copies: enumeration.COPY_LIMIT)
-    t_apply = t_cert = 0.0
-    for m, combo in work:
-        t0 = time.perf_counter()
-        c = m.copy()
-        try:
-            apply_batch(c, combo, atomic=False)
-        except Exception:  # noqa: BLE001 - a refused attempt is timed all the same
-            pass
-        t1 = time.perf_counter()
-        certificate(c)
-        t2 = time.perf_counter()
-        t_apply += t1 - t0
-        t_cert += t2 - t1
-    seen: set = set()
-    t0, c0 = time.perf_counter(), time.process_time()
-    for m, combo in work:
-        attempt(m, combo, seen, "")
-    t_total, c_total = time.perf_counter() - t0, time.process_time() - c0
+    splits = []
+    for _ in range(3):
+        t_apply = t_cert = 0.0
+        for m, combo in work:
+            t0 = time.perf_counter()
+            c = m.copy()
+            try:
+                apply_batch(c, combo, atomic=False)
+            except Exception:  # noqa: BLE001 - a refused attempt is timed all the same
+                pass
+            t1 = time.perf_counter()
+            certificate(c)
+            t2 = time.perf_counter()
+            t_apply += t1 - t0
+            t_cert += t2 - t1
+        splits.append((t_apply + t_cert, t_apply, t_cert))
+    _, t_apply, t_cert = min(splits)
+    # the whole attempts, five passes: the best is the steady rate (the first pass also pays
+    # first calls, and a shared machine slows some passes), the median is printed beside it
+    passes = []
+    for _ in range(5):
+        seen: set = set()
+        gc.collect()
+        t0, c0 = time.perf_counter(), time.process_time()
+        for m, combo in work:
+            attempt(m, combo, seen, "")
+        passes.append((time.perf_counter() - t0, time.process_time() - c0))
+    t_total, c_total = min(passes)
+    t_median = statistics.median(t for t, _ in passes)
     n = len(work)
     book = max(0.0, t_total - t_apply - t_cert)
-    print(f"   {n} attempts on {len(parents)} meshes of {faces[0]}-{faces[-1]} faces: {n / t_total:,.0f} attempts/s "
-          f"({n / c_total:,.0f} per CPU second; target >= 2,000/s)")
+    print(f"   {n} attempts on {len(parents)} meshes of {faces[0]}-{faces[-1]} faces: {n / t_total:,.0f} attempts/s, "
+          f"the best of 5 passes (median {n / t_median:,.0f}/s; {n / c_total:,.0f} per CPU second; target >= 2,000/s)")
     print(f"   split: copy and apply {t_apply / t_total:.0%} ({t_apply / n * 1e3:.3f} ms), certificate "
           f"{t_cert / t_total:.0%} ({t_cert / n * 1e3:.3f} ms), bookkeeping (census, records) "
           f"{book / t_total:.0%} ({book / n * 1e3:.3f} ms)")

@@ -113,10 +113,10 @@ def coloured_graph(mesh: QuadMesh, features: bool = False, keys_as_nodes: bool =
                 name += "*"
             colours.setdefault(name, []).append(i)
     else:
-        colours = {
+        colours = {  # the order inside a class does not matter (nauty takes sets, bliss a colour per node)
             "vp": sorted(pole_nodes),
-            "vb": [i for i in boundary if i not in pole_nodes],
-            "vi": [i for i in range(nv) if i not in on_boundary and i not in pole_nodes],
+            "vb": list(on_boundary.difference(pole_nodes)),
+            "vi": list(set(range(nv)).difference(on_boundary, pole_nodes)),
         }
     faces = list(mesh.face)
     n = nv + len(faces)

@@ -297,6 +297,11 @@ class QuadMesh:
         if pole is not None and pole not in cycle:
             raise MeshError(f"face {key}: pole {pole} is not a vertex of {cycle}")
         outs = list(map(self.halfedge.get, cycle))  # the vertices' half-edge rows (None: unknown)
+        if n == 4 and None not in outs:  # the common case in one test; the loop below says what is wrong
+            a, b, c, d = cycle
+            oa, ob, oc, od = outs
+            if oa.get(b) is None and ob.get(c) is None and oc.get(d) is None and od.get(a) is None:
+                n = 0
         for i in range(n):
             out = outs[i]
             if out is None:
@@ -319,18 +324,40 @@ class QuadMesh:
     def _add_face_raw(self, key: int, cycle: list[int], pole: int | None, outs: list | None = None) -> None:
         if outs is None:
             outs = list(map(self.halfedge.__getitem__, cycle))
-        n = len(cycle)
         self.face[key] = cycle
-        added = 0
         # halfedge[u] has v exactly when halfedge[v] has u (every primitive writes both), so a
-        # side's edge is new when its far end does not know u
-        for i in range(n):
-            u = cycle[i]
-            back = outs[i + 1 - n]
-            if u not in back:
-                back[u] = None
+        # side's edge is new when its far end does not know u. Quads are unrolled: enumeration
+        # adds about twenty faces per attempt. The sides go in cycle order, as the general loop's
+        # (the rows' key orders are part of the mesh: later steps iterate them)
+        added = 0
+        if len(cycle) == 4:
+            a, b, c, d = cycle
+            oa, ob, oc, od = outs
+            if a not in ob:
+                ob[a] = None
                 added += 1
-            outs[i][cycle[i + 1 - n]] = key
+            oa[b] = key
+            if b not in oc:
+                oc[b] = None
+                added += 1
+            ob[c] = key
+            if c not in od:
+                od[c] = None
+                added += 1
+            oc[d] = key
+            if d not in oa:
+                oa[d] = None
+                added += 1
+            od[a] = key
+        else:
+            n = len(cycle)
+            for i in range(n):
+                u = cycle[i]
+                back = outs[i + 1 - n]
+                if u not in back:
+                    back[u] = None
+                    added += 1
+                outs[i][cycle[i + 1 - n]] = key
         self._n_edges += added
         if pole is not None:
             self.face_pole[key] = pole
@@ -349,17 +376,16 @@ class QuadMesh:
     def _delete_face_raw(self, key: int) -> None:
         cycle = self.face.pop(key)
         outs = list(map(self.halfedge.__getitem__, cycle))
-        n = len(cycle)
         removed = 0
-        for i in range(n):
-            u, v = cycle[i], cycle[i + 1 - n]
-            back = outs[i + 1 - n]
+        u, out = cycle[-1], outs[-1]
+        for v, back in zip(cycle, outs):  # the side u -> v (in any order: deletions keep key orders)
             if back[u] is None:  # no face on the other side: the edge goes
-                del outs[i][v]
+                del out[v]
                 del back[u]
                 removed += 1
             else:
-                outs[i][v] = None
+                out[v] = None
+            u, out = v, back
         self._n_edges -= removed
         pole = self.face_pole.pop(key, None)
         if pole is not None:
