@@ -29,13 +29,13 @@ def front_of(outcome):
 
 
 def test_a_resumed_search_gives_the_front_of_an_uninterrupted_one(tmp_path):
-    whole = search(plan_for(tmp_path), tmp_path / "whole", SerialExecutor())
-    assert len(whole.trials) == 9 and whole.front
+    whole = search(plan_for(tmp_path, budget=15), tmp_path / "whole", SerialExecutor())
+    assert len(whole.trials) == 15 and whole.front
     assert [t["origin"] for t in whole.trials[:3]] == ["study"] * 3  # the study's designs seed it
 
     calls = []
 
-    def stop_in_the_third_batch(sub):
+    def stop_in_the_third_batch_that_runs(sub):  # a batch of duplicates runs no stage
         if not sub.conditions:  # each batch's geometry comes first, then its sizing
             calls.append(len(sub.designs))
         if len(calls) == 3:
@@ -44,11 +44,30 @@ def test_a_resumed_search_gives_the_front_of_an_uninterrupted_one(tmp_path):
         return [_flat(r, sub.conditions) for r in records]
 
     with pytest.raises(KeyboardInterrupt):
-        search(plan_for(tmp_path), tmp_path / "cut", SerialExecutor(), run_study=stop_in_the_third_batch)
-    resumed = search(plan_for(tmp_path), tmp_path / "cut", SerialExecutor())
-    assert resumed.resumed == 6  # the seeds and one batch were kept; the batch in flight ran again
+        search(plan_for(tmp_path, budget=15), tmp_path / "cut", SerialExecutor(), run_study=stop_in_the_third_batch_that_runs)
+    resumed = search(plan_for(tmp_path, budget=15), tmp_path / "cut", SerialExecutor())
+    # the seeds and the whole batches before the one in flight were kept; that one ran again
+    assert 6 <= resumed.resumed < 15 and resumed.resumed % 3 == 0
     assert front_of(resumed) == front_of(whole)
     assert [t["sequence"] for t in resumed.trials] == [t["sequence"] for t in whole.trials]
+
+
+def test_nsga2_breeds_from_the_study_designs_it_was_told(tmp_path):
+    import optuna
+
+    from topofind.search.samplers import journal_storage
+
+    outcome = search(plan_for(tmp_path), tmp_path / "s", SerialExecutor())
+    told = [t for t in outcome.trials if t["origin"] == "study" and t["genome"] is not None]
+    assert told, "the grid study's designs are single steps: a genome writes them"
+    storage = journal_storage(tmp_path / "s" / "search.journal")
+    ostudy = optuna.load_study(study_name=optuna.get_all_study_names(storage)[0], storage=storage)
+    sampler = optuna.samplers.NSGAIISampler(population_size=CONFIG.population)
+    first = {t.number for t in sampler.get_population(ostudy, 0)}
+    seeds = {t.number for t in ostudy.get_trials() if t.user_attrs["record"]["origin"] == "study"}
+    assert seeds and seeds <= first  # without the generation key NSGA-II never reads them
+    parents = {t.number for t in sampler.get_parent_population(ostudy, 1)}
+    assert parents and parents <= first
 
 
 def test_front_toml_re_evaluated_by_explore_gives_the_same_objectives(tmp_path):

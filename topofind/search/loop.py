@@ -25,6 +25,7 @@ from .samplers import (
     genome_space,
     journal_storage,
     make_sampler,
+    seed_generation,
     open_storage,
     params_from_genome,
     require_optuna,
@@ -267,7 +268,8 @@ def _seed(plan, evaluator, ostudy, space, memo, report, order: int) -> None:
         values = rec["values"] if rec["values"] is not None else [1e12] * len(plan.config.objectives)
         ostudy.add_trial(create_trial(params=params_from_genome(rec["genome"]), distributions=space, values=values,
                                       user_attrs={"record": rec},
-                                      system_attrs={"constraints:violation": _violation(rec)}))
+                                      system_attrs={"constraints:violation": _violation(rec),
+                                                    **seed_generation(plan.sampler)}))
     ostudy.set_user_attr("extra_records", extra)
     ostudy.set_user_attr("seeded", True)
     report(records)

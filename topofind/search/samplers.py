@@ -30,7 +30,7 @@ from topofind.errors import InputError
 from .genome import OFF, SCOPES, gene
 
 __all__ = ["SAMPLERS", "genome_space", "genome_from_params", "params_from_genome", "make_sampler", "open_storage",
-           "journal_storage", "require_optuna"]
+           "journal_storage", "require_optuna", "seed_generation"]
 
 SAMPLERS = ("nsga2", "tpe", "random")
 
@@ -80,6 +80,26 @@ def make_sampler(kind: str, seed: int, population: int):
     if kind == "random":
         return optuna.samplers.RandomSampler(seed=seed)
     raise InputError(f"--sampler {kind!r}: expected one of {', '.join(SAMPLERS)}")
+
+
+def seed_generation(kind: str) -> dict:
+    """System attributes that put a told seed trial in NSGA-II's first generation.
+
+    Optuna's NSGA-II draws its parents only from trials that carry its generation key; a trial
+    added with ``add_trial`` has none, so without this the study's designs would be in the
+    storage but never bred from (the sampler's first generation would be random genomes only).
+    With it, generation 0 is the seeds and the first batch asked, and generation 1's parents are
+    chosen among both. The other samplers read every complete trial: nothing to add.
+
+    >>> seed_generation("nsga2")
+    {'NSGAIISampler:generation': 0}
+    >>> seed_generation("tpe")
+    {}
+    """
+    if kind != "nsga2":
+        return {}
+    optuna = require_optuna()
+    return {optuna.samplers.NSGAIISampler._get_generation_key(): 0}
 
 
 def journal_storage(path):
