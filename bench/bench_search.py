@@ -8,11 +8,12 @@ ratio (goal >= 1.3), the front's designs isomorphic to none of the 16 (goal >= 3
 (goal < 10 min on 2 cores) and its ratio to the 16 designs' explore in the same run, the load.
 
 ``--compare`` runs Optuna's NSGA-II and pymoo's NSGA-II on the same genome, evaluator, seeds
-and budget, and prints the hypervolume each reaches and the libraries' own time per trial.
+and budget, and prints the hypervolume each reaches, the front's new designs, the wall time and
+the libraries' own time per trial (Optuna's calls timed inside the run, journal file included).
 
     python bench/bench_search.py                      # (S, M2), 200 evaluations
     python bench/bench_search.py --objectives C,S,M1 --budget 200
-    python bench/bench_search.py --compare --budget 60
+    python bench/bench_search.py --compare --budget 100 --alphabet A,B,C,D,E,F,G,H,I,J,K
 """
 
 from __future__ import annotations
@@ -43,6 +44,15 @@ def table1_points(records, objectives) -> list:
 def hv_of(points, baseline) -> float:
     scale, ref = normaliser(baseline)
     return hypervolume(scale(points), ref)
+
+
+def minmax_hv(points, baseline) -> float:
+    """The hypervolume under the other reading of the normalisation: each objective mapped to
+    [0, 1] by the baseline's best and worst, the reference at 1.1 (the worst plus a tenth of the
+    range, where `normaliser` puts it at 1.1 x the worst value)."""
+    B = np.asarray(baseline, float)
+    lo, span = B.min(axis=0), np.where(np.ptp(B, axis=0) > 0, np.ptp(B, axis=0), 1.0)
+    return hypervolume((np.asarray(points, float).reshape(-1, B.shape[1]) - lo) / span, np.full(B.shape[1], 1.1))
 
 
 def baseline_run(study, objectives, folder, executor):
@@ -89,6 +99,9 @@ def goal(objectives, budget, workers, seed, folder, max_steps=6, population=20, 
     print(f"  ceiling: one design at the 16's best of every objective at once ({', '.join(f'{v:.4g}' for v in ideal)}) "
           f"would give {hv_of([ideal], base) / hv_base:.3f} x; the trials' best per objective: "
           + ", ".join(f"{o} {v:.4g}" for o, v in zip(objectives, ok.min(axis=0))))
+    mm = minmax_hv(front, base) / minmax_hv(base, base)
+    print(f"  the same fronts with min-max normalisation (reference 1.1 in units of the 16's ranges from their best, "
+          f"not the issue's 1.1 x their worst): ratio {mm:.3f}")
     for t in outcome.front_trials:
         print(f"    {t['name']:>10} " + " ".join(f"{o}={v:.4g}" for o, v in zip(objectives, t["values"])) + f"  {t['sequence']}")
     return hv_front / hv_base
@@ -97,8 +110,22 @@ def goal(objectives, budget, workers, seed, folder, max_steps=6, population=20, 
 # ------------------------------------------------------------------------- the comparison
 
 
+def _encode(genome, alphabet) -> list:
+    """A genome as pymoo's real vector: per gene the rule's slot, u, the scope's half of [0, 1)."""
+    return [v for r, u, scope in genome
+            for v in ((alphabet.index(r) + 0.5) / len(alphabet), u, 0.75 if scope == "orbit" else 0.25)]
+
+
+def _decode_x(x, alphabet, k) -> list:
+    return [(alphabet[min(int(x[3 * i] * len(alphabet)), len(alphabet) - 1)], float(x[3 * i + 1]),
+             "orbit" if x[3 * i + 2] >= 0.5 else "site") for i in range(k)]
+
+
 def run_pymoo(plan, folder, executor, population):
-    """pymoo's NSGA-II by ask and tell on the same genome (rule and scope genes as numbers in [0, 1))."""
+    """pymoo's NSGA-II by ask and tell on the same genome (rule and scope genes as numbers in
+    [0, 1)). Its first population is the study's designs a genome writes (their records told,
+    not evaluated again, as the Optuna run tells them) and random genomes; pymoo's own time is
+    its ask and tell."""
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.core.problem import Problem
     from pymoo.core.termination import NoTermination
@@ -111,82 +138,129 @@ def run_pymoo(plan, folder, executor, population):
     problem = Problem(n_var=3 * k, n_obj=len(plan.config.objectives), n_ieq_constr=1, xl=0.0, xu=1.0 - 1e-9)
     memo = SiteMemo()
     evaluator = Evaluator(plan.study, plan.config.objectives, folder, executor, quick=True, start=plan.start)
-    seeds, x0 = [], []
+    seeds, genomes = [], []
     for name, sequence, mesh in plan.seeds:
         seeds.append(_candidate(plan, f"study-{name}", sequence, mesh, "study"))
-        g = genome_of_sequence(plan.start, sequence, plan.library, k, memo)
-        if g is not None:
-            x0.append([v for r, u, scope in g
-                       for v in ((alphabet.index(r) + 0.5) / len(alphabet), u, 0.75 if scope == "orbit" else 0.25)])
+        genomes.append(genome_of_sequence(plan.start, sequence, plan.library, k, memo))
     trials = evaluator.evaluate(seeds)
+    told = [(np.asarray(_encode(g, alphabet)), rec) for g, rec in zip(genomes, trials)
+            if g is not None and all(r in alphabet for r, _, _ in g)]
+    x0 = [x for x, _ in told][:population]
+    rng = np.random.default_rng(plan.seed)
     while len(x0) < population:
-        x0.append(np.random.default_rng(len(x0) + plan.seed).random(3 * k))
-    algorithm = NSGA2(pop_size=population, sampling=np.array(x0[:population]))
+        x0.append(rng.random(3 * k))
+    algorithm = NSGA2(pop_size=population, sampling=np.array(x0))
     algorithm.setup(problem, termination=NoTermination(), seed=plan.seed, verbose=False)
-    library_time = 0.0
-    n = 0
+    library_time, n = 0.0, 0
+
+    def score(r):
+        return (r["values"] if r["values"] is not None else [1e12] * problem.n_obj,
+                [r["violation"] if r["values"] is not None else 1.0])
+
     while len(trials) < plan.budget:
         t0 = time.perf_counter()
         pop = algorithm.ask()
         library_time += time.perf_counter() - t0
-        X = pop.get("X")[: plan.budget - len(trials)]
+        X = pop.get("X")
+        known = [next((rec for x, rec in told if np.array_equal(x, row)), None) for row in X]
+        fresh = [i for i, rec in enumerate(known) if rec is None][: plan.budget - len(trials)]
         cands = []
-        for x in X:
-            genome = [(alphabet[min(int(x[3 * i] * len(alphabet)), len(alphabet) - 1)], float(x[3 * i + 1]),
-                       "orbit" if x[3 * i + 2] >= 0.5 else "site") for i in range(k)]
+        for i in fresh:
+            genome = _decode_x(X[i], alphabet, k)
             d = decode(plan.start, genome, plan.library, memo)
             cands.append(_candidate(plan, f"p{n:04d}", d.sequence, d.mesh, "search", genome, d.steps))
             n += 1
         recs = evaluator.evaluate(cands)
         trials += recs
-        F = np.array([r["values"] if r["values"] is not None else [1e12] * problem.n_obj for r in recs])
-        G = np.array([[r["violation"] if r["values"] is not None else 1.0] for r in recs])
-        if len(recs) < len(pop):
-            break
+        for i, rec in zip(fresh, recs):
+            known[i] = rec
+        if any(rec is None for rec in known):
+            break  # the budget ended inside this generation
+        F, G = zip(*(score(r) for r in known))
         t0 = time.perf_counter()
-        pop.set("F", F, "G", G)
+        pop.set("F", np.array(F), "G", np.array(G))
         algorithm.tell(infills=pop)
         library_time += time.perf_counter() - t0
+        told = []  # only the first population holds the seeds
     return trials, library_time
 
 
-def compare(budget, workers, seed, folder, population=10, objectives=("S", "M2")):
+class _OptunaClock:
+    """Seconds spent inside Optuna's own calls during a search (ask, tell, told trials, user
+    attributes, the study's creation and the samplers' construction), outermost calls only."""
+
+    def __init__(self):
+        self.seconds, self._depth, self._undo = 0.0, 0, []
+
+    def _wrap(self, owner, name):
+        original = getattr(owner, name)
+
+        def timed(*a, **kw):
+            self._depth += 1
+            t0 = time.perf_counter()
+            try:
+                return original(*a, **kw)
+            finally:
+                self._depth -= 1
+                if self._depth == 0:
+                    self.seconds += time.perf_counter() - t0
+
+        setattr(owner, name, timed)
+        self._undo.append((owner, name, original))
+
+    def __enter__(self):
+        import optuna
+
+        import topofind.search.loop as loop
+
+        for name in ("ask", "tell", "add_trial", "set_user_attr", "get_trials"):
+            self._wrap(optuna.study.Study, name)
+        for name in ("set_constraint", "set_user_attr"):
+            self._wrap(optuna.trial.Trial, name)
+        self._wrap(optuna, "create_study")
+        self._wrap(loop, "make_sampler")
+        return self
+
+    def __exit__(self, *exc):
+        for owner, name, original in reversed(self._undo):
+            setattr(owner, name, original)
+
+
+def compare(budget, workers, seed, folder, population=20, objectives=("S", "M2"), alphabet=None, max_steps=6):
+    from topofind.search.loop import front_of
+
     study = british_museum_study()
-    config = SearchConfig(objectives=tuple(objectives), population=population)
+    config = SearchConfig(objectives=tuple(objectives), population=population, max_steps=max_steps,
+                          alphabet=tuple(alphabet) if alphabet else None)
     rows = []
+    load0 = os.getloadavg()[0]
     with open_executor("process", workers) as (executor, where):
         t_base, base = baseline_run(study, objectives, folder, executor)
         for lib in ("optuna", "pymoo"):
             plan = prepare(study, config, sampler="nsga2", seed=seed, budget=budget, quick=True)
+            sub = folder / lib
+            shutil.copytree(folder / ".cache", sub / ".cache", dirs_exist_ok=True)
             t0 = time.perf_counter()
             if lib == "optuna":
-                sub = folder / "optuna"
-                shutil.copytree(folder / ".cache", sub / ".cache", dirs_exist_ok=True)
-                trials = search(plan, sub, executor).trials
-                lib_t = _optuna_seconds(plan, population) * len(trials)
+                with _OptunaClock() as clock:
+                    trials = search(plan, sub, executor).trials
+                lib_t = clock.seconds
             else:
-                sub = folder / "pymoo"
-                shutil.copytree(folder / ".cache", sub / ".cache", dirs_exist_ok=True)
                 trials, lib_t = run_pymoo(plan, sub, executor, population)
             wall = time.perf_counter() - t0
-            ok = [t["values"] for t in trials if t["values"] is not None and t["status"] == "ok"]
-            front = [ok[i] for i in non_dominated(ok)]
-            rows.append((lib, hv_of(front, base) / hv_of(base, base), len(front), wall, lib_t / max(1, len(trials))))
-    print(f"Optuna against pymoo, NSGA-II, ({', '.join(objectives)}), {budget} evaluations (16 of them the Table 1 "
-          f"designs), population {population}, {where}, load average {os.getloadavg()[0]:.1f}")
-    for lib, ratio, nf, wall, per in rows:
-        print(f"  {lib:>6}: hypervolume {ratio:.3f} x the 16 designs', front of {nf}, {wall:.0f} s, "
-              f"library {per * 1e3:.1f} ms per trial")
-
-
-def _optuna_seconds(plan, population, trials=200):
-    """Optuna's own seconds per trial (ask + tell into the journal file, the search's default)."""
-    from profile_search import optuna_seconds  # bench/ is the script's folder
-
-    from topofind.search.samplers import journal_storage
-
-    with tempfile.TemporaryDirectory() as tmp:
-        return optuna_seconds(plan, journal_storage(f"{tmp}/x.journal"), trials, population)
+            front = [trials[i] for i in front_of(trials)]
+            new = sum(t["origin"] == "search" for t in front)
+            searched = [t for t in trials if t["origin"] == "search"]
+            distinct = len({t["certificate"] for t in searched if not t.get("duplicate_of")})
+            rows.append((lib, hv_of([t["values"] for t in front], base) / hv_of(base, base), len(front), new, wall,
+                         lib_t / max(1, len(trials)), len(searched), distinct))
+    print(f"Optuna against pymoo, NSGA-II, ({', '.join(objectives)}), {budget} evaluations (the study's designs among "
+          f"them), alphabet {','.join(plan.alphabet)}, max_steps {max_steps}, population {population}, seed {seed}, "
+          f"{where}, load average {load0:.1f} at the start, {os.getloadavg()[0]:.1f} at the end; "
+          f"the 16 designs explored in {t_base:.0f} s")
+    for lib, ratio, nf, new, wall, per, n, distinct in rows:
+        print(f"  {lib:>6}: hypervolume {ratio:.3f} x the 16 designs', front of {nf} ({new} isomorphic to none of the 16), "
+              f"{n} searched trials ({distinct} new topologies), {wall:.0f} s, library {per * 1e3:.1f} ms per trial")
 
 
 def main(argv=None) -> int:
@@ -204,7 +278,8 @@ def main(argv=None) -> int:
     folder = Path(args.output or tempfile.mkdtemp(prefix="bench-search-"))
     try:
         if args.compare:
-            compare(args.budget, args.workers, args.seed, folder, objectives=tuple(args.objectives.split(",")))
+            compare(args.budget, args.workers, args.seed, folder, args.population, tuple(args.objectives.split(",")),
+                    args.alphabet.split(",") if args.alphabet else None, args.max_steps)
         else:
             goal(args.objectives.split(","), args.budget, args.workers, args.seed, folder, args.max_steps, args.population,
                  args.alphabet.split(",") if args.alphabet else None)
