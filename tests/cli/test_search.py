@@ -38,6 +38,8 @@ def test_a_small_search_writes_its_outputs_and_resumes(tmp_path, capsys):
     ([], SEARCH.replace('["G", "J"]', '["G", "Z"]'), "alphabet: unknown rule 'Z'"),
     (["--alphabet", "G,Z"], SEARCH, "--alphabet: .*unknown rule 'Z'"),
     (["--alphabet", "G,G"], SEARCH, "--alphabet 'G,G': a comma-separated list of distinct names"),
+    (["--alphabet", "G,L[atxa]"], SEARCH, r"--alphabet: .*L\[atxa\]: lizard string 'atxa': letter 3 'x' is unknown"),
+    (["--alphabet", "G,L[tt]"], SEARCH, r"--alphabet: .*L\[tt\] adds no strip"),
     (["--budget", "0"], SEARCH, "--budget '0': expected a positive whole number"),
     (["--budget", "many"], SEARCH, "--budget 'many': expected a positive whole number"),
     (["--storage", "nosuchdb://x"], SEARCH, "--storage nosuchdb://x: cannot open the storage"),

@@ -136,3 +136,36 @@ def test_an_orbit_of_crossing_strips_collapses_alike_on_relabelled_copies():
         for seed in range(40):
             b = decode(relabelled(start, seed), [("J", u, "orbit")], LIBRARY)
             assert b.sequence.count("J@") == a.sequence.count("J@") and is_isomorphic(a.mesh, b.mesh), (u, seed)
+
+
+LIZARDS = ["L[ata]", "L[atpta]", "L[atttta]"]
+lizard_genes = st.lists(st.tuples(st.sampled_from([OFF, "G", "J", *LIZARDS]), st.floats(0, 0.999), st.sampled_from(SCOPES)),
+                        min_size=1, max_size=3)
+
+
+@settings(max_examples=20, deadline=None)
+@given(lizard_genes, st.integers(0, 1000))
+def test_a_lizard_gene_on_a_relabelled_mesh_gives_an_isomorphic_design(genome, seed):
+    start = topology_0()
+    a = decode(start, genome, LIBRARY)
+    b = decode(relabelled(start, seed), genome, LIBRARY)
+    assert [s["status"] == "applied" for s in a.steps] == [s["status"] == "applied" for s in b.steps]
+    assert a.certificate == b.certificate
+
+
+def test_a_lizard_gene_adds_a_strip_and_its_sequence_replays():
+    start = topology_0()
+    d = decode(start, [("L[atttta]", 0.0, "orbit"), ("L[atttta]", 0.9, "site")], LIBRARY)
+    assert [s["status"] for s in d.steps] == ["applied", "applied"]
+    assert d.steps[0]["applied"].count("L[atttta]@") == 4  # a ring round each of the four symmetric faces
+    assert d.mesh.number_of_faces() > start.number_of_faces()
+    replay = start.copy()
+    assert Runner(LIBRARY).run(replay, d.sequence).stop_reason == "completed"
+    assert replay.state() == d.mesh.state()
+
+
+def test_a_lizard_walk_that_is_refused_is_skipped():
+    start = topology_0()
+    d = decode(start, [("L[aptta]", 0.99, "orbit")], LIBRARY)  # ends inside the mesh: refused
+    assert d.steps[0]["status"].startswith("skipped: lizard string 'aptta'")
+    assert d.sequence == "" and d.mesh.state() == start.state()

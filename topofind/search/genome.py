@@ -13,6 +13,12 @@ order to a copy of the start topology. A gene picks the orbit ``floor(u * n)`` o
   group's first site that still applies is applied in turn, as long as one applies. A mesh keeps its symmetry
   under an orbit step, so a genome of orbit steps stays in the symmetric designs.
 
+A gene may also be a lizard string of the strip grammar, ``L[atttta]`` (`topofind.engine.lizard`):
+its "sites" are the half-edges the walk may start on, one class per orientation-preserving
+symmetry (`SiteMemo.lizard`); scope ``"site"`` walks from the class's first half-edge, scope
+``"orbit"`` from each half-edge of the class in turn (those still on the mesh; a walk that is
+refused is passed over), so that a symmetric mesh gets the strip at every symmetric place.
+
 A gene whose rule matches nowhere, or is refused, is skipped (the mesh is left as it was), and
 the decoded record keeps it, with the reason. The result is an ordinary sequence with sites
 (``J@(5,8)-[G@(0,1)+G@(3,7)]``): `topofind explore` applies it to the same start topology and
@@ -39,7 +45,7 @@ from topofind.errors import RuleRefused
 
 from .sites import SiteMemo, orbit_sites
 
-__all__ = ["OFF", "SCOPES", "Decoded", "decode", "genome_of_sequence", "SiteMemo", "gene"]
+__all__ = ["OFF", "SCOPES", "Decoded", "decode", "genome_of_sequence", "SiteMemo", "gene", "lizard_string"]
 
 OFF = "-"
 SCOPES = ("site", "orbit")
@@ -67,6 +73,37 @@ class Decoded:
         m = self.mesh
         return {"faces": m.number_of_faces(), "poles": len(m.poles()),
                 "singularities": sum(1 for v in m.vertex if is_singular(m, v))}
+
+
+def lizard_string(name: str) -> str | None:
+    """The letters of an alphabet entry ``L[letters]``, or None for a rule's name.
+
+    >>> lizard_string("L[atttta]"), lizard_string("G")
+    ('atttta', None)
+    """
+    if name.startswith("L[") and name.endswith("]"):
+        return name[2:-1]
+    return None
+
+
+def _walk(mesh, string, starts) -> str:
+    """Walk ``string`` from each start still on the mesh, in turn; the sequence text of the
+    walks that applied, RuleRefused when none did (each refused walk leaves the mesh as it was)."""
+    from topofind.engine.lizard import LizardError, run_lizard
+
+    done, last = [], None
+    for u, v in starts:
+        if u not in mesh.vertex or v not in mesh.vertex or not mesh.has_edge(u, v):
+            continue
+        try:
+            run_lizard(mesh, string, (u, v))
+        except LizardError as exc:
+            last = exc
+            continue
+        done.append(f"L[{string}]@({u},{v})")
+    if not done:
+        raise RuleRefused(str(last) if last else f"L[{string}]: no start of the class is on the mesh")
+    return "-".join(done)
 
 
 def _index(u: float, n: int) -> int:
@@ -138,8 +175,9 @@ def decode(start, genome, library, memo=None) -> Decoded:
         if rule_name == OFF:
             steps.append({"rule": OFF, "u": u, "scope": scope, "site": None, "status": "off"})
             continue
-        rule = library[rule_name]
-        orbits = memo(mesh, rule)
+        string = lizard_string(rule_name)
+        rule = library[rule_name] if string is None else None
+        orbits = memo(mesh, rule) if string is None else memo.lizard(mesh)
         if not orbits:
             steps.append({"rule": rule_name, "u": u, "scope": scope, "site": None,
                           "status": f"skipped: rule {rule_name} applies nowhere on this mesh"})
@@ -147,7 +185,9 @@ def decode(start, genome, library, memo=None) -> Decoded:
         orbit = orbits[_index(u, len(orbits))]
         step = {"rule": rule_name, "u": u, "scope": scope, "site": list(orbit[0]), "of": len(orbits)}
         try:
-            if scope == "orbit":
+            if string is not None:
+                applied.append(_walk(mesh, string, orbit if scope == "orbit" else orbit[:1]))
+            elif scope == "orbit":
                 applied.append(_apply_orbit(mesh, rule, orbit_sites(mesh, rule, orbit)))
             else:
                 apply_rule(mesh, rule, orbit[0])

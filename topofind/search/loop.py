@@ -18,7 +18,7 @@ from topofind.errors import InputError
 
 from .config import COUNT_OBJECTIVES
 from .evaluate import Evaluator
-from .genome import SiteMemo, decode, genome_of_sequence
+from .genome import SiteMemo, decode, genome_of_sequence, lizard_string
 from .pareto import hypervolume, non_dominated, normaliser
 from .samplers import (
     genome_from_params,
@@ -86,8 +86,11 @@ def prepare(study, config, *, sampler="nsga2", seed=0, budget=200, quick=True, s
     library = rule_library(study.rules_dirs, digest)
     alphabet = list(config.alphabet or sorted(library))
     for r in alphabet:
-        if r not in library:
-            raise InputError(f"{config.path}: [search] alphabet: unknown rule '{r}' (known: {', '.join(sorted(library))})")
+        if lizard_string(r) is not None:
+            _check_lizard(config, r)
+        elif r not in library:
+            raise InputError(f"{config.path}: [search] alphabet: unknown rule '{r}' (known: {', '.join(sorted(library))}, "
+                             "or a lizard string L[letters])")
     if storage is not None:
         open_storage(storage)
     start, _ = start_topology(study)
@@ -104,6 +107,20 @@ def prepare(study, config, *, sampler="nsga2", seed=0, budget=200, quick=True, s
                 raise InputError(f"{study.path}: seed design {d.name}: {d.sequence!r} does not apply: {report.message}")
             seeds.append((d.name, d.sequence, mesh))
     return Plan(study, config, alphabet, library, start, seeds, storage, sampler, seed, budget, quick, digest)
+
+
+def _check_lizard(config, entry: str) -> None:
+    """Refuse an alphabet entry ``L[letters]`` with an unknown letter, or that changes nothing."""
+    from topofind.engine.lizard import check_string
+
+    letters = lizard_string(entry)
+    try:
+        check_string(letters)
+    except InputError as exc:
+        raise InputError(f"{config.path}: [search] alphabet: {entry}: {str(exc).splitlines()[0]}") from None
+    if "d" not in letters and letters.count("a") < 2:
+        raise InputError(f"{config.path}: [search] alphabet: {entry} adds no strip (that takes two letters 'a') "
+                         "and deletes none")
 
 
 @dataclass

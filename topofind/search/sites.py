@@ -107,6 +107,23 @@ class SiteMemo:
         return hit
 
 
+    def lizard(self, mesh) -> list[list[tuple[int, int]]]:
+        """The starts of a site-less lizard step: every half-edge, in classes under the mesh's
+        orientation-preserving symmetries (a walk commutes with them, whatever its string), in
+        the canonical order the rules' orbits have."""
+        from topofind.engine.symmetry import orbits
+
+        key = mesh_key(mesh)
+        hit = self.table.get(("L[]", key))
+        if hit is None:
+            form = self.forms.get(key)
+            if form is None:
+                form = self.forms[key] = oriented_form(mesh)
+            halfedges = sorted((u, v) for u in mesh.halfedge for v in mesh.halfedge[u])
+            hit = self.table[("L[]", key)] = _in_order(orbits(halfedges, form), form.rank) if halfedges else []
+        return hit
+
+
 def _in_order(orbits, rank) -> list:
     """Orbits and their sites sorted by the canonical ranks of the site's keys read in the
     direction that comes first, then as given: a strip rule matches an edge once (a polyedge
