@@ -29,8 +29,8 @@ def register(sub) -> None:
     p.add_argument("--budget", metavar="N", default="200", help="evaluations (default 200)")
     p.add_argument("--sampler", choices=["nsga2", "tpe", "random"], default="nsga2", help="default nsga2")
     p.add_argument("--seed", type=integer, default=0, metavar="S", help="random seed (default 0)")
-    p.add_argument("--alphabet", metavar="A,B", help="the rules a step may use (default: the [search] table's, or every "
-                   "rule of the study)")
+    p.add_argument("--alphabet", metavar="A,B", help="the rules a step may use, and lizard strings L[letters] "
+                   "(default: the [search] table's, or every rule of the study)")
     p.add_argument("--max-steps", type=integer, metavar="K", help="steps in a genome (default: the [search] table's, or 6)")
     p.add_argument("--population", type=integer, metavar="N", help="designs per generation (default 20)")
     p.add_argument("--no-seed-designs", action="store_true", help="do not evaluate the study's own designs first")

@@ -3,7 +3,8 @@
 ::
 
     [search]
-    alphabet = ["A", "B", ..., "K"]   # the rules a step may use (default: every rule of the study)
+    alphabet = ["A", "B", ..., "K"]   # the rules a step may use (default: every rule of the study), and
+                                      # lizard strings of the strip grammar, "L[atttta]"
     max_steps = 6                     # steps in a genome (a step may be off)
     objectives = ["S", "M2"]          # any metric the study computes, by name (C, S, L, L_relative, one mass
                                       # per support condition, two_colourable and strips_to_delete when its
