@@ -80,6 +80,10 @@ def goal(objectives, budget, workers, seed, folder, max_steps=6, population=20, 
     front = [t["values"] for t in outcome.front_trials]
     hv_base, hv_front = hv_of(base, base), hv_of(front, base)
     new = [t for t in outcome.front_trials if t["origin"] == "search"]
+    import topofind.search.loop as loop
+
+    tagged = "told to NSGA-II as its first generation" if loop.seed_generation("nsga2") else "told untagged (never bred from)"
+    print(f"the study's designs {tagged}")
     print(f"({', '.join(objectives)}), {budget} evaluations, alphabet {','.join(plan.alphabet)}, max_steps {max_steps}, "
           f"population {population}, seed {seed}, "
           f"{where}, load average {load0:.1f} at the start, {os.getloadavg()[0]:.1f} at the end")
@@ -273,8 +277,15 @@ def main(argv=None) -> int:
     p.add_argument("--population", type=int, default=20)
     p.add_argument("--alphabet", help="the rules a step may use, A,B,... (default: every rule of the study)")
     p.add_argument("--compare", action="store_true")
+    p.add_argument("--untagged-seeds", action="store_true",
+                   help="tell the study's designs to NSGA-II without its generation key, as before the fix (they "
+                        "are then never bred from): to measure what the fix does")
     p.add_argument("-o", "--output", help="keep the run's folder here (default: a temporary folder)")
     args = p.parse_args(argv)
+    if args.untagged_seeds:
+        import topofind.search.loop as loop
+
+        loop.seed_generation = lambda kind: {}
     folder = Path(args.output or tempfile.mkdtemp(prefix="bench-search-"))
     try:
         if args.compare:
