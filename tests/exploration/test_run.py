@@ -236,6 +236,15 @@ def test_an_unknown_rule_fails_its_own_design_only(tmp_path):
     assert json.loads((tmp_path / "out" / "designs" / "typo" / "design.json").read_text())["status"] == "failed"
 
 
+def test_a_lizard_step_is_not_an_unknown_rule(tmp_path):
+    """A design written by the search with a lizard step replays as `apply` would replay it."""
+    study = write_study(tmp_path, designs=[("ring", "L[atttta]@(5,6)")])
+    [ring] = run(study, tmp_path / "out").records
+    assert "unknown rule" not in ring.status_text
+    assert ring.status is Status.OK, ring.status_text
+    assert ring.counts["coarse_faces"] > 6  # the strip round a face was added
+
+
 def test_shared_inputs_are_refused_before_any_design_runs(tmp_path):
     write_study(tmp_path, designs=[("plain", "")])
     (tmp_path / "broken").mkdir()

@@ -128,7 +128,8 @@ def _unknown_rules(study: Study, library) -> dict[str, str]:
     for d in study.designs:
         if not d.sequence:
             continue
-        names = [step.rule for batch in parse_sequence(d.sequence).steps for step in batch.items]
+        names = [step.rule for batch in parse_sequence(d.sequence).steps for step in batch.items
+                 if step.lizard is None]  # a lizard step L[...] names no rule
         unknown = [n for n in dict.fromkeys(names) if n not in library]
         if unknown:
             out[d.name] = (f"unknown rule '{unknown[0]}' in {d.sequence!r} "
