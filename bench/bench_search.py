@@ -100,8 +100,9 @@ def goal(objectives, budget, workers, seed, folder, max_steps=6, population=20, 
     print(f"  the {len(searched)} searched trials: {fates}")
     ideal = np.min(np.asarray(base, float), axis=0)
     ok = np.asarray([t["values"] for t in outcome.trials if t["values"] is not None and t["status"] == "ok"], float)
-    print(f"  ceiling: one design at the 16's best of every objective at once ({', '.join(f'{v:.4g}' for v in ideal)}) "
-          f"would give {hv_of([ideal], base) / hv_base:.3f} x; the trials' best per objective: "
+    print(f"  one design at the 16's best of every objective at once ({', '.join(f'{v:.4g}' for v in ideal)}) "
+          f"would give {hv_of([ideal], base) / hv_base:.3f} x (not a ceiling: a front may go beyond the 16's best); "
+          "the trials' best per objective: "
           + ", ".join(f"{o} {v:.4g}" for o, v in zip(objectives, ok.min(axis=0))))
     mm = minmax_hv(front, base) / minmax_hv(base, base)
     print(f"  the same fronts with min-max normalisation (reference 1.1 in units of the 16's ranges from their best, "
