@@ -33,7 +33,7 @@ from topofind.exploration.run import explore
 from topofind.exploration.study import british_museum_study
 from topofind.search.config import SearchConfig
 from topofind.search.loop import prepare, search
-from topofind.search.pareto import hypervolume, non_dominated, normaliser
+from topofind.search.pareto import hypervolume, normaliser
 
 
 def table1_points(records, objectives) -> list:

@@ -25,10 +25,10 @@ from .samplers import (
     genome_space,
     journal_storage,
     make_sampler,
-    seed_generation,
     open_storage,
     params_from_genome,
     require_optuna,
+    seed_generation,
 )
 
 __all__ = ["Plan", "prepare", "search", "SearchOutcome", "front_of", "study_objectives"]
