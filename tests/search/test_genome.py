@@ -169,3 +169,14 @@ def test_a_lizard_walk_that_is_refused_is_skipped():
     d = decode(start, [("L[aptta]", 0.99, "orbit")], LIBRARY)  # ends inside the mesh: refused
     assert d.steps[0]["status"].startswith("skipped: lizard string 'aptta'")
     assert d.sequence == "" and d.mesh.state() == start.state()
+
+
+def test_a_sequence_with_a_lizard_step_has_a_genome():
+    start = topology_0()
+    sequence = "J@(5,8)-L[atttta]@(0,1)"
+    genome = genome_of_sequence(start, sequence, LIBRARY, 3)
+    assert genome is not None and genome[1][0] == "L[atttta]"
+    target = start.copy()
+    Runner(LIBRARY).run(target, sequence)
+    assert is_isomorphic(decode(start, genome, LIBRARY).mesh, target)
+    assert genome_of_sequence(start, "L[ata]@(1,5)", LIBRARY, 3) is None  # the walk is refused there

@@ -237,6 +237,13 @@ def _genes_of(start, batches, library, memo, orbits: bool):
     mesh, genes, batches = start.copy(), [], list(batches)
     while batches:
         batch = batches[0]
+        if lizard_string(batch[0][0]) is not None:  # a lizard step: a site gene of its start's class
+            gene = _lizard_gene(memo, mesh, *batch[0])
+            if gene is None:
+                return None
+            genes.append(gene)
+            batches = batches[1:]
+            continue
         rule = library[batch[0][0]]
         found = _orbit_of(memo, mesh, rule, batch[0][1])
         if found is None:
@@ -256,6 +263,21 @@ def _genes_of(start, batches, library, memo, orbits: bool):
     return genes
 
 
+def _lizard_gene(memo, mesh, name, site):
+    """The site gene of a lizard step (walked on ``mesh``), or None if its start is on no class."""
+    from topofind.engine.lizard import LizardError, run_lizard
+
+    classes = memo.lizard(mesh)
+    i = next((k for k, c in enumerate(classes) if tuple(site) in c), None)
+    if i is None:
+        return None
+    try:
+        run_lizard(mesh, lizard_string(name), tuple(site))
+    except LizardError:
+        return None
+    return (name, (i + 0.5) / len(classes), "site")
+
+
 def genome_of_sequence(start, sequence, library, max_steps: int, memo=None):
     """A genome that decodes to a design isomorphic to ``sequence`` applied to ``start``, or None.
 
@@ -271,7 +293,7 @@ def genome_of_sequence(start, sequence, library, max_steps: int, memo=None):
 
     memo = memo or SiteMemo()
     parsed = parse_sequence(sequence).steps if sequence else ()
-    batches = [[(s.rule, s.site) for s in b.items] for b in parsed]
+    batches = [[(s.rule if s.lizard is None else f"L[{s.lizard}]", s.site) for s in b.items] for b in parsed]
     if any(site is None for b in batches for _, site in b):
         return None
     target = start.copy()
