@@ -13,6 +13,12 @@ order to a copy of the start topology. A gene picks the orbit ``floor(u * n)`` o
   group's first site that still applies is applied in turn, as long as one applies. A mesh keeps its symmetry
   under an orbit step, so a genome of orbit steps stays in the symmetric designs.
 
+A gene may also be a lizard string of the strip grammar, ``L[atttta]`` (`topofind.engine.lizard`):
+its "sites" are the half-edges the walk may start on, one class per orientation-preserving
+symmetry (`SiteMemo.lizard`); scope ``"site"`` walks from the class's first half-edge, scope
+``"orbit"`` from each half-edge of the class in turn (those still on the mesh; a walk that is
+refused is passed over), so that a symmetric mesh gets the strip at every symmetric place.
+
 A gene whose rule matches nowhere, or is refused, is skipped (the mesh is left as it was), and
 the decoded record keeps it, with the reason. The result is an ordinary sequence with sites
 (``J@(5,8)-[G@(0,1)+G@(3,7)]``): `topofind explore` applies it to the same start topology and
@@ -39,7 +45,7 @@ from topofind.errors import RuleRefused
 
 from .sites import SiteMemo, orbit_sites
 
-__all__ = ["OFF", "SCOPES", "Decoded", "decode", "genome_of_sequence", "SiteMemo", "gene"]
+__all__ = ["OFF", "SCOPES", "Decoded", "decode", "genome_of_sequence", "SiteMemo", "gene", "lizard_string"]
 
 OFF = "-"
 SCOPES = ("site", "orbit")
@@ -67,6 +73,37 @@ class Decoded:
         m = self.mesh
         return {"faces": m.number_of_faces(), "poles": len(m.poles()),
                 "singularities": sum(1 for v in m.vertex if is_singular(m, v))}
+
+
+def lizard_string(name: str) -> str | None:
+    """The letters of an alphabet entry ``L[letters]``, or None for a rule's name.
+
+    >>> lizard_string("L[atttta]"), lizard_string("G")
+    ('atttta', None)
+    """
+    if name.startswith("L[") and name.endswith("]"):
+        return name[2:-1]
+    return None
+
+
+def _walk(mesh, string, starts) -> str:
+    """Walk ``string`` from each start still on the mesh, in turn; the sequence text of the
+    walks that applied, RuleRefused when none did (each refused walk leaves the mesh as it was)."""
+    from topofind.engine.lizard import LizardError, run_lizard
+
+    done, last = [], None
+    for u, v in starts:
+        if u not in mesh.vertex or v not in mesh.vertex or not mesh.has_edge(u, v):
+            continue
+        try:
+            run_lizard(mesh, string, (u, v))
+        except LizardError as exc:
+            last = exc
+            continue
+        done.append(f"L[{string}]@({u},{v})")
+    if not done:
+        raise RuleRefused(str(last) if last else f"L[{string}]: no start of the class is on the mesh")
+    return "-".join(done)
 
 
 def _index(u: float, n: int) -> int:
@@ -138,8 +175,9 @@ def decode(start, genome, library, memo=None) -> Decoded:
         if rule_name == OFF:
             steps.append({"rule": OFF, "u": u, "scope": scope, "site": None, "status": "off"})
             continue
-        rule = library[rule_name]
-        orbits = memo(mesh, rule)
+        string = lizard_string(rule_name)
+        rule = library[rule_name] if string is None else None
+        orbits = memo(mesh, rule) if string is None else memo.lizard(mesh)
         if not orbits:
             steps.append({"rule": rule_name, "u": u, "scope": scope, "site": None,
                           "status": f"skipped: rule {rule_name} applies nowhere on this mesh"})
@@ -147,7 +185,9 @@ def decode(start, genome, library, memo=None) -> Decoded:
         orbit = orbits[_index(u, len(orbits))]
         step = {"rule": rule_name, "u": u, "scope": scope, "site": list(orbit[0]), "of": len(orbits)}
         try:
-            if scope == "orbit":
+            if string is not None:
+                applied.append(_walk(mesh, string, orbit if scope == "orbit" else orbit[:1]))
+            elif scope == "orbit":
                 applied.append(_apply_orbit(mesh, rule, orbit_sites(mesh, rule, orbit)))
             else:
                 apply_rule(mesh, rule, orbit[0])
@@ -197,6 +237,13 @@ def _genes_of(start, batches, library, memo, orbits: bool):
     mesh, genes, batches = start.copy(), [], list(batches)
     while batches:
         batch = batches[0]
+        if lizard_string(batch[0][0]) is not None:  # a lizard step: a site gene of its start's class
+            gene = _lizard_gene(memo, mesh, *batch[0])
+            if gene is None:
+                return None
+            genes.append(gene)
+            batches = batches[1:]
+            continue
         rule = library[batch[0][0]]
         found = _orbit_of(memo, mesh, rule, batch[0][1])
         if found is None:
@@ -216,6 +263,21 @@ def _genes_of(start, batches, library, memo, orbits: bool):
     return genes
 
 
+def _lizard_gene(memo, mesh, name, site):
+    """The site gene of a lizard step (walked on ``mesh``), or None if its start is on no class."""
+    from topofind.engine.lizard import LizardError, run_lizard
+
+    classes = memo.lizard(mesh)
+    i = next((k for k, c in enumerate(classes) if tuple(site) in c), None)
+    if i is None:
+        return None
+    try:
+        run_lizard(mesh, lizard_string(name), tuple(site))
+    except LizardError:
+        return None
+    return (name, (i + 0.5) / len(classes), "site")
+
+
 def genome_of_sequence(start, sequence, library, max_steps: int, memo=None):
     """A genome that decodes to a design isomorphic to ``sequence`` applied to ``start``, or None.
 
@@ -231,7 +293,7 @@ def genome_of_sequence(start, sequence, library, max_steps: int, memo=None):
 
     memo = memo or SiteMemo()
     parsed = parse_sequence(sequence).steps if sequence else ()
-    batches = [[(s.rule, s.site) for s in b.items] for b in parsed]
+    batches = [[(s.rule if s.lizard is None else f"L[{s.lizard}]", s.site) for s in b.items] for b in parsed]
     if any(site is None for b in batches for _, site in b):
         return None
     target = start.copy()
