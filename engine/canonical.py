@@ -91,11 +91,11 @@ def coloured_graph(mesh: QuadMesh, features: bool = False, keys_as_nodes: bool =
     poles = mesh._pole_faces
     # enumeration builds a graph per attempt: the rows as pynauty reads them, built by C-level
     # loops (a vertex's row lists each edge both ways: nauty sets the same bit twice)
+    # an outgoing boundary side tells a boundary vertex (see topology.singularity_census)
     if keys_as_nodes and mesh._next_vertex == nv:
         vertices = list(range(nv))
         node_of = None
         adjacency = {u: list(nbrs) for u, nbrs in he.items()}
-        # an outgoing boundary side tells a boundary vertex (see topology.singularity_census)
         boundary = [u for u, nbrs in he.items() if None in nbrs.values()]
         pole_nodes = set(poles)
     else:
@@ -159,16 +159,14 @@ def _header(graph: ColouredGraph) -> bytes:
 
 
 def _nauty(graph: ColouredGraph, want_group: bool):
-    import pynauty
-    from pynauty import nautywrap
-
-    adjacency = graph.adjacency
+    pynauty, nautywrap = _pynauty()
     # pynauty.Graph's constructor re-checks every vertex in Python; the graph is valid by
-    # construction, so fill in what the C wrapper reads and skip that
+    # construction, so fill in what the C wrapper reads and skip that (it iterates each colour
+    # class: the lists serve as the sets its constructor would make)
     g = object.__new__(pynauty.Graph)
     g.number_of_vertices, g.directed = graph.n, False
-    g._adjacency_dict = adjacency
-    g._vertex_coloring = [set(c) for _, c in graph.classes] if len(graph.classes) > 1 else []
+    g._adjacency_dict = graph.adjacency
+    g._vertex_coloring = [c for _, c in graph.classes] if len(graph.classes) > 1 else []
     if want_group:
         generators, order_mantissa, order_exponent, _, _ = nautywrap.graph_autgrp(g)
         order = round(order_mantissa * 10**order_exponent)
@@ -177,6 +175,14 @@ def _nauty(graph: ColouredGraph, want_group: bool):
     cert = nautywrap.graph_cert(g)
     labels = nautywrap.graph_canonlab(g) if want_group else []  # labels[i]: the node at canonical position i
     return cert, generators, order, labels
+
+
+@lru_cache(maxsize=None)
+def _pynauty():
+    import pynauty
+    from pynauty import nautywrap
+
+    return pynauty, nautywrap
 
 
 def _bliss(graph: ColouredGraph, want_group: bool):
@@ -264,7 +270,7 @@ def canonical_form(mesh: QuadMesh, group: bool = True, backend: str | None = Non
         backend = "bliss" if _available("igraph") else _graph_backend(0)  # bliss is the faster on large graphs
     graph = coloured_graph(mesh, features=features, keys_as_nodes=not group)
     cert, gens, order, labels = _BACKEND_FUNCTIONS[backend](graph, group)
-    digest = hashlib.sha256(backend.encode() + b"|" + _header(graph) + b"|" + cert).hexdigest()
+    digest = _digest(backend, graph, cert)
     vertices = graph.vertices
     nv = len(vertices)
     rank = {}
@@ -288,7 +294,15 @@ def _map_form(mesh: QuadMesh, group: bool, features: bool) -> Canonical | None:
 
 def certificate(mesh: QuadMesh, backend: str | None = None) -> str:
     """The mesh's certificate (hex): equal exactly when the topologies are the same."""
+    backend = backend or default_backend(_nodes(mesh))
+    if backend == "nauty":  # enumeration's path, once per attempt: no group, no ranks, no form
+        graph = coloured_graph(mesh, keys_as_nodes=True)
+        return _digest(backend, graph, _nauty(graph, False)[0])
     return canonical_form(mesh, group=False, backend=backend).certificate
+
+
+def _digest(backend: str, graph: ColouredGraph, cert: bytes) -> str:
+    return hashlib.sha256(backend.encode() + b"|" + _header(graph) + b"|" + cert).hexdigest()
 
 
 def _automorphism(mesh: QuadMesh, graph: ColouredGraph, perm: list[int]) -> Automorphism:

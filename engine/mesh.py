@@ -125,7 +125,8 @@ class QuadMesh:
     def copy(self) -> "QuadMesh":
         """A deep copy (no journal)."""
         other = QuadMesh()
-        # the methods' copies, not the constructors: enumeration copies a mesh per attempt
+        # the methods' copies in comprehensions (faster here than dict(zip(map(...)))): enumeration
+        # copies a mesh per attempt; the key orders stay those of this mesh
         other.vertex = {k: a.copy() for k, a in self.vertex.items()}
         other.face = {k: c.copy() for k, c in self.face.items()}
         other.face_pole = self.face_pole.copy()
@@ -425,9 +426,8 @@ class QuadMesh:
         for k in range(len(path) - 1):
             self._attach_edge(path[k], path[k + 1], fkey)
         cycle[i + 1 : i + 1] = new
-        hanging = set(new)
-        if old_hanging:
-            hanging.update(old_hanging)
+        hanging = set(old_hanging) if old_hanging else set()
+        hanging.update(new)
         self.hanging[fkey] = hanging
 
     def _detach_edge(self, p: int, q: int) -> None:

@@ -52,7 +52,7 @@ def propagate(mesh: QuadMesh, faces: Iterable[int]) -> int:
         if f not in mesh.face or not mesh.hanging.get(f):
             continue
         steps += 1
-        if steps > step_limit or mesh.number_of_vertices() > vertex_limit:
+        if steps > step_limit or len(mesh.vertex) > vertex_limit:
             raise PropagationError(
                 f"the propagation does not settle (stopped after {steps - 1} re-griddings at face {f}): "
                 f"a strip crosses itself and feeds its own front"
@@ -118,9 +118,11 @@ def _lerp(p, q, t):
 def _regrid_face(mesh: QuadMesh, f: int) -> list[int]:
     """Replace face f by its Coons grid; return the faces that received new hanging vertices."""
     cycle = mesh.face[f]
-    hanging = mesh.hanging.get(f, ())
-    if len(cycle) == 5 and len(hanging) == 1 and f not in mesh.face_pole:
-        return _split_quad(mesh, f, cycle, cycle.index(next(iter(hanging))))
+    if len(cycle) == 5 and f not in mesh.face_pole:
+        hanging = mesh.hanging[f]  # propagate re-grids only faces with hanging vertices
+        if len(hanging) == 1:
+            (x,) = hanging
+            return _split_quad(mesh, f, cycle, cycle.index(x))
     return _coons_regrid(mesh, f)
 
 

@@ -16,7 +16,6 @@ True
 
 from __future__ import annotations
 
-from collections import Counter
 from fractions import Fraction
 
 from .mesh import QuadMesh
@@ -100,11 +99,19 @@ def singularity_census(mesh: QuadMesh) -> dict[str, dict[int, int]]:
     for every result it keeps.)
     """
     poles = mesh._pole_faces
-    # a vertex has as many boundary sides leaving it as reaching it (each face at v uses one of
-    # each), so an outgoing boundary side alone tells a boundary vertex
-    kinds = Counter([(None in nbrs.values(), len(nbrs)) for v, nbrs in mesh.halfedge.items() if v not in poles])
-    interior = {k: n for (on_boundary, k), n in kinds.items() if not on_boundary and k != 4}
-    boundary = {k: n for (on_boundary, k), n in kinds.items() if on_boundary and k != 3}
+    interior: dict[int, int] = {}
+    boundary: dict[int, int] = {}
+    for v, nbrs in mesh.halfedge.items():
+        if v in poles:
+            continue
+        k = len(nbrs)
+        # a vertex has as many boundary sides leaving it as reaching it (each face at v uses one
+        # of each), so an outgoing boundary side alone tells a boundary vertex
+        if None in nbrs.values():
+            if k != 3:
+                boundary[k] = boundary.get(k, 0) + 1
+        elif k != 4:
+            interior[k] = interior.get(k, 0) + 1
     return {"interior": dict(sorted(interior.items())), "boundary": dict(sorted(boundary.items()))}
 
 

@@ -136,3 +136,27 @@ def test_a_reflection_symmetric_mesh_is_not_pruned_by_its_reflection():
     form = canonical_form(m)
     assert form.group_order == 2 and not form.generators[0].preserving
     assert len(site_classes(m, LIBRARY["G"])) == len(list(LIBRARY["G"].matches(m)))
+
+
+def test_keys_as_nodes_give_the_certificate_of_any_numbering():
+    """A certificate numbers vertex nodes by key when the keys are 0..n-1 (enumeration's fast
+    path), by position otherwise; both give the certificate of `canonical_form` with its group."""
+    from topofind.engine.canonical import coloured_graph
+
+    mesh = topology_0()
+    apply_rule(mesh, LIBRARY["G"], (6, 7))
+    assert mesh.next_vertex_key == mesh.number_of_vertices() and mesh.face_pole
+    dense = coloured_graph(mesh, keys_as_nodes=True)
+    assert dense.vertices == list(range(mesh.number_of_vertices()))
+    assert len(dense.edges) == len(coloured_graph(mesh).edges)
+    assert [(name, len(nodes)) for name, nodes in dense.classes] == [
+        (name, len(nodes)) for name, nodes in coloured_graph(mesh).classes
+    ]
+    sparse = relabelled(mesh, 3)
+    assert sparse.next_vertex_key > sparse.number_of_vertices()
+    cert = certificate(mesh)
+    assert cert == canonical_form(mesh).certificate == certificate(sparse) == canonical_form(sparse).certificate
+    other = topology_0()
+    apply_rule(other, LIBRARY["G"], (0, 1))  # another topology: another certificate, on the same path
+    assert other.next_vertex_key == other.number_of_vertices()
+    assert (certificate(other) == cert) == is_isomorphic(other, mesh)
