@@ -216,6 +216,7 @@ def _jsonable(value):
 
 
 def _design_files(work: Path, rec: DesignRecord, geometry: GeometryResult, sizing: dict) -> dict:
+    sizing = {c: sizing[c] for c in sorted(sizing)}  # conditions come in as they finish: write them by name
     _write_json(work / "coarse.json", _jsonable(geometry.coarse))
     _write_json(work / "pattern.json", _jsonable({
         "format": "topofind/pattern-result", "vertices": geometry.vertices, "faces": geometry.faces,
