@@ -28,6 +28,18 @@ def front_of(outcome):
     return [(t["name"], t["sequence"], t["values"]) for t in outcome.front_trials]
 
 
+def stored_records(folder) -> int:
+    """The evaluations a search's journal holds: its complete trials and the extra records."""
+    import optuna
+
+    from topofind.search.samplers import journal_storage
+
+    storage = journal_storage(folder / "search.journal")
+    ostudy = optuna.load_study(study_name=optuna.get_all_study_names(storage)[0], storage=storage)
+    complete = ostudy.get_trials(states=(optuna.trial.TrialState.COMPLETE,))
+    return sum("record" in t.user_attrs for t in complete) + len(ostudy.user_attrs.get("extra_records", []))
+
+
 def test_a_resumed_search_gives_the_front_of_an_uninterrupted_one(tmp_path):
     whole = search(plan_for(tmp_path, budget=15), tmp_path / "whole", SerialExecutor())
     assert len(whole.trials) == 15 and whole.front
@@ -45,9 +57,10 @@ def test_a_resumed_search_gives_the_front_of_an_uninterrupted_one(tmp_path):
 
     with pytest.raises(KeyboardInterrupt):
         search(plan_for(tmp_path, budget=15), tmp_path / "cut", SerialExecutor(), run_study=stop_in_the_third_batch_that_runs)
+    kept = stored_records(tmp_path / "cut")  # what the storage held when Ctrl-C came
     resumed = search(plan_for(tmp_path, budget=15), tmp_path / "cut", SerialExecutor())
     # the seeds and the whole batches before the one in flight were kept; that one ran again
-    assert 6 <= resumed.resumed < 15 and resumed.resumed % 3 == 0
+    assert resumed.resumed == kept and 6 <= kept < 15 and kept % 3 == 0
     assert front_of(resumed) == front_of(whole)
     assert [t["sequence"] for t in resumed.trials] == [t["sequence"] for t in whole.trials]
 
