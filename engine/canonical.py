@@ -89,8 +89,8 @@ def coloured_graph(mesh: QuadMesh, features: bool = False, keys_as_nodes: bool =
     he = mesh.halfedge
     nv = len(he)
     poles = mesh._pole_faces
-    # enumeration builds a graph per attempt: the rows as pynauty reads them, built by C-level
-    # loops (a vertex's row lists each edge both ways: nauty sets the same bit twice)
+    # enumeration builds a graph per attempt: the rows as pynauty reads them, directly (a
+    # vertex's row lists each edge both ways: nauty sets the same bit twice)
     # an outgoing boundary side tells a boundary vertex (see topology.singularity_census)
     if keys_as_nodes and mesh._next_vertex == nv:
         vertices = list(range(nv))
