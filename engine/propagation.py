@@ -23,6 +23,7 @@ from typing import Iterable
 
 from topofind.errors import RewriteError
 
+from .attributes import XYZ
 from .mesh import QuadMesh
 
 __all__ = ["PropagationError", "propagate", "split_edge"]
@@ -200,6 +201,21 @@ def _split_quad(mesh: QuadMesh, f: int, cycle: list[int], h: int) -> list[int]:
     j = h - 1 if h else 3  # the long side: it starts at the corner before the hanging vertex
     mid = cycle[h]
     s, e = c[(j + 2) % 4], c[(j + 3) % 4]  # the opposite side, s -> e
+    c0, c1, c2, c3 = c
+    if j == 0:  # s1 = [c0, mid, c1], s3 = [c2, x, c3]
+        cells = ((c0, mid, None, c3), (mid, c1, c2, None))
+    elif j == 2:  # s3 = [c2, mid, c3], s1 = [c0, x, c1]
+        cells = ((c0, None, mid, c3), (None, c1, c2, mid))
+    elif j == 1:  # s2 = [c1, mid, c2], s4 = [c3, x, c0]
+        cells = ((c0, c1, mid, None), (None, mid, c2, c3))
+    else:  # s4 = [c3, mid, c0], s2 = [c1, x, c2]
+        cells = ((c0, c1, None, mid), (mid, None, c2, c3))
+    if mesh._journal is not None:  # in a transaction: the journalled primitives
+        return _split_quad_journalled(mesh, f, s, e, cells)
+    return _split_quad_raw(mesh, f, s, e, cells)
+
+
+def _split_quad_journalled(mesh: QuadMesh, f: int, s: int, e: int, cells) -> list[int]:
     x = mesh.add_vertex(_lerp(mesh.xyz(s), mesh.xyz(e), 0.5))
     touched = []
     g = mesh.halfedge[e][s]
@@ -207,17 +223,48 @@ def _split_quad(mesh: QuadMesh, f: int, cycle: list[int], h: int) -> list[int]:
         mesh.insert_on_side(g, e, s, [x])
         touched.append(g)
     mesh.delete_face(f)
-    c0, c1, c2, c3 = c
-    if j == 0:  # s1 = [c0, mid, c1], s3 = [c2, x, c3]
-        mesh.add_face([c0, mid, x, c3])
-        mesh.add_face([mid, c1, c2, x])
-    elif j == 2:  # s3 = [c2, mid, c3], s1 = [c0, x, c1]
-        mesh.add_face([c0, x, mid, c3])
-        mesh.add_face([x, c1, c2, mid])
-    elif j == 1:  # s2 = [c1, mid, c2], s4 = [c3, x, c0]
-        mesh.add_face([c0, c1, mid, x])
-        mesh.add_face([x, mid, c2, c3])
-    else:  # s4 = [c3, mid, c0], s2 = [c1, x, c2]
-        mesh.add_face([c0, c1, x, mid])
-        mesh.add_face([mid, x, c2, c3])
+    for cell in cells:
+        mesh.add_face([x if v is None else v for v in cell])
+    return touched
+
+
+def _split_quad_raw(mesh: QuadMesh, f: int, s: int, e: int, cells) -> list[int]:
+    """`_split_quad_journalled` with the primitives' dictionary writes inlined, in their order.
+
+    Enumeration's attempts run on copies, without a journal, and this step is a quarter of their
+    time: the primitives' checks cannot fail here (the face and its neighbour are valid quads), and
+    the writes are the primitives' own, in the same order, so the rows' key orders are the same.
+    """
+    he = mesh.halfedge
+    # add_vertex
+    x = mesh._next_vertex
+    mesh._next_vertex = x + 1
+    vertex = mesh.vertex
+    vertex[x] = {XYZ: _lerp(vertex[s][XYZ], vertex[e][XYZ], 0.5)}
+    he[x] = hx = {}
+    # insert_on_side(g, e, s, [x]): detach e -> s (f is on the other side), attach e -> x -> s
+    he_e = he[e]
+    g = he_e[s]
+    touched = []
+    if g is not None:
+        he_s = he[s]
+        he_e[s] = None
+        he_e[x] = g
+        hx[e] = None
+        hx[s] = g
+        he_s[x] = None
+        mesh._n_edges += 2
+        cycle_g = mesh.face[g]
+        cycle_g.insert(cycle_g.index(e) + 1, x)
+        old = mesh.hanging.get(g)
+        hanging = set(old) if old else set()
+        hanging.add(x)
+        mesh.hanging[g] = hanging
+        touched.append(g)
+    mesh._delete_face_raw(f)
+    for cell in cells:
+        key = mesh._next_face
+        cycle = [x if v is None else v for v in cell]
+        mesh._add_face_raw(key, cycle, None, [he[v] for v in cycle])
+        mesh._next_face = key + 1
     return touched

@@ -70,3 +70,16 @@ def test_rules_give_the_same_meshes_with_and_without_the_fast_path(monkeypatch):
         monkeypatch.undo()
         assert with_fast == without, step
         assert any(not isinstance(s, str) for s in with_fast)
+
+
+@pytest.mark.parametrize("h", range(5))
+def test_split_quad_in_a_transaction_journals_the_same_split_and_rolls_back(h):
+    journalled, f = one_hanging_quad(h)
+    raw, before = journalled.copy(), journalled.copy()
+    propagation._split_quad(raw, f, raw.face[f], h)  # no journal: the inlined writes
+    with pytest.raises(RuntimeError):
+        with journalled.transaction():
+            propagation._split_quad(journalled, f, journalled.face[f], h)
+            assert ordered_state(journalled) == ordered_state(raw)
+            raise RuntimeError("roll back")
+    assert journalled.state() == before.state()
