@@ -38,7 +38,7 @@ from functools import lru_cache
 
 from .mesh import QuadMesh
 
-__all__ = ["Canonical", "Automorphism", "canonical_form", "certificate", "coloured_graph", "BACKENDS"]
+__all__ = ["Canonical", "Automorphism", "canonical_form", "certificate", "certificate_and_graph", "coloured_graph", "BACKENDS"]
 
 BACKENDS = ("nauty", "bliss", "map")
 
@@ -70,6 +70,23 @@ class ColouredGraph:
     classes: list[tuple[str, list[int]]]  # (colour name, its nodes), fixed order, non-empty only
     vertices: list[int]  # node i < len(vertices) is vertex vertices[i]
     faces: list[int]  # node len(vertices) + j is face faces[j]
+
+    def singularity_census(self) -> dict[str, dict[int, int]]:
+        """`topology.singularity_census` of the mesh, read off the graph (no second pass over it).
+
+        A vertex node's row lists its neighbours, so its length is the valence; the colour
+        classes tell boundary vertices and poles (graphs built without ``features``).
+        """
+        colours = dict(self.classes)
+        adjacency = self.adjacency
+        out = {}
+        for where, name, regular in (("interior", "vi", 4), ("boundary", "vb", 3)):
+            counts: dict[int, int] = {}
+            for k in [len(adjacency[u]) for u in colours.get(name, ())]:
+                if k != regular:
+                    counts[k] = counts.get(k, 0) + 1
+            out[where] = dict(sorted(counts.items()))
+        return out
 
     @property
     def edges(self) -> list[tuple[int, int]]:
@@ -294,11 +311,20 @@ def _map_form(mesh: QuadMesh, group: bool, features: bool) -> Canonical | None:
 
 def certificate(mesh: QuadMesh, backend: str | None = None) -> str:
     """The mesh's certificate (hex): equal exactly when the topologies are the same."""
+    return certificate_and_graph(mesh, backend)[0]
+
+
+def certificate_and_graph(mesh: QuadMesh, backend: str | None = None) -> tuple[str, ColouredGraph | None]:
+    """`certificate`, and the coloured graph it was computed on (None for the map code).
+
+    Enumeration's path, once per attempt: no group, no ranks, no form; the graph then gives a
+    new result's census (`ColouredGraph.singularity_census`) without another pass over the mesh.
+    """
     backend = backend or default_backend(_nodes(mesh))
-    if backend == "nauty":  # enumeration's path, once per attempt: no group, no ranks, no form
+    if backend == "nauty":
         graph = coloured_graph(mesh, keys_as_nodes=True)
-        return _digest(backend, graph, _nauty(graph, False)[0])
-    return canonical_form(mesh, group=False, backend=backend).certificate
+        return _digest(backend, graph, _nauty(graph, False)[0]), graph
+    return canonical_form(mesh, group=False, backend=backend).certificate, None
 
 
 def _digest(backend: str, graph: ColouredGraph, cert: bytes) -> str:

@@ -41,7 +41,7 @@ from topofind.errors import RuleRefused
 from topofind.grammar.sequence import Batch, Sequence
 
 from .apply import apply_batch
-from .canonical import canonical_form, certificate
+from .canonical import canonical_form, certificate, certificate_and_graph
 from .mesh import MeshError, QuadMesh
 from .rewrite import CompiledRule, NoMatch
 from .symmetry import site_classes
@@ -290,20 +290,20 @@ def _attempt_on_copy(mesh: QuadMesh, combo, seen: set, history: str):
         apply_choice(result, combo, atomic=False)
     except (RuleRefused, NoMatch, MeshError):
         return "refused", None
-    cert = certificate(result)
+    cert, graph = certificate_and_graph(result)
     if cert in seen:
         return "seen", None
-    return "new", (_result(result, combo, cert, history), result)
+    return "new", (_result(result, combo, cert, history, graph), result)
 
 
-def _result(mesh: QuadMesh, combo, cert: str, history: str) -> Result:
+def _result(mesh: QuadMesh, combo, cert: str, history: str, graph=None) -> Result:
     label = step_label(combo)
     vef = (mesh.number_of_vertices(), mesh.number_of_edges(), mesh.number_of_faces())
-    return Result(f"{history}-{label}" if history else label, cert, vef, _census(mesh))
+    return Result(f"{history}-{label}" if history else label, cert, vef, _census(mesh, graph))
 
 
-def _census(mesh: QuadMesh) -> dict:
-    c = singularity_census(mesh)
+def _census(mesh: QuadMesh, graph=None) -> dict:
+    c = singularity_census(mesh) if graph is None else graph.singularity_census()
     return {w: {str(k): n for k, n in c[w].items()} for w in ("interior", "boundary")}
 
 

@@ -160,3 +160,17 @@ def test_keys_as_nodes_give_the_certificate_of_any_numbering():
     apply_rule(other, LIBRARY["G"], (0, 1))  # another topology: another certificate, on the same path
     assert other.next_vertex_key == other.number_of_vertices()
     assert (certificate(other) == cert) == is_isomorphic(other, mesh)
+
+
+@settings(max_examples=60)
+@given(mesh=edited_meshes(EDIT, max_steps=4), seed=st.integers(0, 10**6))
+def test_the_certificate_graph_gives_the_singularity_census(mesh, seed):
+    """Enumeration takes a new result's census off the graph its certificate was computed on."""
+    from topofind.engine.canonical import certificate_and_graph, coloured_graph
+    from topofind.engine.topology import singularity_census
+
+    for m in (mesh, relabelled(mesh, seed)):  # keys as nodes, and nodes by position
+        cert, graph = certificate_and_graph(m, "nauty")
+        assert cert == certificate(m, "nauty")
+        assert graph.singularity_census() == singularity_census(m)
+        assert coloured_graph(m).singularity_census() == singularity_census(m)
