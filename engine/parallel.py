@@ -62,6 +62,8 @@ def explore_task(rules: tuple, batch, parents: list, prune: bool, attempt_limit,
             elif kind == "cut":
                 complete = False
             else:
+                if kept is not None:
+                    _leave_out_parent_attributes(kept[1], mesh)
                 outcomes.append((value, kept))
         if left is not None:
             left = max(0, left - len(outcomes))
@@ -69,6 +71,27 @@ def explore_task(rules: tuple, batch, parents: list, prune: bool, attempt_limit,
         if not complete:
             break
     return out
+
+
+# A result's attribute values are its parent's own objects unless a rule replaced them (a copy
+# shares them): a task sends this mark instead, and the merge puts the parent's values back. The
+# British Museum's start carries 100 kB of edge polylines; sent back with every result, they cost
+# the main process more to receive than the workers saved.
+_PARENT_VALUE = "\x00topofind: the parent's value"
+
+
+def _leave_out_parent_attributes(mesh, parent) -> None:
+    attributes, theirs = mesh.attributes, parent.attributes
+    for name, value in attributes.items():
+        if theirs.get(name) is value:
+            attributes[name] = _PARENT_VALUE
+
+
+def _put_back_parent_attributes(mesh, parent) -> None:
+    attributes = mesh.attributes
+    for name, value in attributes.items():
+        if isinstance(value, str) and value == _PARENT_VALUE:
+            attributes[name] = parent.attributes[name]
 
 
 def run_level_parallel(run, frontier, skip: int, workers: int, executor, progress) -> str:
@@ -102,8 +125,8 @@ def _run(run, frontier, skip, executor, workers, progress) -> str:
         if chunk is None:
             return False
         parents = [p for _, p in chunk]
-        pending.append((chunk[0][0], executor.submit(explore_task, rules, run.batch, parents, run.prune,
-                                                       run.budget.attempts_left(), run.budget.deadline)))
+        pending.append((chunk[0][0], parents, executor.submit(explore_task, rules, run.batch, parents, run.prune,
+                                                                run.budget.attempts_left(), run.budget.deadline)))
         return True
 
     for _ in range(2 * workers):
@@ -111,7 +134,7 @@ def _run(run, frontier, skip, executor, workers, progress) -> str:
             break
     try:
         while pending:
-            first, future = pending.popleft()
+            first, parents, future = pending.popleft()
             results = future.result()
             for j, (pruned, outcomes, complete) in enumerate(results):
                 i = first + j
@@ -119,6 +142,8 @@ def _run(run, frontier, skip, executor, workers, progress) -> str:
                 for n, (outcome, kept) in enumerate(outcomes):
                     if outcome == "new" and kept[0].certificate in run.seen:
                         outcome, kept = "seen", None
+                    elif kept is not None:
+                        _put_back_parent_attributes(kept[1], parents[j][1])
                     stop = run.record(outcome, kept)
                     if stop:
                         more = n + 1 < len(outcomes) or not complete or i + 1 < total
@@ -131,5 +156,5 @@ def _run(run, frontier, skip, executor, workers, progress) -> str:
             submit()
         return "exhaustive"
     finally:
-        for _, f in pending:
+        for _, _, f in pending:
             f.cancel()

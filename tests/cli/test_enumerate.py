@@ -106,3 +106,32 @@ def test_every_step_site_less_on_10000_faces_holds_the_budget(capsys, tmp_path):
 def test_bad_budgets_are_refused(capsys, flags, message):
     code, _, err = run(capsys, "enumerate", T0, "--sequence", "G", *flags)
     assert code == 2 and message in err
+
+
+def test_results_carry_the_start_attributes_written_once_per_line(capsys, tmp_path):
+    """Each result file is a whole mesh, the start's curved edges included; the frontier lines
+    leave the start's attributes out and the next level gets the start's own values back."""
+    from topofind.formats import read_mesh
+    from topofind.formats.topofind_json import mesh_to_dict
+
+    start = read_mesh(T0)
+    polylines = {f"{u}-{v}": [[0.0, 0.0], [0.5, 0.25], [1.0, 0.0]] for u, v in start.edges()}
+    start.attributes["edge_polylines"] = polylines
+    path = tmp_path / "start.json"
+    write_mesh(start, path)
+    for workers in ("1", "2"):
+        out = tmp_path / f"gg{workers}"
+        code, _, err = run(capsys, "enumerate", path, "--sequence", "G-G", "-o", out, "--workers", workers)
+        assert code == 0, err
+        frontier = (out / "levels" / "level-0.jsonl").read_text().splitlines()
+        records = [json.loads(line) for line in frontier]
+        assert len(records) == 7 and all("edge_polylines" not in r["mesh"]["attributes"] for r in records)
+        assert all("edge_polylines" in r["shared_attributes"] for r in records)
+        for result in sorted(out.glob("result-*.json")):
+            text = result.read_text()
+            data = json.loads(text)
+            assert data["attributes"]["edge_polylines"] == polylines
+            assert data == mesh_to_dict(read_mesh(result))
+    assert [p.read_text() for p in sorted((tmp_path / "gg1").glob("result-*.json"))] == [
+        p.read_text() for p in sorted((tmp_path / "gg2").glob("result-*.json"))
+    ]

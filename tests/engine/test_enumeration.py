@@ -200,3 +200,23 @@ def test_a_site_less_lizard_step_starts_everywhere_up_to_symmetry(letters, mesh)
         assert f"L[{letters}]@(" in history
         replayed = Runner(LIBRARY).run(mesh.copy(), history).mesh
         assert certificate(replayed) == certificate(result)
+
+
+def _with_polylines():
+    start = topology_0()
+    start.attributes["edge_polylines"] = {f"{u}-{v}": [[0.0, 0.0], [0.5, 0.1], [1.0, 0.0]] for u, v in start.edges()}
+    start.attributes["name"] = "t0"
+    return start
+
+
+@pytest.mark.parametrize("how", [{"executor": SerialExecutor()}, {"workers": 2}])
+def test_parallel_results_carry_their_parents_attribute_values(how):
+    """A task sends a mark for the attribute values a result shares with its parent, and the merge
+    puts the parent's own values back: the results are those of a serial run, attributes too."""
+    start = _with_polylines()
+    serial = enumerate_sequence(start, "G-G", LIBRARY)
+    parallel = enumerate_sequence(start, "G-G", LIBRARY, **how)
+    assert parallel.histories == serial.histories and parallel.count == 320
+    for a, b in zip(serial.meshes, parallel.meshes):
+        assert a.state() == b.state() and b.attributes == a.attributes
+        assert b.attributes["edge_polylines"] is start.attributes["edge_polylines"]

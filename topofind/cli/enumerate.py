@@ -140,7 +140,7 @@ def _draw_sample(args, mesh, seq, library, folder, n, seconds):
     from topofind.engine.enumeration import sample_sequence
     from topofind.formats.enumeration import SampleFolder
 
-    folder = folder or SampleFolder(Path(args.output) / "sample")
+    folder = folder or SampleFolder(Path(args.output) / "sample", mesh)
     seed = args.seed + folder.count  # a second draw goes on with other random choices
     for result, m in sample_sequence(mesh, seq, library, n, seed=seed, time_limit=seconds):
         folder.add(result, m)

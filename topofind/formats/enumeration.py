@@ -38,9 +38,67 @@ from topofind.engine.canonical import certificate
 from topofind.engine.mesh import QuadMesh
 from topofind.errors import InputError
 
-__all__ = ["FolderSink", "SampleFolder", "is_enumeration_folder"]
+__all__ = ["FolderSink", "SampleFolder", "SharedAttributes", "is_enumeration_folder"]
 
 STATE = "state.json"
+_MISSING = object()
+
+
+class SharedAttributes:
+    """The start mesh's attribute values, which the results carry unchanged, encoded once.
+
+    A result is a copy of the start with rules applied, and a copy shares its attribute values
+    (the British Museum's start carries 100 kB of curved edge polylines): JSON-encoding them again
+    for every result cost 5.6 ms a result, more than the attempt that found it. `dumps` splices
+    the text encoded once into each result's document (the same document as ``json.dumps``), and
+    `strip` leaves them out of a frontier line, `attach` puts the start's own values back on read.
+
+    Examples
+    --------
+    >>> shared = SharedAttributes({"edge_polylines": {"0-1": [[0, 0], [1, 0]]}})
+    >>> data = {"attributes": {"name": "a", **shared.values}}
+    >>> shared.dumps(data, data["attributes"]) == json.dumps({"attributes": {"name": "a", **shared.values}})
+    True
+    """
+
+    def __init__(self, attributes: dict | None = None) -> None:
+        self.values = dict(attributes or {})
+        self._encoded: dict[str, str] = {}
+
+    def names(self, attributes: dict) -> list[str]:
+        """The attributes whose value is the start's own object (a rule did not replace it)."""
+        values = self.values
+        return [k for k, v in attributes.items() if values.get(k, _MISSING) is v]
+
+    def dumps(self, data: dict, attributes: dict) -> str:
+        """``json.dumps(data)``; ``attributes`` is the dict inside ``data`` (changed in place)."""
+        names = self.names(attributes)
+        if not names:
+            return json.dumps(data)
+        marks = []
+        for i, name in enumerate(names):
+            mark = f"\x00topofind-shared-{i}\x00"  # no JSON text of a value can hold a NUL
+            attributes[name] = mark
+            if name not in self._encoded:
+                self._encoded[name] = json.dumps(self.values[name])
+            marks.append((json.dumps(mark), self._encoded[name]))
+        text = json.dumps(data)
+        for mark, encoded in marks:
+            text = text.replace(mark, encoded, 1)
+        return text
+
+    def strip(self, attributes: dict) -> list[str]:
+        """Remove the shared values from ``attributes`` (in place); return their names."""
+        names = self.names(attributes)
+        for name in names:
+            del attributes[name]
+        return names
+
+    def attach(self, mesh: QuadMesh, names) -> QuadMesh:
+        """Put the start's values of ``names`` back into the mesh's attributes."""
+        for name in names:
+            mesh.attributes[name] = self.values[name]
+        return mesh
 
 
 def is_enumeration_folder(path: Path) -> bool:
@@ -72,6 +130,7 @@ class FolderSink:
                  options: dict | None = None) -> None:
         self.folder = Path(folder)
         self.spec = {"sequence": str(sequence), "start": certificate(mesh), **(options or {})}
+        self.shared = SharedAttributes(mesh.attributes)
         self.resume_state: dict | None = None
         self._prepare(resume, fresh)
         self._handles: dict[int, object] = {}
@@ -151,10 +210,13 @@ class FolderSink:
         if last:
             mesh.attributes["history"] = result.sequence
             mesh.attributes["certificate"] = result.certificate
-            _write_atomic(self.folder / f"result-{n:05d}.json", json.dumps(mesh_to_dict(mesh)))
+            data = mesh_to_dict(mesh)
+            _write_atomic(self.folder / f"result-{n:05d}.json", self.shared.dumps(data, data["attributes"]))
             fh.write(json.dumps({"n": n, **result.as_dict()}) + "\n")
-        else:
-            fh.write(json.dumps({"n": n, **result.as_dict(), "mesh": mesh_to_dict(mesh)}) + "\n")
+        else:  # the start's attributes are not repeated on every line: `frontier` puts them back
+            data = mesh_to_dict(mesh)
+            shared = self.shared.strip(data["attributes"])
+            fh.write(json.dumps({"n": n, **result.as_dict(), "mesh": data, "shared_attributes": shared}) + "\n")
         fh.flush()
         self.counts[index] = n + 1
 
@@ -171,7 +233,8 @@ class FolderSink:
         with open(self._path(index, False), encoding="utf-8") as fh:
             for line in fh:
                 rec = json.loads(line)
-                yield rec["sequence"], mesh_from_dict(rec["mesh"], f"{self.folder}/levels/level-{index}.jsonl")
+                mesh = mesh_from_dict(rec["mesh"], f"{self.folder}/levels/level-{index}.jsonl")
+                yield rec["sequence"], self.shared.attach(mesh, rec.get("shared_attributes", ()))
 
     def level_size(self, index: int) -> int:
         if index in self.counts:
@@ -234,8 +297,9 @@ class SampleFolder:
     before its last level.
     """
 
-    def __init__(self, folder) -> None:
+    def __init__(self, folder, start: QuadMesh | None = None) -> None:
         self.folder = Path(folder)
+        self.shared = SharedAttributes(start.attributes if start is not None else None)
         if self.folder.exists():
             shutil.rmtree(self.folder)
         self.folder.mkdir(parents=True)
@@ -252,7 +316,8 @@ class SampleFolder:
         self.seen.add(result.certificate)
         mesh.attributes["history"] = result.sequence
         mesh.attributes["certificate"] = result.certificate
-        _write_atomic(self.folder / f"result-{self.count:05d}.json", json.dumps(mesh_to_dict(mesh)))
+        data = mesh_to_dict(mesh)
+        _write_atomic(self.folder / f"result-{self.count:05d}.json", self.shared.dumps(data, data["attributes"]))
         self._index.write(json.dumps({"n": self.count, **result.as_dict()}) + "\n")
         self._index.flush()
         self.count += 1
