@@ -548,3 +548,21 @@ def test_polygon_obj_leaves_out_empty_groups(tmp_path):
     V = [[0, 0, 0], [1, 0, 0], [0, 0.1, 0]]
     write_polygon_obj(path, "t", V, [("quads", np.zeros((0, 4), int)), ("tri", [[0, 1, 2]]), (None, [])])
     assert path.read_text() == "# t: 3 vertices, 1 faces\nv 0 0 0\nv 1 0 0\nv 0 0.10000000000000001 0\ng tri\nf 1 2 3\n"
+
+
+def test_shared_attributes_give_the_text_of_json_dumps():
+    """The start's values are encoded once and spliced in; a value a rule replaced is encoded as is."""
+    import json
+
+    from topofind.formats.enumeration import SharedAttributes
+
+    start = {"edge_polylines": {"0-1": [[0.0, 0.0], [0.5, 0.1]]}, "name": "bm", "fixes": [1, 2], "gone": None}
+    shared = SharedAttributes(start)
+    for _ in range(2):  # the second time from the cache
+        attributes = {"history": "G@(0,1)", **start, "name": "".join(["b", "m"])}  # equal, another object: not shared
+        data = {"format": "x", "attributes": attributes}
+        expected = json.dumps({"format": "x", "attributes": dict(attributes)})
+        assert shared.names(attributes) == ["edge_polylines", "fixes", "gone"]
+        assert shared.dumps(data, attributes) == expected
+    stripped = {"history": "G", **start}
+    assert shared.strip(stripped) == ["edge_polylines", "name", "fixes", "gone"] and stripped == {"history": "G"}

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import time
 from pathlib import Path
@@ -42,6 +43,7 @@ __all__ = ["FolderSink", "SampleFolder", "SharedAttributes", "is_enumeration_fol
 
 STATE = "state.json"
 _MISSING = object()
+_MARK = re.compile(r'"\\u0000topofind-shared-(\d+)\\u0000"')  # a mark as json.dumps writes it
 
 
 class SharedAttributes:
@@ -75,17 +77,14 @@ class SharedAttributes:
         names = self.names(attributes)
         if not names:
             return json.dumps(data)
-        marks = []
+        encoded = []
         for i, name in enumerate(names):
-            mark = f"\x00topofind-shared-{i}\x00"  # no JSON text of a value can hold a NUL
-            attributes[name] = mark
+            attributes[name] = f"\x00topofind-shared-{i}\x00"  # no JSON text of a value holds a NUL
             if name not in self._encoded:
                 self._encoded[name] = json.dumps(self.values[name])
-            marks.append((json.dumps(mark), self._encoded[name]))
-        text = json.dumps(data)
-        for mark, encoded in marks:
-            text = text.replace(mark, encoded, 1)
-        return text
+            encoded.append(self._encoded[name])
+        # one pass over the text (a replace per value would copy the whole text each time)
+        return _MARK.sub(lambda m: encoded[int(m.group(1))], json.dumps(data))
 
     def strip(self, attributes: dict) -> list[str]:
         """Remove the shared values from ``attributes`` (in place); return their names."""
