@@ -108,9 +108,10 @@ def test_bad_budgets_are_refused(capsys, flags, message):
     assert code == 2 and message in err
 
 
-def test_results_carry_the_start_attributes_written_once_per_line(capsys, tmp_path):
-    """Each result file is a whole mesh, the start's curved edges included; the frontier lines
-    leave the start's attributes out and the next level gets the start's own values back."""
+def test_results_keep_the_start_attributes_once_in_start_json(capsys, tmp_path):
+    """The start's curved edges are written once (DIR/start.json): a result file names them and
+    reading it merges them back; the frontier lines leave them out and the next level gets the
+    start's own values back (its results name them too)."""
     from topofind.formats import read_mesh
     from topofind.formats.topofind_json import mesh_to_dict
 
@@ -128,10 +129,27 @@ def test_results_carry_the_start_attributes_written_once_per_line(capsys, tmp_pa
         assert len(records) == 7 and all("edge_polylines" not in r["mesh"]["attributes"] for r in records)
         assert all("edge_polylines" in r["shared_attributes"] for r in records)
         for result in sorted(out.glob("result-*.json")):
-            text = result.read_text()
-            data = json.loads(text)
-            assert data["attributes"]["edge_polylines"] == polylines
-            assert data == mesh_to_dict(read_mesh(result))
+            data = json.loads(result.read_text())
+            assert "edge_polylines" not in data["attributes"]
+            assert data["attributes_from"]["file"] == "start.json" and "edge_polylines" in data["attributes_from"]["names"]
+            mesh = read_mesh(result)
+            assert mesh.attributes["edge_polylines"] == polylines and mesh.attributes["history"]
+            assert mesh_to_dict(mesh)["faces"] == data["faces"]
     assert [p.read_text() for p in sorted((tmp_path / "gg1").glob("result-*.json"))] == [
         p.read_text() for p in sorted((tmp_path / "gg2").glob("result-*.json"))
     ]
+
+
+def test_a_resume_from_a_start_with_other_attributes_is_refused(capsys, tmp_path):
+    from topofind.formats import read_mesh
+
+    start = read_mesh(T0)
+    start.attributes["name"] = "first"
+    path = tmp_path / "start.json"
+    write_mesh(start, path)
+    out = tmp_path / "ggg"
+    assert run(capsys, "enumerate", path, "--sequence", "G-G-G", "--max-attempts", "100", "-o", out, "--workers", "1")[0] == 1
+    start.attributes["name"] = "second"  # the same topology, other attributes: the results would mix them
+    write_mesh(start, path)
+    code, _, err = run(capsys, "enumerate", path, "--sequence", "G-G-G", "-o", out, "--resume", "--workers", "1")
+    assert code == 2 and "the start's attributes differ" in err and "--fresh" in err

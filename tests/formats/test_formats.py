@@ -550,19 +550,36 @@ def test_polygon_obj_leaves_out_empty_groups(tmp_path):
     assert path.read_text() == "# t: 3 vertices, 1 faces\nv 0 0 0\nv 1 0 0\nv 0 0.10000000000000001 0\ng tri\nf 1 2 3\n"
 
 
-def test_shared_attributes_give_the_text_of_json_dumps():
-    """The start's values are encoded once and spliced in; a value a rule replaced is encoded as is."""
-    import json
-
+def test_shared_attributes_are_the_start_s_own_values():
+    """Only the start's own objects are shared: a value a rule replaced is the result's own."""
     from topofind.formats.enumeration import SharedAttributes
 
     start = {"edge_polylines": {"0-1": [[0.0, 0.0], [0.5, 0.1]]}, "name": "bm", "fixes": [1, 2], "gone": None}
     shared = SharedAttributes(start)
-    for _ in range(2):  # the second time from the cache
-        attributes = {"history": "G@(0,1)", **start, "name": "".join(["b", "m"])}  # equal, another object: not shared
-        data = {"format": "x", "attributes": attributes}
-        expected = json.dumps({"format": "x", "attributes": dict(attributes)})
-        assert shared.names(attributes) == ["edge_polylines", "fixes", "gone"]
-        assert shared.dumps(data, attributes) == expected
-    stripped = {"history": "G", **start}
-    assert shared.strip(stripped) == ["edge_polylines", "name", "fixes", "gone"] and stripped == {"history": "G"}
+    attributes = {"history": "G@(0,1)", **start, "name": "".join(["b", "m"])}  # equal, another object
+    assert shared.names(attributes) == ["edge_polylines", "fixes", "gone"]
+    assert shared.strip(attributes) == ["edge_polylines", "fixes", "gone"]
+    assert attributes == {"history": "G@(0,1)", "name": "bm"}
+
+
+def test_a_file_reads_the_attributes_it_keeps_beside_it(tmp_path):
+    from topofind.engine.examples import grid
+    from topofind.formats import read_mesh
+
+    start = grid(1, 1)
+    start.attributes["edge_polylines"] = {"0-1": [[0.0, 0.0], [1.0, 0.5]]}
+    write_mesh(start, tmp_path / "start.json")
+    result = grid(1, 1)
+    result.attributes["history"] = "G@(0,1)"
+    data = mesh_to_dict(result) | {"attributes_from": {"file": "start.json", "names": ["edge_polylines"]}}
+    (tmp_path / "r.json").write_text(json.dumps(data))
+    mesh = read_mesh(tmp_path / "r.json")
+    assert mesh.attributes == {"edge_polylines": {"0-1": [[0.0, 0.0], [1.0, 0.5]]}, "history": "G@(0,1)"}
+    (tmp_path / "alone").mkdir()
+    (tmp_path / "alone" / "r.json").write_text(json.dumps(data))
+    with pytest.raises(InputError, match=r"r.json: its attributes edge_polylines are kept in start.json beside it, which is missing"):
+        read_mesh(tmp_path / "alone" / "r.json")
+    data["attributes_from"]["names"] = ["edge_polylines", "name"]
+    (tmp_path / "r.json").write_text(json.dumps(data))
+    with pytest.raises(InputError, match="lacks the attributes name"):
+        read_mesh(tmp_path / "r.json")

@@ -3,8 +3,11 @@
 Layout of ``DIR``::
 
     state.json              the run (sequence, start certificate) and the last checkpoint
+    start.json              the start mesh: its attributes (curved edges, ...) are kept here once
     index.jsonl             one line per result: sequence (with sites), certificate, vef, census
-    result-00000.json ...   the results (topofind JSON), in the order they were found
+    result-00000.json ...   the results (topofind JSON), in the order they were found; the
+                            start's attributes that a result shares are named in its
+                            ``attributes_from`` (reading it merges them back from start.json)
     levels/level-K.jsonl    the frontier of each level before the last (sequence, certificate, mesh)
 
 Each result file is written atomically (beside, then renamed) before its index line; the checkpoint (written at frontier
@@ -29,7 +32,6 @@ from __future__ import annotations
 
 import json
 import os
-import re
 import shutil
 import time
 from pathlib import Path
@@ -43,48 +45,35 @@ __all__ = ["FolderSink", "SampleFolder", "SharedAttributes", "is_enumeration_fol
 
 STATE = "state.json"
 _MISSING = object()
-_MARK = re.compile(r'"\\u0000topofind-shared-(\d+)\\u0000"')  # a mark as json.dumps writes it
+START = "start.json"
 
 
 class SharedAttributes:
-    """The start mesh's attribute values, which the results carry unchanged, encoded once.
+    """The start mesh's attribute values, which the results carry unchanged: kept once.
 
     A result is a copy of the start with rules applied, and a copy shares its attribute values
-    (the British Museum's start carries 100 kB of curved edge polylines): JSON-encoding them again
-    for every result cost 5.6 ms a result, more than the attempt that found it. `dumps` splices
-    the text encoded once into each result's document (the same document as ``json.dumps``), and
-    `strip` leaves them out of a frontier line, `attach` puts the start's own values back on read.
+    (the British Museum's start carries 100 kB of curved edge polylines). Written into every
+    result and every frontier line, they made `G-G-G` write 2 GB, and encoding them cost more
+    than the attempts. A result file names them in ``attributes_from`` (``DIR/start.json`` keeps
+    them: reading the file merges them back), a frontier line lists them, and `attach` puts the
+    start's own values back on read.
 
     Examples
     --------
-    >>> shared = SharedAttributes({"edge_polylines": {"0-1": [[0, 0], [1, 0]]}})
-    >>> data = {"attributes": {"name": "a", **shared.values}}
-    >>> shared.dumps(data, data["attributes"]) == json.dumps({"attributes": {"name": "a", **shared.values}})
-    True
+    >>> start = {"edge_polylines": {"0-1": [[0, 0], [1, 0]]}}
+    >>> shared = SharedAttributes(start)
+    >>> attributes = {"history": "G@(0,1)", **start}
+    >>> shared.strip(attributes), attributes
+    (['edge_polylines'], {'history': 'G@(0,1)'})
     """
 
     def __init__(self, attributes: dict | None = None) -> None:
         self.values = dict(attributes or {})
-        self._encoded: dict[str, str] = {}
 
     def names(self, attributes: dict) -> list[str]:
         """The attributes whose value is the start's own object (a rule did not replace it)."""
         values = self.values
         return [k for k, v in attributes.items() if values.get(k, _MISSING) is v]
-
-    def dumps(self, data: dict, attributes: dict) -> str:
-        """``json.dumps(data)``; ``attributes`` is the dict inside ``data`` (changed in place)."""
-        names = self.names(attributes)
-        if not names:
-            return json.dumps(data)
-        encoded = []
-        for i, name in enumerate(names):
-            attributes[name] = f"\x00topofind-shared-{i}\x00"  # no JSON text of a value holds a NUL
-            if name not in self._encoded:
-                self._encoded[name] = json.dumps(self.values[name])
-            encoded.append(self._encoded[name])
-        # one pass over the text (a replace per value would copy the whole text each time)
-        return _MARK.sub(lambda m: encoded[int(m.group(1))], json.dumps(data))
 
     def strip(self, attributes: dict) -> list[str]:
         """Remove the shared values from ``attributes`` (in place); return their names."""
@@ -132,6 +121,7 @@ class FolderSink:
         self.shared = SharedAttributes(mesh.attributes)
         self.resume_state: dict | None = None
         self._prepare(resume, fresh)
+        _keep_start(self.folder, mesh, resume)
         self._handles: dict[int, object] = {}
         self.counts: dict[int, int] = {}
         self._state: dict | None = None
@@ -209,8 +199,7 @@ class FolderSink:
         if last:
             mesh.attributes["history"] = result.sequence
             mesh.attributes["certificate"] = result.certificate
-            data = mesh_to_dict(mesh)
-            _write_atomic(self.folder / f"result-{n:05d}.json", self.shared.dumps(data, data["attributes"]))
+            _write_atomic(self.folder / f"result-{n:05d}.json", _result_text(mesh, self.shared))
             fh.write(json.dumps({"n": n, **result.as_dict()}) + "\n")
         else:  # the start's attributes are not repeated on every line: `frontier` puts them back
             data = mesh_to_dict(mesh)
@@ -276,6 +265,31 @@ class FolderSink:
         write_json_atomic(self.folder / STATE, data)
 
 
+def _result_text(mesh: QuadMesh, shared: SharedAttributes) -> str:
+    """A result's topofind JSON, the start's attribute values named, not repeated (`SharedAttributes`)."""
+    from topofind.formats.topofind_json import mesh_to_dict
+
+    data = mesh_to_dict(mesh)
+    names = shared.strip(data["attributes"])
+    if names:
+        data["attributes_from"] = {"file": START, "names": names}
+    return json.dumps(data)
+
+
+def _keep_start(folder: Path, start: QuadMesh, resume: bool) -> None:
+    """``folder/start.json``: the start, whose attributes the results name (checked on a resume)."""
+    from topofind.formats.topofind_json import mesh_to_dict, write_mesh_json
+
+    path = folder / START
+    if resume and path.is_file():
+        from topofind.formats.readers import load_json
+
+        if load_json(path).get("attributes") != json.loads(json.dumps(mesh_to_dict(start)["attributes"])):
+            raise InputError(f"{folder}: --resume: the start's attributes differ from {path}'s; use --fresh to start over")
+        return
+    write_mesh_json(start, path)
+
+
 def _write_atomic(path: Path, text: str) -> None:
     """Write beside, then rename: a reader (or a resume) never sees half a file.
 
@@ -302,21 +316,20 @@ class SampleFolder:
         if self.folder.exists():
             shutil.rmtree(self.folder)
         self.folder.mkdir(parents=True)
+        if start is not None:
+            _keep_start(self.folder, start, False)
         self.count = 0
         self.seen: set = set()
         self._index = open(self.folder / "index.jsonl", "a", encoding="utf-8")
 
     def add(self, result, mesh: QuadMesh) -> bool:
         """Write a result unless its certificate is already in the sample; True if written."""
-        from topofind.formats.topofind_json import mesh_to_dict
-
         if result.certificate in self.seen:
             return False
         self.seen.add(result.certificate)
         mesh.attributes["history"] = result.sequence
         mesh.attributes["certificate"] = result.certificate
-        data = mesh_to_dict(mesh)
-        _write_atomic(self.folder / f"result-{self.count:05d}.json", self.shared.dumps(data, data["attributes"]))
+        _write_atomic(self.folder / f"result-{self.count:05d}.json", _result_text(mesh, self.shared))
         self._index.write(json.dumps({"n": self.count, **result.as_dict()}) + "\n")
         self._index.flush()
         self.count += 1

@@ -7,7 +7,12 @@ Layout (see docs/formats.md)::
      "faces": {"<key>": [v, ...]},
      "poles": {"<face key>": <pole vertex>},
      "next_vertex_key": int, "next_face_key": int,
-     "attributes": {...}}
+     "attributes": {...},
+     "attributes_from": {"file": "start.json", "names": [...]}}   (optional)
+
+``attributes_from`` names attributes kept in another topofind JSON file beside this one (an
+enumeration's results keep the start's curved edges once, in ``DIR/start.json``); reading the
+file merges them in, before its own.
 
 Keys, key counters, positions (floats written with ``repr``, so bit for bit), poles, features and
 JSON-valued vertex and mesh attributes survive a round trip.
@@ -27,6 +32,7 @@ from __future__ import annotations
 
 import json
 import os
+from pathlib import Path
 
 from topofind.engine.attributes import FEATURE
 from topofind.engine.mesh import MeshError, QuadMesh
@@ -211,12 +217,33 @@ def _from_dict(data, src: str) -> QuadMesh:
             raise InputError(f"{src}: {name!r} must be a non-negative integer, got {value!r}")
         counters.append(value)
 
+    attributes = section("attributes", required=False)
+    if "attributes_from" in data:
+        attributes = _referenced_attributes(data["attributes_from"], src, attributes)
     return build_mesh(
         src,
         vertices,
         faces,
         poles,
-        attributes=section("attributes", required=False),
+        attributes=attributes,
         next_vertex_key=counters[0],
         next_face_key=counters[1],
     )
+
+
+def _referenced_attributes(ref, src: str, own: dict) -> dict:
+    """The attributes a file keeps in another beside it (``attributes_from``), then its own."""
+    if not (isinstance(ref, dict) and isinstance(ref.get("file"), str) and isinstance(ref.get("names"), list)
+            and all(isinstance(n, str) for n in ref["names"])):
+        raise InputError(f'{src}: \'attributes_from\' must be {{"file": name, "names": [attribute names]}}, got {ref!r:.80}')
+    path = Path(src).parent / ref["file"]
+    if not path.is_file():
+        raise InputError(
+            f"{src}: its attributes {', '.join(ref['names'])} are kept in {ref['file']} beside it, which is "
+            f"missing (copy {ref['file']} along with it)"
+        )
+    theirs = load_json(path).get("attributes")
+    missing = [n for n in ref["names"] if not isinstance(theirs, dict) or n not in theirs]
+    if missing:
+        raise InputError(f"{src}: {path} lacks the attributes {', '.join(missing)} that it should keep for it")
+    return {**{n: theirs[n] for n in ref["names"]}, **own}
