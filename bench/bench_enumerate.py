@@ -9,6 +9,8 @@
 3. G-G-G from topology 0, exhaustive, on 2 cores (target < 60 s), with its exact count.
 4. G-G-G-G-J-J from topology 0 into a folder, with a time limit (default 600 s): first result on
    disk (target < 5 s), and the count, or the budget stop with its estimate.
+5. The README's command: G-G-G through the CLI into a folder, from the British Museum's
+   decomposition (a start with 100 kB of curved edges), on 1 and 2 workers: time and folder size.
 
 The machine may be shared: the load average is printed before and after; read the ratios.
 
@@ -20,6 +22,7 @@ from __future__ import annotations
 import argparse
 import gc
 import os
+import shutil
 import statistics
 import sys
 import tempfile
@@ -234,12 +237,38 @@ def bench_long(limit: float, workers: int) -> None:
     print(f"   folder: {out}")
 
 
+def bench_folder(workers: int) -> None:
+    """The README's command: G-G-G from the British Museum's decomposition into a folder."""
+    import contextlib
+    import io
+
+    from topofind.cli import main as cli
+
+    print(f"\n5. topofind enumerate bm.json --sequence G-G-G -o DIR (the decomposition's start, with its "
+          f"curved edges), 1 and {workers} workers")
+    tmp = Path(tempfile.mkdtemp())
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+        cli(["decompose", "--example", "british-museum", "-o", str(tmp / "bm.json")])
+    print(f"   start file: {(tmp / 'bm.json').stat().st_size / 1e3:.0f} kB")
+    for w in sorted({1, workers}):
+        out = tmp / f"ggg-{w}"
+        t0 = time.perf_counter()
+        with contextlib.redirect_stdout(io.StringIO()):
+            code = cli(["enumerate", str(tmp / "bm.json"), "--sequence", "G-G-G", "-o", str(out), "--workers", str(w)])
+        t = time.perf_counter() - t0
+        size = sum(f.stat().st_size for f in out.rglob("*") if f.is_file())
+        n = len((out / "index.jsonl").read_text().splitlines())
+        print(f"   {w} worker(s): exit {code}, {n:,} results in {t:.1f} s, folder {size / 1e6:.0f} MB "
+              f"({size / max(n, 1) / 1e3:.1f} kB a result)")
+        shutil.rmtree(out)
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--quick", action="store_true", help="skip 10,000 faces and the long run")
     p.add_argument("--limit", type=float, default=600.0, help="time limit of the long run (s)")
     p.add_argument("--workers", type=int, default=2)
-    p.add_argument("--skip", default="", help="comma-separated parts to skip (1,2,3,4)")
+    p.add_argument("--skip", default="", help="comma-separated parts to skip (1,2,3,4,5)")
     args = p.parse_args(argv)
     skip = set(args.skip.split(",")) - {""}
     print(f"bench_enumerate: {load()}; canonical backends: nauty up to 600 nodes, the map code above (bliss where it does not apply)")
@@ -251,6 +280,8 @@ def main(argv=None) -> int:
         bench_ggg(args.workers)
     if "4" not in skip and not args.quick:
         bench_long(args.limit, args.workers)
+    if "5" not in skip:
+        bench_folder(args.workers)
     print(f"\nafter: {load()}")
     return 0
 
