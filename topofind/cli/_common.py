@@ -307,3 +307,29 @@ def _looks_like_obj(head: bytes) -> bool:
     lines = [ln.split(None, 1)[0] for ln in head.decode("utf-8", "replace").splitlines() if ln.strip()]
     words = {"v", "vt", "vn", "f", "l", "o", "g", "s", "mtllib", "usemtl"}
     return bool(lines) and all(w.startswith("#") or w in words for w in lines[:-1] or lines)
+
+
+class ProgressBar:
+    """A rich progress display on stderr when ``enabled``, else nothing: the commands' shared frame.
+
+    One line per task: its label (``label``, a rich format of the task), a bar, done of total,
+    a ``note`` field and the time elapsed. Subclasses add tasks to `bar` and update them.
+    """
+
+    def __init__(self, enabled: bool, label: str = "{task.description}") -> None:
+        self.enabled = enabled
+        self.bar = None
+        if enabled:
+            from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+            self.bar = Progress(TextColumn(label), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[note]}"),
+                                TimeElapsedColumn(), transient=False)
+
+    def __enter__(self):
+        if self.enabled:
+            self.bar.__enter__()
+        return self
+
+    def __exit__(self, *exc):
+        if self.enabled:
+            self.bar.__exit__(*exc)

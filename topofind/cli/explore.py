@@ -15,7 +15,7 @@ from pathlib import Path
 
 from topofind.errors import InputError
 
-from ._common import Output, guard_outputs, integer, number
+from ._common import Output, ProgressBar, guard_outputs, integer, number
 
 
 def register(sub) -> None:
@@ -35,32 +35,19 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-class _Progress:
+class _Progress(ProgressBar):
     """A rich progress bar: one line for whole designs, one per stage (geometry, M1, M2, ...)."""
 
     def __init__(self, n_designs: int, conditions: list[str], enabled: bool):
-        self.enabled = enabled
+        super().__init__(enabled, "{task.description:<10}")
         self.failed = 0
         if not enabled:
             return
-        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
-        self.bar = Progress(TextColumn("{task.description:<10}"), BarColumn(), MofNCompleteColumn(),
-                            TextColumn("{task.fields[note]}"), TimeElapsedColumn(), transient=False)
         self.stages = {"designs": self.bar.add_task("designs", total=n_designs, note="")}
         for stage in ["geometry", *conditions]:
             self.stages[stage] = self.bar.add_task(stage, total=n_designs, note="")
         self.per_design: dict[str, int] = {}
         self.n_stages = 1 + len(conditions)
-
-    def __enter__(self):
-        if self.enabled:
-            self.bar.__enter__()
-        return self
-
-    def __exit__(self, *exc):
-        if self.enabled:
-            self.bar.__exit__(*exc)
 
     def __call__(self, stage: str, design: str, status: str) -> None:
         if status == "failed":
