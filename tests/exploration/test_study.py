@@ -209,3 +209,9 @@ def test_two_unnamed_families_of_one_slug_or_a_design_named_as_a_member_are_refu
     assert refusal(member) == "s.toml:6: [[design]] name 'J-0002' is that of a member of the family 'j': rename one"
     # a name that only looks alike is fine
     parse_study(MINIMAL + '[[design]]\nname = "j-2"\n[[design]]\nsequence = "J"\nenumerate = "all"\n', "s.toml")
+
+
+def test_a_number_beyond_python_s_digit_limit_is_an_input_error():
+    """tomllib raises a plain ValueError for it (found by the CLI fuzz test): a clear message, exit 2."""
+    with pytest.raises(InputError, match="s.toml: not valid TOML: a number has more than"):
+        parse_study("[study]\nname = 1" + "9" * 5000 + "\n", "s.toml")

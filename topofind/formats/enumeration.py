@@ -60,11 +60,11 @@ class SharedAttributes:
 
     Examples
     --------
-    >>> start = {"edge_polylines": {"0-1": [[0, 0], [1, 0]]}}
+    >>> start = {"curves": {"0-1": [[0, 0], [1, 0]]}}
     >>> shared = SharedAttributes(start)
     >>> attributes = {"history": "G@(0,1)", **start}
     >>> shared.strip(attributes), attributes
-    (['edge_polylines'], {'history': 'G@(0,1)'})
+    (['curves'], {'history': 'G@(0,1)'})
     """
 
     def __init__(self, attributes: dict | None = None) -> None:
