@@ -215,3 +215,8 @@ def test_a_number_beyond_python_s_digit_limit_is_an_input_error():
     """tomllib raises a plain ValueError for it (found by the CLI fuzz test): a clear message, exit 2."""
     with pytest.raises(InputError, match="s.toml: not valid TOML: a number has more than"):
         parse_study("[study]\nname = 1" + "9" * 5000 + "\n", "s.toml")
+
+
+def test_a_study_nested_too_deeply_is_an_input_error():
+    with pytest.raises(InputError, match="s.toml: not valid TOML: nested too deeply"):
+        parse_study("[study]\nx = " + "[" * 100000 + "]" * 100000 + "\n", "s.toml")

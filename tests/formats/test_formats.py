@@ -583,3 +583,14 @@ def test_a_file_reads_the_attributes_it_keeps_beside_it(tmp_path):
     (tmp_path / "r.json").write_text(json.dumps(data))
     with pytest.raises(InputError, match="lacks the attributes name"):
         read_mesh(tmp_path / "r.json")
+
+
+def test_a_polygon_mesh_with_an_infinite_number_in_a_kept_key_is_refused():
+    """The kept keys are written again with the output: 1e400 (found by the CLI fuzz test) is refused on reading."""
+    from topofind.formats.polygons import polymesh_from_dict
+
+    data = {"vertices": [[0, 0, 0], [1, 0, 0], [1, 1, 0]], "faces": [[0, 1, 2]], "maps": {"a": [1.0, float("inf")]}}
+    with pytest.raises(InputError, match=r"x.json: 'maps'.a\[1\] is not a finite number"):
+        polymesh_from_dict(data, "x.json")
+    data["maps"] = {"a": [1.0, 2.5]}
+    assert polymesh_from_dict(data, "x.json").extra["maps"] == {"a": [1.0, 2.5]}

@@ -48,6 +48,8 @@ def load_design_config(path: Path) -> dict:
         raise InputError(f"{path}: cannot read: {exc.strerror or exc}") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise InputError(f"{path}: not valid TOML: {exc}") from None
+    except RecursionError:
+        raise InputError(f"{path}: not valid TOML: nested too deeply") from None
     except ValueError:  # tomllib raises it for an integer beyond Python's digit limit for int(str)
         raise InputError(f"{path}: not valid TOML: a number has more than {sys.get_int_max_str_digits()} digits") from None
     extra = set(data) - {"design"}

@@ -244,6 +244,8 @@ def parse_study(text: str, source: str = "<study>", base: Path | None = None) ->
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"{source}: not valid TOML: {exc}") from None
+    except RecursionError:
+        raise InputError(f"{source}: not valid TOML: nested too deeply") from None
     except ValueError:  # tomllib raises it for an integer beyond Python's digit limit for int(str)
         raise InputError(f"{source}: not valid TOML: a number has more than {sys.get_int_max_str_digits()} digits") from None
     for table in data:

@@ -30,6 +30,7 @@ f 2 5 3
 from __future__ import annotations
 
 import io
+import math
 import os
 from pathlib import Path
 from typing import Callable, Iterable, Sequence, TypeVar
@@ -128,6 +129,10 @@ def polymesh_from_dict(data, source: str = "mesh") -> PolyMesh:
             _fail(source, f"missing '{k}'")
     verts, faces = data["vertices"], data["faces"]
     extra = {k: v for k, v in data.items() if k not in ("vertices", "faces")}
+    for k, v in extra.items():  # the kept keys are written again: a 1e400 would then fail the writer
+        where = _non_finite(v)
+        if where is not None:
+            _fail(source, f"'{k}'{where} is not a finite number")
     keymap = None
     if isinstance(verts, dict):
         keys = sorted(verts, key=lambda s: (len(str(s)), str(s)))
@@ -160,6 +165,21 @@ def polymesh_from_dict(data, source: str = "mesh") -> PolyMesh:
         return PolyMesh(V, rows, extra)
     except InputError as exc:
         _fail(source, str(exc))
+
+
+def _non_finite(value, depth: int = 0) -> str | None:
+    """Where a JSON value holds an infinite or NaN number (``"[3]"``, ``".x"``), or None."""
+    if isinstance(value, float):
+        return None if math.isfinite(value) else ""
+    if depth > 50:
+        return None
+    items = value.items() if isinstance(value, dict) else enumerate(value) if isinstance(value, list) else ()
+    for key, item in items:
+        if isinstance(item, (float, dict, list)):
+            where = _non_finite(item, depth + 1)
+            if where is not None:
+                return (f".{key}" if isinstance(value, dict) else f"[{key}]") + where
+    return None
 
 
 def read_polygon_json(path: str | os.PathLike) -> PolyMesh:
