@@ -66,10 +66,10 @@ def baseline_run(study, objectives, folder, executor):
     return time.perf_counter() - t0, table1_points(out.records, objectives)
 
 
-def goal(objectives, budget, workers, seed, folder, max_steps=6, population=20, alphabet=None):
+def goal(objectives, budget, workers, seed, folder, max_steps=6, population=20, alphabet=None, extend=0.0):
     study = british_museum_study()
     config = SearchConfig(objectives=tuple(objectives), max_steps=max_steps, population=population,
-                          alphabet=tuple(alphabet) if alphabet else None)
+                          alphabet=tuple(alphabet) if alphabet else None, extend=extend)
     load0 = os.getloadavg()[0]
     with open_executor("process", workers) as (executor, where):
         t_base, base = baseline_run(study, objectives, folder, executor)
@@ -85,7 +85,7 @@ def goal(objectives, budget, workers, seed, folder, max_steps=6, population=20, 
     tagged = "told to NSGA-II as its first generation" if loop.seed_generation("nsga2") else "told untagged (never bred from)"
     print(f"the study's designs {tagged}")
     print(f"({', '.join(objectives)}), {budget} evaluations, alphabet {','.join(plan.alphabet)}, max_steps {max_steps}, "
-          f"population {population}, seed {seed}, "
+          f"population {population}, extend {extend:g}, seed {seed}, "
           f"{where}, load average {load0:.1f} at the start, {os.getloadavg()[0]:.1f} at the end")
     print(f"  the 16 Table 1 designs: hypervolume {hv_base:.4f} ({len(base)} with these objectives), explored in {t_base:.1f} s")
     print(f"  the search's front:     hypervolume {hv_front:.4f}, {len(front)} designs, {len(new)} isomorphic to none of the 16")
@@ -277,6 +277,8 @@ def main(argv=None) -> int:
     p.add_argument("--max-steps", type=int, default=6)
     p.add_argument("--population", type=int, default=20)
     p.add_argument("--alphabet", help="the rules a step may use, A,B,... (default: every rule of the study)")
+    p.add_argument("--extend", type=float, default=0.0,
+                   help="the share of NSGA-II's children that are a front member plus one step (default 0)")
     p.add_argument("--compare", action="store_true")
     p.add_argument("--untagged-seeds", action="store_true",
                    help="tell the study's designs to NSGA-II without its generation key, as before the fix (they "
@@ -294,7 +296,7 @@ def main(argv=None) -> int:
                     args.alphabet.split(",") if args.alphabet else None, args.max_steps)
         else:
             goal(args.objectives.split(","), args.budget, args.workers, args.seed, folder, args.max_steps, args.population,
-                 args.alphabet.split(",") if args.alphabet else None)
+                 args.alphabet.split(",") if args.alphabet else None, args.extend)
     finally:
         if not args.output:
             shutil.rmtree(folder, ignore_errors=True)

@@ -44,6 +44,9 @@ def test_a_small_search_writes_its_outputs_and_resumes(tmp_path, capsys):
     (["--budget", "many"], SEARCH, "--budget 'many': expected a positive whole number"),
     (["--storage", "nosuchdb://x"], SEARCH, "--storage nosuchdb://x: cannot open the storage"),
     ([], SEARCH.replace("max_steps = 2", "max_steps = 0"), "study.toml:.*max_steps must be between 1 and 20"),
+    (["--extend", "1.5"], SEARCH, "--extend 1.5: expected a share between 0 and 1"),
+    (["--extend", "0.5", "--sampler", "tpe"], SEARCH, r"extend = 0.5 shapes NSGA-II's children; the sampler is tpe"),
+    ([], SEARCH + "extend = -0.1\n", r"study.toml:.*\[search\] extend must be a share between 0 and 1"),
 ])
 def test_bad_input_is_refused_with_nothing_written(extra, table, message, tmp_path, capsys):
     study = with_search_table(tmp_path, table)

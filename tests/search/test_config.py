@@ -10,13 +10,16 @@ STUDY = '[study]\nexample = "british-museum"\n'
 def test_defaults_without_a_table():
     cfg = parse_search_table(STUDY, "s.toml")
     assert (cfg.alphabet, cfg.max_steps, cfg.objectives, cfg.population, cfg.max_faces) == (None, 6, ("S", "M2"), 20, None)
+    assert cfg.extend == 0.0
 
 
 def test_every_key():
     cfg = parse_search_table(STUDY + '[search]\nalphabet = ["G", "J"]\nmax_steps = 3\nobjectives = ["C", "M3"]\n'
-                             'population = 8\nseed_with_study = false\n[search.constraints]\nmax_faces = 40\n', "s.toml")
-    assert (cfg.alphabet, cfg.max_steps, cfg.objectives, cfg.population, cfg.seed_with_study, cfg.max_faces) == \
-        (("G", "J"), 3, ("C", "M3"), 8, False, 40)
+                             'population = 8\nextend = 0.25\nseed_with_study = false\n[search.constraints]\nmax_faces = 40\n',
+                             "s.toml")
+    assert (cfg.alphabet, cfg.max_steps, cfg.objectives, cfg.population, cfg.extend, cfg.seed_with_study,
+            cfg.max_faces) == (("G", "J"), 3, ("C", "M3"), 8, 0.25, False, 40)
+    assert parse_search_table(STUDY + '[search]\nextend = 1\n', "s.toml").extend == 1.0
 
 
 @pytest.mark.parametrize("table, message", [
@@ -25,6 +28,8 @@ def test_every_key():
     ('[search]\nobjectives = []\n', r"s.toml:5: \[search\] objectives = \[\]: a non-empty list"),
     ('[search]\nalphabet = ["G", "G"]\n', r"s.toml:5: \[search\] alphabet .*distinct"),
     ('[search]\npopulation = 1\n', r"s.toml:5: \[search\] population must be at least 2"),
+    ('[search]\nextend = 1.5\n', r"s.toml:5: \[search\] extend must be a share between 0 and 1, got 1.5"),
+    ('[search]\nextend = true\n', r"s.toml:5: \[search\] extend = True has the wrong type: expected a number"),
     ('[search]\n[search.constraints]\nmax_face = 3\n', r"s.toml:6: \[search.constraints\] has an unknown key 'max_face'"),
     ('[search]\n[search.constraints]\nmax_faces = 0\n', r"s.toml:6: .*max_faces must be at least 1"),
     ('[search]\n[search.constraints]\ntwo_colourable = 1\n', r"s.toml:6: .*two_colourable = 1 has the wrong type"),

@@ -154,3 +154,20 @@ def test_an_rdb_storage_url_holds_the_trials_and_resumes(tmp_path):
     again = search(prepare(study, CONFIG, seed=3, budget=5, quick=True, storage=url), tmp_path / "s", SerialExecutor())
     assert again.resumed == 4 and len(again.trials) == 5
     assert [t["sequence"] for t in again.trials[:4]] == [t["sequence"] for t in first.trials]
+
+
+def test_with_extend_the_children_are_earlier_designs_plus_one_gene(tmp_path):
+    from dataclasses import replace
+
+    from topofind.search.genome import gene
+
+    plan = plan_for(tmp_path, budget=12, config=replace(CONFIG, extend=1.0))
+    assert "-extend1-" in plan.study_name and "-extend" not in plan_for(tmp_path).study_name
+    outcome = search(plan, tmp_path / "s", SerialExecutor())
+    genomes = [[gene(g) for g in t["genome"]] if t["genome"] else None for t in outcome.trials]
+    later = range(2 * CONFIG.population, len(genomes))  # bred: after the seeds and the first generation
+    for i in later:
+        near = [j for j in range(i) if genomes[j] and sum(a != b for a, b in zip(genomes[i], genomes[j])) <= 1]
+        assert near, f"trial {i}'s genome {genomes[i]} is one gene from no earlier trial"
+    default = search(plan_for(tmp_path, budget=12), tmp_path / "d", SerialExecutor())
+    assert [t["genome"] for t in default.trials[6:]] != [t["genome"] for t in outcome.trials[6:]]

@@ -33,6 +33,8 @@ def register(sub) -> None:
                    "(default: the [search] table's, or every rule of the study)")
     p.add_argument("--max-steps", type=integer, metavar="K", help="steps in a genome (default: the [search] table's, or 6)")
     p.add_argument("--population", type=integer, metavar="N", help="designs per generation (default 20)")
+    p.add_argument("--extend", type=number, metavar="P", help="NSGA-II: the share of children that are a front "
+                   "member plus one step (default: the [search] table's, or 0)")
     p.add_argument("--no-seed-designs", action="store_true", help="do not evaluate the study's own designs first")
     p.add_argument("--quick", action="store_true", help="the study at its coarse density")
     p.add_argument("--storage", metavar="URL", help="Optuna RDB storage (default: the journal file DIR/search.journal; "
@@ -104,9 +106,11 @@ def run(args) -> int:
     objectives = _names(args.objectives, "--objectives")
     alphabet = _names(args.alphabet, "--alphabet")
     config = config.with_options(objectives=objectives, alphabet=alphabet, max_steps=args.max_steps,
-                                 population=args.population, seed_with_study=False if args.no_seed_designs else None)
+                                 population=args.population, extend=args.extend, seed_with_study=False if args.no_seed_designs else None)
     if config.max_steps < 1 or config.population < 2:
         raise InputError("--max-steps must be at least 1 and --population at least 2")
+    if not 0.0 <= config.extend <= 1.0:
+        raise InputError(f"--extend {config.extend:g}: expected a share between 0 and 1")
     if objectives is not None or alphabet is not None:
         config = config.with_options(path="--objectives" if alphabet is None else "--alphabet" if objectives is None
                                      else "--objectives/--alphabet")

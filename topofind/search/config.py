@@ -10,6 +10,7 @@
                                       # per support condition, two_colourable and strips_to_delete when its
                                       # [metrics] topology asks for them), faces, poles, singularities
     population = 20                   # designs per generation (NSGA-II), per batch otherwise
+    extend = 0.0                      # NSGA-II: the share of children that are a front member plus one step
     seed_with_study = true            # evaluate the study's own designs first (they count)
     [search.constraints]
     max_faces = 80                    # coarse faces; larger designs are refused before any stage
@@ -27,7 +28,7 @@ Examples
 >>> parse_search_table('[search]\\nmax_step = 4\\n', "s.toml")
 Traceback (most recent call last):
 ...
-topofind.errors.InputError: s.toml:2: [search] has an unknown key 'max_step' (known: alphabet, max_steps, objectives, population, seed_with_study, constraints)
+topofind.errors.InputError: s.toml:2: [search] has an unknown key 'max_step' (known: alphabet, max_steps, objectives, population, extend, seed_with_study, constraints)
 """
 
 from __future__ import annotations
@@ -40,8 +41,8 @@ from topofind.errors import InputError
 
 __all__ = ["SearchConfig", "parse_search_table", "strip_search_table", "COUNT_OBJECTIVES"]
 
-SCHEMA = {"alphabet": list, "max_steps": int, "objectives": list, "population": int, "seed_with_study": bool,
-          "constraints": dict}
+SCHEMA = {"alphabet": list, "max_steps": int, "objectives": list, "population": int, "extend": (float, int),
+          "seed_with_study": bool, "constraints": dict}
 CONSTRAINTS = {"max_faces": int, "two_colourable": bool}
 #: objectives counted on the coarse mesh (cheap: known before any stage runs)
 COUNT_OBJECTIVES = ("faces", "poles", "singularities")
@@ -56,6 +57,7 @@ class SearchConfig:
     max_steps: int = 6
     objectives: tuple = ("S", "M2")
     population: int = 20
+    extend: float = 0.0  # NSGA-II's children made by ExtendStrategy (a front member plus one step)
     seed_with_study: bool = True
     max_faces: int | None = None
     two_colourable: bool | None = None
@@ -117,7 +119,8 @@ def parse_search_table(text: str, source: str = "<study>") -> SearchConfig:
             raise err("search", key, f"[search] has an unknown key '{key}' (known: {', '.join(SCHEMA)})")
         kind = SCHEMA[key]
         if not isinstance(value, kind) or (isinstance(value, bool) and kind is not bool):
-            what = {list: "a list", int: "an integer", bool: "true or false", dict: "a table"}[kind]
+            what = {list: "a list", int: "an integer", bool: "true or false", dict: "a table",
+                    (float, int): "a number"}[kind]
             raise err("search", key, f"[search] {key} = {value!r} has the wrong type: expected {what}")
         values[key] = value
     for key in ("alphabet", "objectives"):
@@ -130,6 +133,10 @@ def parse_search_table(text: str, source: str = "<study>") -> SearchConfig:
         raise err("search", "max_steps", f"[search] max_steps must be between 1 and {MAX_STEPS}, got {values['max_steps']}")
     if "population" in values and values["population"] < 2:
         raise err("search", "population", f"[search] population must be at least 2, got {values['population']}")
+    if "extend" in values:
+        if not 0.0 <= values["extend"] <= 1.0:
+            raise err("search", "extend", f"[search] extend must be a share between 0 and 1, got {values['extend']}")
+        values["extend"] = float(values["extend"])
     for key, value in values.pop("constraints", {}).items():
         table = "search.constraints"
         if key not in CONSTRAINTS:

@@ -64,7 +64,8 @@ class Plan:
         import hashlib
 
         space = hashlib.blake2b(f"{','.join(self.alphabet)}|{self.config.max_steps}".encode(), digest_size=3).hexdigest()
-        return f"{self.study.name}-{'-'.join(self.config.objectives)}-{self.sampler}-seed{self.seed}-{space}" + \
+        extend = f"-extend{self.config.extend:g}" if self.config.extend else ""
+        return f"{self.study.name}-{'-'.join(self.config.objectives)}-{self.sampler}{extend}-seed{self.seed}-{space}" + \
             ("-quick" if self.quick else "")
 
 
@@ -91,6 +92,9 @@ def prepare(study, config, *, sampler="nsga2", seed=0, budget=200, quick=True, s
         elif r not in library:
             raise InputError(f"{config.path}: [search] alphabet: unknown rule '{r}' (known: {', '.join(sorted(library))}, "
                              "or a lizard string L[letters])")
+    if config.extend and sampler != "nsga2":
+        raise InputError(f"{config.path}: [search] extend = {config.extend:g} shapes NSGA-II's children; "
+                         f"the sampler is {sampler}")
     if storage is not None:
         open_storage(storage)
     start, _ = start_topology(study)
@@ -247,7 +251,8 @@ def search(plan: Plan, output, executor, *, progress=None, run_study=None) -> Se
                memo, report, len(trials))
     while len(trials) < plan.budget:
         n = min(config.population, plan.budget - len(trials))
-        ostudy.sampler = make_sampler(plan.sampler, plan.seed * 1_000_003 + len(trials), config.population)
+        ostudy.sampler = make_sampler(plan.sampler, plan.seed * 1_000_003 + len(trials), config.population,
+                                      config.extend, plan.alphabet)
         asked = [ostudy.ask(space) for _ in range(n)]
         _batch(plan, evaluator, ostudy, asked, memo, report, len(trials))
     baseline = _baseline(trials)

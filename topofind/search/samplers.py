@@ -29,7 +29,7 @@ from topofind.errors import InputError
 
 from .genome import OFF, SCOPES, gene
 
-__all__ = ["SAMPLERS", "genome_space", "genome_from_params", "params_from_genome", "make_sampler", "open_storage",
+__all__ = ["SAMPLERS", "ExtendStrategy", "genome_space", "genome_from_params", "params_from_genome", "make_sampler", "open_storage",
            "journal_storage", "require_optuna", "seed_generation"]
 
 SAMPLERS = ("nsga2", "tpe", "random")
@@ -69,17 +69,88 @@ def params_from_genome(genome) -> dict:
     return out
 
 
-def make_sampler(kind: str, seed: int, population: int):
-    """A sampler seeded for one batch (``seed`` mixes the run's seed and the trials done)."""
+def make_sampler(kind: str, seed: int, population: int, extend: float = 0.0, alphabet=()):
+    """A sampler seeded for one batch (``seed`` mixes the run's seed and the trials done).
+
+    ``extend``: for NSGA-II, the share of children that are a parent of the current front plus
+    one step of ``alphabet`` (`ExtendStrategy`); the others are NSGA-II's crossover and mutation.
+    """
     optuna = require_optuna()
     if kind == "nsga2":
-        return optuna.samplers.NSGAIISampler(population_size=population, seed=seed)
+        if extend <= 0.0:
+            return optuna.samplers.NSGAIISampler(population_size=population, seed=seed)
+        import warnings
+
+        import numpy as np
+        from optuna.samplers._lazy_random_state import LazyRandomState
+        from optuna.samplers.nsgaii import UniformCrossover
+        from optuna.samplers.nsgaii._child_generation_strategy import NSGAIIChildGenerationStrategy
+
+        # NSGAIISampler's own default strategy, with its default settings
+        default = NSGAIIChildGenerationStrategy(crossover=UniformCrossover(0.5), crossover_prob=0.9, swapping_prob=0.5,
+                                                rng=LazyRandomState(seed))
+        strategy = ExtendStrategy(default, extend, np.random.default_rng(seed), alphabet)
+        with warnings.catch_warnings():  # the argument is marked experimental
+            warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+            return optuna.samplers.NSGAIISampler(population_size=population, seed=seed,
+                                                 child_generation_strategy=strategy)
     if kind == "tpe":
         return optuna.samplers.TPESampler(seed=seed, constant_liar=True,
                                           n_startup_trials=min(10, population), multivariate=True)
     if kind == "random":
         return optuna.samplers.RandomSampler(seed=seed)
     raise InputError(f"--sampler {kind!r}: expected one of {', '.join(SAMPLERS)}")
+
+
+class ExtendStrategy:
+    """NSGA-II's children, a share of them a front member plus one step (a local move).
+
+    NSGA-II's uniform crossover swaps genes between two parents, but a gene's site number means
+    an orbit of the mesh its earlier genes made: a child mixes two designs' steps on meshes
+    neither made, far from both parents. Here, with probability ``share``, the child is instead
+    a parent drawn from the parent population's non-dominated feasible members (all of it when
+    none is feasible) with one gene drawn anew: the first off gene after its last step (a
+    step appended), or a random gene when none is off. The new gene's rule, site number and
+    scope are drawn uniformly. Otherwise ``default`` (NSGA-II's own strategy) makes the child.
+
+    >>> import numpy as np
+    >>> from optuna.trial import create_trial
+    >>> space = genome_space(["G", "J"], 3)
+    >>> parent = create_trial(params=params_from_genome([("G", 0.1, "orbit"), ("-", 0.0), ("-", 0.0)]),
+    ...                       distributions=space, values=[1.0, 2.0])
+    >>> child = ExtendStrategy(None, 1.0, np.random.default_rng(0), ["G", "J"])(None, space, [parent])
+    >>> genome = genome_from_params(child, 3)
+    >>> genome[0], genome[1][0] in ("G", "J"), genome[2][0]
+    (('G', 0.1, 'orbit'), True, '-')
+    """
+
+    def __init__(self, default, share: float, rng, alphabet):
+        self.default, self.share, self.rng, self.alphabet = default, float(share), rng, list(alphabet)
+
+    def __call__(self, study, search_space, parent_population) -> dict:
+        if self.rng.random() >= self.share or not self.alphabet:
+            return self.default(study, search_space, parent_population)
+        parent = self._front(parent_population)[int(self.rng.integers(len(self._front(parent_population))))]
+        params = {name: parent.params[name] for name in search_space}
+        steps = sum(1 for name in search_space if name.startswith("rule_"))
+        rules = [params[f"rule_{i}"] for i in range(steps)]
+        last = max((i for i, r in enumerate(rules) if r != OFF), default=-1)
+        i = last + 1 if last + 1 < steps else int(self.rng.integers(steps))
+        params[f"rule_{i}"] = self.alphabet[int(self.rng.integers(len(self.alphabet)))]
+        params[f"site_{i}"] = float(self.rng.random())
+        params[f"scope_{i}"] = SCOPES[int(self.rng.integers(len(SCOPES)))]
+        return params
+
+    @staticmethod
+    def _front(population) -> list:
+        """The population's feasible members that no feasible member dominates (all when none is
+        feasible)."""
+        from .pareto import non_dominated
+
+        ok = [t for t in population if t.values is not None and all(v <= 0.0 for v in t.constraints.values())]
+        if not ok:
+            return list(population)
+        return [ok[i] for i in non_dominated([t.values for t in ok])]
 
 
 def seed_generation(kind: str) -> dict:
