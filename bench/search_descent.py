@@ -63,7 +63,7 @@ class Journal:
     """The descent's records and expansions, one JSON line each, appended as they come."""
 
     def __init__(self, path: Path):
-        self.path, self.records, self.expanded = path, [], set()
+        self.path, self.records, self.expanded, self.rounds = path, [], set(), 0
         if path.exists():
             for line in path.read_text().splitlines():
                 try:
@@ -72,6 +72,7 @@ class Journal:
                     continue  # a line cut by a kill
                 if "expanded" in row:
                     self.expanded.add(row["expanded"])
+                    self.rounds = max(self.rounds, row.get("round", len(self.expanded)))
                 else:
                     self.records.append(row)
 
@@ -85,9 +86,10 @@ class Journal:
         self.records += rows
         self.add(rows)
 
-    def mark(self, certificate) -> None:
+    def mark(self, certificate, rnd: int) -> None:
         self.expanded.add(certificate)
-        self.add([{"expanded": certificate}])
+        self.rounds = max(self.rounds, rnd)
+        self.add([{"expanded": certificate, "round": rnd}])
 
 
 def front_records(records) -> list[dict]:
@@ -138,8 +140,10 @@ def descend(args) -> int:
             journal.keep([{**r, "parent": None} for r in seeds])
         base = [r["values"] for r in journal.records if r["name"].startswith("study-") and r["values"] is not None]
         scale, ref = normaliser(base)
-        print(f"round 0: the 16, {summary(journal.records, base, objectives)}", flush=True)
-        for rnd in range(1, args.rounds + 1):
+        first = journal.rounds + 1
+        print(f"round 0: the 16{'' if first == 1 else f' and the {first - 1} rounds read back'}, "
+              f"{summary(journal.records, base, objectives)}", flush=True)
+        for rnd in range(first, first + args.rounds):
             members = pick(front_records(journal.records), journal.expanded, scale, ref, args.per_round)
             if not members:
                 print("every front member is expanded: the descent has converged")
@@ -160,7 +164,7 @@ def descend(args) -> int:
                 recs = ev.evaluate(fresh[k:k + args.batch])
                 journal.keep(recs)
             for m in members:
-                journal.mark(m["certificate"])
+                journal.mark(m["certificate"], rnd)
             print(f"round {rnd} done: {len(fresh)} evaluated, {len(journal.records)} in all, "
                   f"{time.perf_counter() - t0:.0f} s; {summary(journal.records, base, objectives)}", flush=True)
     return report(journal, base, objectives, where, load0, t0)
@@ -188,7 +192,7 @@ def main(argv=None) -> int:
     p.add_argument("--objectives", default="S,M2")
     p.add_argument("--alphabet", default=PAPER_RULES)
     p.add_argument("--per-round", type=int, default=1, help="front members expanded a round")
-    p.add_argument("--rounds", type=int, default=100)
+    p.add_argument("--rounds", type=int, default=100, help="rounds of this run")
     p.add_argument("--time-limit", type=float, default=3600.0, help="seconds of this run")
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--batch", type=int, default=40)
