@@ -11,6 +11,7 @@ reaches (normalised as the goal is: the 16 designs' ranges, reference 1.1 x thei
 
 This is a measured bound for one step from these designs, not a proof about the space: a
 design two steps away, or one step from another design, may do better.
+`search_descent.py` goes on from the front, round after round.
 
     python bench/search_neighbours.py                         # (S, M2), from 12, 14, 15
     python bench/search_neighbours.py --from 14 --scope site,orbit
