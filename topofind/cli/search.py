@@ -16,7 +16,7 @@ from pathlib import Path
 
 from topofind.errors import InputError
 
-from ._common import integer, number
+from ._common import ProgressBar, integer, number
 
 
 def register(sub) -> None:
@@ -71,24 +71,11 @@ def _interrupt(signum, frame):
     raise KeyboardInterrupt
 
 
-class _Bar:
+class _Bar(ProgressBar):
     def __init__(self, budget: int, enabled: bool):
-        self.enabled = enabled
+        super().__init__(enabled, "search")
         if enabled:
-            from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
-            self.bar = Progress(TextColumn("search"), BarColumn(), MofNCompleteColumn(),
-                                TextColumn("{task.fields[note]}"), TimeElapsedColumn())
             self.task = self.bar.add_task("search", total=budget, note="")
-
-    def __enter__(self):
-        if self.enabled:
-            self.bar.__enter__()
-        return self
-
-    def __exit__(self, *exc):
-        if self.enabled:
-            self.bar.__exit__(*exc)
 
     def __call__(self, done, budget, front, hv):
         if self.enabled:

@@ -18,14 +18,13 @@ from __future__ import annotations
 
 import os
 import shutil
-import sys
 import tempfile
-import tomllib
 from pathlib import Path
 
 import numpy as np
 
 from topofind.errors import InputError
+from topofind.formats.readers import loads_toml
 
 from .pipeline import design_geometry, rule_library
 from .source import resolve_source, start_topology
@@ -43,15 +42,12 @@ def load_design_config(path: Path) -> dict:
     """The ``[design]`` table of a TOML file, with its keys and types checked (paths resolved)."""
     path = Path(path)
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise InputError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+    except UnicodeDecodeError as exc:
         raise InputError(f"{path}: not valid TOML: {exc}") from None
-    except RecursionError:
-        raise InputError(f"{path}: not valid TOML: nested too deeply") from None
-    except ValueError:  # tomllib raises it for an integer beyond Python's digit limit for int(str)
-        raise InputError(f"{path}: not valid TOML: a number has more than {sys.get_int_max_str_digits()} digits") from None
+    data = loads_toml(text, str(path))
     extra = set(data) - {"design"}
     if extra or "design" not in data:
         raise InputError(f"{path}: expected one [design] table, found {sorted(data) or 'nothing'}")

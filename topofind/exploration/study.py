@@ -46,13 +46,12 @@ from __future__ import annotations
 
 import math
 import re
-import sys
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from topofind.errors import InputError
 from topofind.examples import study_file
+from topofind.formats.readers import loads_toml
 
 __all__ = ["Design", "Study", "load_study", "parse_study", "british_museum_study", "BRITISH_MUSEUM_STUDY"]
 
@@ -240,14 +239,7 @@ def _check_type(value, kind, table: str, key: str, err):
 def parse_study(text: str, source: str = "<study>", base: Path | None = None) -> Study:
     """Parse a study's TOML text; ``base`` resolves relative paths (default: the current folder)."""
     errors = _Errors(source, text)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"{source}: not valid TOML: {exc}") from None
-    except RecursionError:
-        raise InputError(f"{source}: not valid TOML: nested too deeply") from None
-    except ValueError:  # tomllib raises it for an integer beyond Python's digit limit for int(str)
-        raise InputError(f"{source}: not valid TOML: a number has more than {sys.get_int_max_str_digits()} digits") from None
+    data = loads_toml(text, source)
     for table in data:
         if table not in SCHEMA:
             raise errors.at((table,), None, None, f"unknown table [{table}] (known: {', '.join(SCHEMA)})")

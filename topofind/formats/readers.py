@@ -103,6 +103,34 @@ def _read_mesh(path):
     return mesh_from_compas_dict(data, source=source)
 
 
+
+def loads_toml(text: str, source: str) -> dict:
+    """Parse TOML text; every failure is an `InputError` naming ``source``.
+
+    tomllib raises its own error for bad syntax, but a plain ValueError for an integer beyond
+    Python's digit limit and a RecursionError for arrays nested too deeply (both found by the
+    CLI fuzz test).
+
+    Examples
+    --------
+    >>> loads_toml("[study]\\nname = 'bm'", "s.toml")
+    {'study': {'name': 'bm'}}
+    >>> loads_toml("x = " + "9" * 5000, "s.toml")
+    Traceback (most recent call last):
+    ...
+    topofind.errors.InputError: s.toml: not valid TOML: a number has more than 4300 digits
+    """
+    import tomllib
+
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{source}: not valid TOML: {exc}") from None
+    except RecursionError:
+        raise InputError(f"{source}: not valid TOML: nested too deeply") from None
+    except ValueError:
+        raise InputError(f"{source}: not valid TOML: a number has more than {sys.get_int_max_str_digits()} digits") from None
+
 # ---------------------------------------------------------------------------------------- files
 
 

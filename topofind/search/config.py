@@ -34,10 +34,10 @@ topofind.errors.InputError: s.toml:2: [search] has an unknown key 'max_step' (kn
 from __future__ import annotations
 
 import re
-import tomllib
 from dataclasses import dataclass, replace
 
 from topofind.errors import InputError
+from topofind.formats.readers import loads_toml
 
 __all__ = ["SearchConfig", "parse_search_table", "strip_search_table", "COUNT_OBJECTIVES"]
 
@@ -107,10 +107,7 @@ def parse_search_table(text: str, source: str = "<study>") -> SearchConfig:
         line = lines.get((table, key)) or lines.get((table, None))
         return InputError(f"{source}:{line}: {message}" if line else f"{source}: {message}")
 
-    try:
-        raw = tomllib.loads(text).get("search", {})
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"{source}: not valid TOML: {exc}") from None
+    raw = loads_toml(text, source).get("search", {})
     if not isinstance(raw, dict):
         raise err("search", None, "search must be a table [search]")
     values = {}
