@@ -278,13 +278,13 @@ def _result_text(mesh: QuadMesh, shared: SharedAttributes) -> str:
 
 def _keep_start(folder: Path, start: QuadMesh, resume: bool) -> None:
     """``folder/start.json``: the start, whose attributes the results name (checked on a resume)."""
-    from topofind.formats.topofind_json import mesh_to_dict, write_mesh_json
+    from topofind.formats.topofind_json import write_mesh_json
 
     path = folder / START
     if resume and path.is_file():
         from topofind.formats.readers import load_json
 
-        if load_json(path).get("attributes") != json.loads(json.dumps(mesh_to_dict(start)["attributes"])):
+        if load_json(path).get("attributes") != json.loads(json.dumps(start.attributes)):
             raise InputError(f"{folder}: --resume: the start's attributes differ from {path}'s; use --fresh to start over")
         return
     write_mesh_json(start, path)
