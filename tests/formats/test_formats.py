@@ -583,6 +583,15 @@ def test_a_file_reads_the_attributes_it_keeps_beside_it(tmp_path):
     (tmp_path / "r.json").write_text(json.dumps(data))
     with pytest.raises(InputError, match="lacks the attributes name"):
         read_mesh(tmp_path / "r.json")
+    (tmp_path / "list.json").write_text("[]")
+    data["attributes_from"] = {"file": "list.json", "names": ["edge_polylines"]}
+    (tmp_path / "r.json").write_text(json.dumps(data))
+    with pytest.raises(InputError, match="lacks the attributes edge_polylines"):
+        read_mesh(tmp_path / "r.json")
+    data["attributes_from"] = {"file": "../start.json", "names": ["edge_polylines"]}
+    (tmp_path / "alone" / "r.json").write_text(json.dumps(data))
+    with pytest.raises(InputError, match="a file name beside it"):
+        read_mesh(tmp_path / "alone" / "r.json")
 
 
 def test_a_polygon_mesh_with_an_infinite_number_in_a_kept_key_is_refused():

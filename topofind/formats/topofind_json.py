@@ -234,15 +234,16 @@ def _from_dict(data, src: str) -> QuadMesh:
 def _referenced_attributes(ref, src: str, own: dict) -> dict:
     """The attributes a file keeps in another beside it (``attributes_from``), then its own."""
     if not (isinstance(ref, dict) and isinstance(ref.get("file"), str) and isinstance(ref.get("names"), list)
-            and all(isinstance(n, str) for n in ref["names"])):
-        raise InputError(f'{src}: \'attributes_from\' must be {{"file": name, "names": [attribute names]}}, got {ref!r:.80}')
+            and all(isinstance(n, str) for n in ref["names"]) and Path(ref["file"]).name == ref["file"]):
+        raise InputError(f'{src}: \'attributes_from\' must be {{"file": a file name beside it, "names": [attribute names]}}, got {ref!r:.80}')
     path = Path(src).parent / ref["file"]
     if not path.is_file():
         raise InputError(
             f"{src}: its attributes {', '.join(ref['names'])} are kept in {ref['file']} beside it, which is "
             f"missing (copy {ref['file']} along with it)"
         )
-    theirs = load_json(path).get("attributes")
+    data = load_json(path)
+    theirs = data.get("attributes") if isinstance(data, dict) else None
     missing = [n for n in ref["names"] if not isinstance(theirs, dict) or n not in theirs]
     if missing:
         raise InputError(f"{src}: {path} lacks the attributes {', '.join(missing)} that it should keep for it")
