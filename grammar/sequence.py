@@ -157,7 +157,9 @@ def parse_sequence(text: str) -> Sequence:
         msg = f"sequence:{exc.line}:{exc.column}: found {found}"
         if expected:
             msg += f", expected {' or '.join(expected)}"
-        raise SequenceSyntaxError(f"{msg}\n  {text}\n  {' ' * (exc.column - 1)}^") from None
+        lines = text.splitlines() or [text]
+        line = lines[min(max(exc.line, 1), len(lines)) - 1]  # the line the caret points into, alone
+        raise SequenceSyntaxError(f"{msg}\n  {line}\n  {' ' * (exc.column - 1)}^") from None
     try:
         return _ToAst().transform(tree)
     except VisitError as exc:  # an error raised by the transformer (a bad lizard letter, ...)

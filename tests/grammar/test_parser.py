@@ -370,3 +370,13 @@ def test_public_names():
     for name in ("parse_rules", "load_rule_file", "load_library", "check_rule", "DslError", "DslSyntaxError", "DslSemanticError", "builtin_rules_dir"):
         assert name in grammar.__all__ and hasattr(grammar, name)
     assert issubclass(DslSyntaxError, DslError) and issubclass(DslSemanticError, DslError)
+
+
+def test_a_sequence_error_echoes_the_line_the_caret_points_into():
+    """A sequence on several lines (found by the CLI fuzz test with '0\\n'): the message shows the
+    offending line alone, indented, with the caret under the column."""
+    from topofind.grammar.sequence import SequenceSyntaxError, parse_sequence
+
+    with pytest.raises(SequenceSyntaxError) as info:
+        parse_sequence("G-\nH-0\n")
+    assert str(info.value) == "sequence:2:3: found '0', expected '[' or a rule name\n  H-0\n    ^"
