@@ -66,10 +66,10 @@ def baseline_run(study, objectives, folder, executor):
     return time.perf_counter() - t0, table1_points(out.records, objectives)
 
 
-def goal(objectives, budget, workers, seed, folder, max_steps=6, population=20, alphabet=None, extend=0.0):
+def goal(objectives, budget, workers, seed, folder, max_steps=6, population=20, alphabet=None, extend=0.0, screen=0):
     study = british_museum_study()
     config = SearchConfig(objectives=tuple(objectives), max_steps=max_steps, population=population,
-                          alphabet=tuple(alphabet) if alphabet else None, extend=extend)
+                          alphabet=tuple(alphabet) if alphabet else None, extend=extend, screen=screen)
     load0 = os.getloadavg()[0]
     with open_executor("process", workers) as (executor, where):
         t_base, base = baseline_run(study, objectives, folder, executor)
@@ -85,7 +85,7 @@ def goal(objectives, budget, workers, seed, folder, max_steps=6, population=20, 
     tagged = "told to NSGA-II as its first generation" if loop.seed_generation("nsga2") else "told untagged (never bred from)"
     print(f"the study's designs {tagged}")
     print(f"({', '.join(objectives)}), {budget} evaluations, alphabet {','.join(plan.alphabet)}, max_steps {max_steps}, "
-          f"population {population}, extend {extend:g}, seed {seed}, "
+          f"population {population}, extend {extend:g}, screen {screen}, seed {seed}, "
           f"{where}, load average {load0:.1f} at the start, {os.getloadavg()[0]:.1f} at the end")
     print(f"  the 16 Table 1 designs: hypervolume {hv_base:.4f} ({len(base)} with these objectives), explored in {t_base:.1f} s")
     print(f"  the search's front:     hypervolume {hv_front:.4f}, {len(front)} designs, {len(new)} isomorphic to none of the 16")
@@ -98,6 +98,10 @@ def goal(objectives, budget, workers, seed, folder, max_steps=6, population=20, 
             "folded" if "folded" in t["status"] else "no step applied" if not t["sequence"] else "other violation"
         fates[kind] = fates.get(kind, 0) + 1
     print(f"  the {len(searched)} searched trials: {fates}")
+    if screen:
+        sc = outcome.screening
+        print(f"  screening: {sc['children']} children chosen among {sc['decoded']} candidates decoded, "
+              f"{sc['known']} of them passed over (known topology or too many faces), in {sc['seconds']:.1f} s")
     ideal = np.min(np.asarray(base, float), axis=0)
     ok = np.asarray([t["values"] for t in outcome.trials if t["values"] is not None and t["status"] == "ok"], float)
     print(f"  one design at the 16's best of every objective at once ({', '.join(f'{v:.4g}' for v in ideal)}) "
@@ -279,6 +283,8 @@ def main(argv=None) -> int:
     p.add_argument("--alphabet", help="the rules a step may use, A,B,... (default: every rule of the study)")
     p.add_argument("--extend", type=float, default=0.0,
                    help="the share of NSGA-II's children that are a front member plus one step (default 0)")
+    p.add_argument("--screen", type=int, default=0,
+                   help="each NSGA-II child the best of K candidates by the surrogate (default 0: off)")
     p.add_argument("--compare", action="store_true")
     p.add_argument("--untagged-seeds", action="store_true",
                    help="tell the study's designs to NSGA-II without its generation key, as before the fix (they "
@@ -296,7 +302,7 @@ def main(argv=None) -> int:
                     args.alphabet.split(",") if args.alphabet else None, args.max_steps)
         else:
             goal(args.objectives.split(","), args.budget, args.workers, args.seed, folder, args.max_steps, args.population,
-                 args.alphabet.split(",") if args.alphabet else None, args.extend)
+                 args.alphabet.split(",") if args.alphabet else None, args.extend, args.screen)
     finally:
         if not args.output:
             shutil.rmtree(folder, ignore_errors=True)

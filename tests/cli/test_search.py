@@ -47,6 +47,10 @@ def test_a_small_search_writes_its_outputs_and_resumes(tmp_path, capsys):
     (["--extend", "1.5"], SEARCH, "--extend 1.5: expected a share between 0 and 1"),
     (["--extend", "0.5", "--sampler", "tpe"], SEARCH, r"extend = 0.5 shapes NSGA-II's children; the sampler is tpe"),
     ([], SEARCH + "extend = -0.1\n", r"study.toml:.*\[search\] extend must be a share between 0 and 1"),
+    (["--screen", "-1"], SEARCH, "--screen -1: expected between 0 and 1000 candidates per child"),
+    (["--screen", "8", "--sampler", "random"], SEARCH, r"screen = 8 chooses NSGA-II's children; the sampler is random"),
+    ([], SEARCH + "screen = 5000\n", r"study.toml:.*\[search\] screen must be between 0 and 1000"),
+    ([], SEARCH + "screen = 0.5\n", r"study.toml:.*\[search\] screen = 0.5 has the wrong type: expected an integer"),
 ])
 def test_bad_input_is_refused_with_nothing_written(extra, table, message, tmp_path, capsys):
     study = with_search_table(tmp_path, table)

@@ -4,6 +4,7 @@ import json
 import os
 import subprocess
 import sys
+from dataclasses import replace
 
 import pytest
 
@@ -40,8 +41,9 @@ def stored_records(folder) -> int:
     return sum("record" in t.user_attrs for t in complete) + len(ostudy.user_attrs.get("extra_records", []))
 
 
-def test_a_resumed_search_gives_the_front_of_an_uninterrupted_one(tmp_path):
-    whole = search(plan_for(tmp_path, budget=15), tmp_path / "whole", SerialExecutor())
+@pytest.mark.parametrize("config", [CONFIG, replace(CONFIG, screen=4)], ids=["nsga2", "screened"])
+def test_a_resumed_search_gives_the_front_of_an_uninterrupted_one(tmp_path, config):
+    whole = search(plan_for(tmp_path, budget=15, config=config), tmp_path / "whole", SerialExecutor())
     assert len(whole.trials) == 15 and whole.front
     assert [t["origin"] for t in whole.trials[:3]] == ["study"] * 3  # the study's designs seed it
 
@@ -56,13 +58,16 @@ def test_a_resumed_search_gives_the_front_of_an_uninterrupted_one(tmp_path):
         return [_flat(r, sub.conditions) for r in records]
 
     with pytest.raises(KeyboardInterrupt):
-        search(plan_for(tmp_path, budget=15), tmp_path / "cut", SerialExecutor(), run_study=stop_in_the_third_batch_that_runs)
+        search(plan_for(tmp_path, budget=15, config=config), tmp_path / "cut", SerialExecutor(),
+               run_study=stop_in_the_third_batch_that_runs)
     kept = stored_records(tmp_path / "cut")  # what the storage held when Ctrl-C came
-    resumed = search(plan_for(tmp_path, budget=15), tmp_path / "cut", SerialExecutor())
+    resumed = search(plan_for(tmp_path, budget=15, config=config), tmp_path / "cut", SerialExecutor())
     # the seeds and the whole batches before the one in flight were kept; that one ran again
     assert resumed.resumed == kept and 6 <= kept < 15 and kept % 3 == 0
     assert front_of(resumed) == front_of(whole)
     assert [t["sequence"] for t in resumed.trials] == [t["sequence"] for t in whole.trials]
+    if config.screen:
+        assert whole.screening["children"] > 0 and whole.screening["decoded"] >= 4 * whole.screening["children"]
 
 
 def test_nsga2_breeds_from_the_study_designs_it_was_told(tmp_path):

@@ -11,6 +11,8 @@
                                       # [metrics] topology asks for them), faces, poles, singularities
     population = 20                   # designs per generation (NSGA-II), per batch otherwise
     extend = 0.0                      # NSGA-II: the share of children that are a front member plus one step
+    screen = 0                        # NSGA-II: each child the best of this many candidates by a model of
+                                      # the coarse mesh (0: off; topofind.search.screening)
     seed_with_study = true            # evaluate the study's own designs first (they count)
     [search.constraints]
     max_faces = 80                    # coarse faces; larger designs are refused before any stage
@@ -28,7 +30,7 @@ Examples
 >>> parse_search_table('[search]\\nmax_step = 4\\n', "s.toml")
 Traceback (most recent call last):
 ...
-topofind.errors.InputError: s.toml:2: [search] has an unknown key 'max_step' (known: alphabet, max_steps, objectives, population, extend, seed_with_study, constraints)
+topofind.errors.InputError: s.toml:2: [search] has an unknown key 'max_step' (known: alphabet, max_steps, objectives, population, extend, screen, seed_with_study, constraints)
 """
 
 from __future__ import annotations
@@ -42,11 +44,13 @@ from topofind.formats.readers import loads_toml
 __all__ = ["SearchConfig", "parse_search_table", "strip_search_table", "COUNT_OBJECTIVES"]
 
 SCHEMA = {"alphabet": list, "max_steps": int, "objectives": list, "population": int, "extend": (float, int),
+          "screen": int,
           "seed_with_study": bool, "constraints": dict}
 CONSTRAINTS = {"max_faces": int, "two_colourable": bool}
 #: objectives counted on the coarse mesh (cheap: known before any stage runs)
 COUNT_OBJECTIVES = ("faces", "poles", "singularities")
 MAX_STEPS = 20
+MAX_SCREEN = 1000
 
 
 @dataclass(frozen=True)
@@ -58,6 +62,7 @@ class SearchConfig:
     objectives: tuple = ("S", "M2")
     population: int = 20
     extend: float = 0.0  # NSGA-II's children made by ExtendStrategy (a front member plus one step)
+    screen: int = 0  # candidates per NSGA-II child, ranked by a surrogate (ScreenStrategy); 0: off
     seed_with_study: bool = True
     max_faces: int | None = None
     two_colourable: bool | None = None
@@ -134,6 +139,9 @@ def parse_search_table(text: str, source: str = "<study>") -> SearchConfig:
         if not 0.0 <= values["extend"] <= 1.0:
             raise err("search", "extend", f"[search] extend must be a share between 0 and 1, got {values['extend']}")
         values["extend"] = float(values["extend"])
+    if "screen" in values and not 0 <= values["screen"] <= MAX_SCREEN:
+        raise err("search", "screen", f"[search] screen must be between 0 and {MAX_SCREEN} candidates per child, "
+                  f"got {values['screen']}")
     for key, value in values.pop("constraints", {}).items():
         table = "search.constraints"
         if key not in CONSTRAINTS:

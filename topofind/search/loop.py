@@ -30,6 +30,7 @@ from .samplers import (
     require_optuna,
     seed_generation,
 )
+from .screening import FeatureCache, ScreenStrategy
 
 __all__ = ["Plan", "prepare", "search", "SearchOutcome", "front_of", "study_objectives"]
 
@@ -65,6 +66,7 @@ class Plan:
 
         space = hashlib.blake2b(f"{','.join(self.alphabet)}|{self.config.max_steps}".encode(), digest_size=3).hexdigest()
         extend = f"-extend{self.config.extend:g}" if self.config.extend else ""
+        extend += f"-screen{self.config.screen}" if self.config.screen else ""
         return f"{self.study.name}-{'-'.join(self.config.objectives)}-{self.sampler}{extend}-seed{self.seed}-{space}" + \
             ("-quick" if self.quick else "")
 
@@ -94,6 +96,9 @@ def prepare(study, config, *, sampler="nsga2", seed=0, budget=200, quick=True, s
                              "or a lizard string L[letters])")
     if config.extend and sampler != "nsga2":
         raise InputError(f"{config.path}: [search] extend = {config.extend:g} shapes NSGA-II's children; "
+                         f"the sampler is {sampler}")
+    if config.screen and sampler != "nsga2":
+        raise InputError(f"{config.path}: [search] screen = {config.screen} chooses NSGA-II's children; "
                          f"the sampler is {sampler}")
     if storage is not None:
         open_storage(storage)
@@ -140,6 +145,7 @@ class SearchOutcome:
     seconds: float = 0.0
     stages: dict = field(default_factory=dict)
     resumed: int = 0
+    screening: dict = field(default_factory=dict)  # candidates decoded, known ones passed over, children, seconds
 
     @property
     def front_trials(self) -> list:
@@ -234,6 +240,12 @@ def search(plan: Plan, output, executor, *, progress=None, run_study=None) -> Se
                           run_study=run_study, start=plan.start)
     trials = _restore(plan, evaluator, ostudy, memo)
     resumed = len(trials)
+    screens: list = []
+    features = FeatureCache(plan) if config.screen else None
+
+    def screen(draw, seed):
+        screens.append(ScreenStrategy(draw, config.screen, plan, memo, features, seed))
+        return screens[-1]
 
     def report(batch):
         trials.extend(batch)
@@ -252,12 +264,13 @@ def search(plan: Plan, output, executor, *, progress=None, run_study=None) -> Se
     while len(trials) < plan.budget:
         n = min(config.population, plan.budget - len(trials))
         ostudy.sampler = make_sampler(plan.sampler, plan.seed * 1_000_003 + len(trials), config.population,
-                                      config.extend, plan.alphabet)
+                                      config.extend, plan.alphabet, screen if config.screen else None)
         asked = [ostudy.ask(space) for _ in range(n)]
-        _batch(plan, evaluator, ostudy, asked, memo, report, len(trials))
+        _batch(plan, evaluator, ostudy, asked, memo, report, len(trials), screens[-1] if screens else None, features)
     baseline = _baseline(trials)
     outcome = SearchOutcome(trials, front_of(trials), baseline, hypervolume_history(trials, baseline),
-                            stages=dict(evaluator.stages), resumed=resumed)
+                            stages=dict(evaluator.stages), resumed=resumed,
+                            screening={k: sum(s.stats[k] for s in screens) for k in ("decoded", "known", "children", "seconds")})
     outcome.files = write_outputs(plan, folder, outcome)
     outcome.seconds = time.perf_counter() - t0
     return outcome
@@ -297,11 +310,14 @@ def _seed(plan, evaluator, ostudy, space, memo, report, order: int) -> None:
     report(records)
 
 
-def _batch(plan, evaluator, ostudy, asked, memo, report, order: int) -> None:
+def _batch(plan, evaluator, ostudy, asked, memo, report, order: int, screen=None, features=None) -> None:
     cands = []
     for trial in asked:
         genome = genome_from_params(trial.params, plan.config.max_steps)
-        d = decode(plan.start, genome, plan.library, memo)
+        d = screen.decoded.get(tuple(sorted(trial.params.items()))) if screen is not None else None
+        d = d or decode(plan.start, genome, plan.library, memo)
+        if features is not None:
+            features.add(d.certificate, d.mesh)
         cands.append(dict(_candidate(plan, f"t{trial.number:04d}", d.sequence, d.mesh, "search", genome, d.steps)))
     records = evaluator.evaluate(cands)
     for i, (trial, rec) in enumerate(zip(asked, records)):

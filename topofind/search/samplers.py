@@ -69,15 +69,17 @@ def params_from_genome(genome) -> dict:
     return out
 
 
-def make_sampler(kind: str, seed: int, population: int, extend: float = 0.0, alphabet=()):
+def make_sampler(kind: str, seed: int, population: int, extend: float = 0.0, alphabet=(), screen=None):
     """A sampler seeded for one batch (``seed`` mixes the run's seed and the trials done).
 
     ``extend``: for NSGA-II, the share of children that are a parent of the current front plus
     one step of ``alphabet`` (`ExtendStrategy`); the others are NSGA-II's crossover and mutation.
+    ``screen``: for NSGA-II, a function of that child generation strategy (and the seed) that returns the one
+    to use (`topofind.search.screening.ScreenStrategy`: the best of several children).
     """
     optuna = require_optuna()
     if kind == "nsga2":
-        if extend <= 0.0:
+        if extend <= 0.0 and screen is None:
             return optuna.samplers.NSGAIISampler(population_size=population, seed=seed)
         import warnings
 
@@ -87,9 +89,12 @@ def make_sampler(kind: str, seed: int, population: int, extend: float = 0.0, alp
         from optuna.samplers.nsgaii._child_generation_strategy import NSGAIIChildGenerationStrategy
 
         # NSGAIISampler's own default strategy, with its default settings
-        default = NSGAIIChildGenerationStrategy(crossover=UniformCrossover(0.5), crossover_prob=0.9, swapping_prob=0.5,
-                                                rng=LazyRandomState(seed))
-        strategy = ExtendStrategy(default, extend, np.random.default_rng(seed), alphabet)
+        strategy = NSGAIIChildGenerationStrategy(crossover=UniformCrossover(0.5), crossover_prob=0.9, swapping_prob=0.5,
+                                                 rng=LazyRandomState(seed))
+        if extend > 0.0:
+            strategy = ExtendStrategy(strategy, extend, np.random.default_rng(seed), alphabet)
+        if screen is not None:
+            strategy = screen(strategy, seed)
         with warnings.catch_warnings():  # the argument is marked experimental
             warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
             return optuna.samplers.NSGAIISampler(population_size=population, seed=seed,

@@ -1,0 +1,122 @@
+"""Surrogate screening: each NSGA-II child the best of several candidates judged on the coarse mesh."""
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from support import relabelled
+
+optuna = pytest.importorskip("optuna")
+
+from topofind.engine.examples import topology_0  # noqa: E402
+from topofind.engine.library import builtin_library  # noqa: E402
+from topofind.search.genome import SiteMemo, decode  # noqa: E402
+from topofind.search.loop import _candidate  # noqa: E402
+from topofind.search.samplers import genome_from_params, genome_space, params_from_genome  # noqa: E402
+from topofind.search.screening import (  # noqa: E402
+    MIN_TRAINING,
+    GaussianProcess,
+    ScreenStrategy,
+    coarse_features,
+)
+
+LIBRARY = builtin_library()
+SPACE = genome_space(["G", "J"], 2)
+START = topology_0()
+OFF = params_from_genome([("-", 0.0, "site"), ("-", 0.0, "site")])
+G_ORBIT = params_from_genome([("G", 0.0, "orbit"), ("-", 0.0, "site")])
+J_SITE = params_from_genome([("J", 0.0, "site"), ("-", 0.0, "site")])
+
+
+def certificate_of(params):
+    """The certificate the search's records carry (`loop._candidate`'s)."""
+    d = decode(START, genome_from_params(params, 2), LIBRARY)
+    return _candidate(None, "x", d.sequence, d.mesh, "search")["certificate"]
+
+
+def plan(max_faces=None):
+    return SimpleNamespace(start=START, library=LIBRARY, config=SimpleNamespace(max_steps=2, max_faces=max_faces))
+
+
+def fake_study(records):
+    """What the strategy reads of Optuna's study: the completed trials' records."""
+    trials = [SimpleNamespace(user_attrs={"record": r}) for r in records]
+    return SimpleNamespace(get_trials=lambda deepcopy, states: trials, user_attrs={})
+
+
+def training(n=MIN_TRAINING):
+    """Designs whose two objectives both grow with their one feature (lower is better)."""
+    return [{"certificate": f"c{i}", "status": "ok", "values": [2.0 + i, 2.0 + i], "origin": "study"} for i in range(n)]
+
+
+def strategy(draws, x_of, records, max_faces=None):
+    """A strategy over a fixed list of proposals, with the feature ``x_of[certificate]``."""
+    it = iter(draws)
+    feats = {f"c{i}": np.array([2.0 + i]) for i in range(len(records))}
+    feats.update({certificate_of(p): np.array([x]) for p, x in x_of})
+    s = ScreenStrategy(lambda study, space, parents: dict(next(it)), len(draws), plan(max_faces), SiteMemo(),
+                       lambda rec: feats[rec["certificate"]])
+    return s, fake_study(records)
+
+
+def test_the_features_are_counts_and_layout_of_topology_0():
+    x = coarse_features(START)
+    assert x[0] == pytest.approx(np.log(12))  # 12 faces
+    assert x[1] == 0 and x[3] == 4 and x[5] == 4  # no pole; 4 interior valence-5, 4 boundary valence-2
+    assert x.shape == (13,) and np.all(np.isfinite(x))
+
+
+@pytest.mark.parametrize("reflect", [False, True])
+def test_the_features_do_not_depend_on_the_numbering_or_orientation(reflect):
+    mesh = decode(START, [("G", 0.0, "orbit"), ("J", 0.5, "site")], LIBRARY).mesh
+    assert np.allclose(coarse_features(relabelled(mesh, 3, reflect)), coarse_features(mesh))
+
+
+def test_the_gaussian_process_interpolates_and_is_unsure_far_away():
+    X = np.linspace(0, 1, 12)[:, None]
+    gp = GaussianProcess().fit(X, 3 * X[:, 0])
+    mean, sd = gp.predict(np.array([[0.5], [4.0]]))
+    assert mean[0] == pytest.approx(1.5, abs=0.1)
+    assert sd[1] > 5 * sd[0]
+
+
+def test_the_child_is_the_candidate_the_model_expects_to_improve_the_front():
+    # the model learns that both objectives grow with the feature: x = 0.5 beats the whole front
+    for draws in ([J_SITE, G_ORBIT], [G_ORBIT, J_SITE]):
+        s, study = strategy(draws, [(G_ORBIT, 9.0), (J_SITE, 0.5)], training())
+        assert s(study, SPACE, []) == J_SITE
+
+
+def test_a_known_topology_is_passed_over_however_good():
+    records = training() + [{"certificate": certificate_of(J_SITE), "status": "ok", "values": [9.0, 9.0],
+                             "origin": "search"}]
+    s, study = strategy([J_SITE, G_ORBIT], [(G_ORBIT, 9.0), (J_SITE, 0.5)], records)
+    assert s(study, SPACE, []) == G_ORBIT
+    assert {k: s.stats[k] for k in ("decoded", "known", "children")} == {"decoded": 2, "known": 1, "children": 1}
+
+
+def test_two_children_of_a_generation_are_not_the_same_topology():
+    s, study = strategy([J_SITE, G_ORBIT, J_SITE, OFF], [(G_ORBIT, 9.0), (J_SITE, 0.5), (OFF, 8.0)], training())
+    s.k = 2
+    assert s(study, SPACE, []) == J_SITE
+    assert s(study, SPACE, []) == OFF  # J again is this generation's first child: passed over
+
+
+def test_a_candidate_over_max_faces_is_passed_over():
+    s, study = strategy([G_ORBIT, J_SITE], [(G_ORBIT, 0.1), (J_SITE, 9.0)], training(), max_faces=12)
+    assert s(study, SPACE, []) == J_SITE  # G at the corners makes 16 faces
+
+
+def test_without_enough_designs_the_first_new_candidate_wins():
+    s, study = strategy([G_ORBIT, J_SITE], [(G_ORBIT, 9.0), (J_SITE, 0.5)], training(MIN_TRAINING - 1))
+    assert s(study, SPACE, []) == G_ORBIT
+
+
+def test_genes_left_to_mutation_are_drawn_so_the_candidate_is_whole():
+    partial = {k: v for k, v in J_SITE.items() if k not in ("rule_1", "site_1")}
+    s, study = strategy([partial], [], training(0))
+    child = s(study, SPACE, [])
+    assert set(child) == set(SPACE) and child["rule_0"] == "J"
+
+

@@ -1,0 +1,294 @@
+"""Surrogate screening: NSGA-II's children chosen among many by a model of the coarse mesh.
+
+An evaluation (geometry, then sizing per support condition) takes seconds; decoding a genome
+into its coarse mesh takes milliseconds. So each child of a generation is the best of ``k``
+candidates that NSGA-II's own child generation proposes (with `ExtendStrategy`'s local moves,
+if asked), judged on their coarse meshes, before anything is evaluated:
+
+* a candidate whose topology was evaluated already (its certificate is known), or that another
+  child of the generation already is, or that breaks ``max_faces``, is passed over: it would cost
+  an evaluation and teach nothing;
+* the others are ranked by a Gaussian-process model per objective, fitted to the evaluated
+  designs on `coarse_features` (singularity census, strips, and the coarse layout's face
+  skewness, area spread and where the singularities sit): the hypervolume the candidate's
+  optimistic point (mean less one standard deviation, per objective) adds to the front of the
+  designs evaluated and of the children picked so far (at their mean, a "kriging believer"),
+  normalised by the study's own designs as the goal is. A candidate that adds nothing is ranked
+  by how far it is from adding something.
+
+With fewer than `MIN_TRAINING` evaluated designs, the first new candidate wins (the duplicates
+are still passed over). The strategy keeps no state beyond one generation: a resumed search
+makes the same choices.
+
+Examples
+--------
+>>> from topofind.engine.examples import topology_0
+>>> x = coarse_features(topology_0())
+>>> x.shape, int(round(x[5]))  # 4 boundary singularities of valence 2
+((13,), 4)
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from .genome import decode
+from .pareto import hypervolume, non_dominated, normaliser
+from .samplers import genome_from_params
+
+__all__ = ["coarse_features", "GaussianProcess", "ScreenStrategy", "FeatureCache", "MIN_TRAINING"]
+
+#: evaluated designs the model needs before it ranks candidates
+MIN_TRAINING = 8
+#: the optimism of a candidate's point: its mean less this many standard deviations
+OPTIMISM = 1.0
+
+
+def coarse_features(mesh) -> np.ndarray:
+    """What the model knows of a design: numbers read off its coarse mesh.
+
+    ``[log faces, poles, interior singularities of valence 3, 5 and 6 or more, boundary ones of
+    valence 2 and 4 or more, log strips, mean and max skewness of the coarse quads in plan,
+    coefficient of variation of their areas, mean and least distance of the singularities from
+    the centroid]``.
+    """
+    from topofind.engine.strips import collect_strips
+    from topofind.engine.topology import singularities, singularity_census
+
+    census = singularity_census(mesh)
+    inner, edge = census["interior"], census["boundary"]
+    counts = [math.log(mesh.number_of_faces()), len(mesh.poles()), inner.get(3, 0), inner.get(5, 0),
+              sum(n for k, n in inner.items() if k >= 6), edge.get(2, 0), sum(n for k, n in edge.items() if k >= 4),
+              math.log(max(1, len(collect_strips(mesh))))]
+    keys = list(mesh.vertices())
+    row = {v: i for i, v in enumerate(keys)}
+    P = np.array([mesh.xyz(v)[:2] for v in keys], float)
+    quads = [c for c in (mesh.face_corners(f) for f in mesh.faces()) if len(set(c)) == 4]
+    if quads:
+        Q = P[np.array([[row[v] for v in c] for c in quads])]  # (F, 4, 2)
+        ahead, behind = np.roll(Q, -1, axis=1) - Q, np.roll(Q, 1, axis=1) - Q
+        cos = (ahead * behind).sum(2) / (np.linalg.norm(ahead, axis=2) * np.linalg.norm(behind, axis=2) + 1e-12)
+        angles = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+        skew = np.maximum(angles.max(1) - 90.0, 90.0 - angles.min(1)) / 90.0
+        x, y = Q[..., 0], Q[..., 1]
+        area = 0.5 * np.abs((x * np.roll(y, -1, axis=1) - y * np.roll(x, -1, axis=1)).sum(1))
+        layout = [skew.mean(), skew.max(), area.std() / max(area.mean(), 1e-12)]
+    else:
+        layout = [0.0, 0.0, 0.0]
+    where = [row[v] for v in singularities(mesh)]
+    radius = np.linalg.norm(P[where] - P.mean(0), axis=1) if where else np.zeros(1)
+    return np.array([*counts, *layout, radius.mean(), radius.min()], float)
+
+
+class GaussianProcess:
+    """A Gaussian process with a squared-exponential kernel on standardised features and targets.
+
+    Its length scale and noise are the pair of a small grid with the largest marginal likelihood.
+
+    >>> rng = np.random.default_rng(0)
+    >>> X = rng.random((30, 2)); y = np.sin(3 * X[:, 0]) + X[:, 1]
+    >>> gp = GaussianProcess().fit(X, y)
+    >>> mean, sd = gp.predict(X[:3])
+    >>> bool(np.all(np.abs(mean - y[:3]) < 0.2)), bool(np.all(sd > 0))
+    (True, True)
+    """
+
+    LENGTHS = (0.5, 1.0, 2.0, 3.0, 5.0)
+    NOISES = (0.01, 0.05, 0.1, 0.2)
+
+    def fit(self, X, y) -> "GaussianProcess":
+        from scipy.linalg import cho_factor, cho_solve
+        from scipy.spatial.distance import cdist
+
+        X, y = np.asarray(X, float), np.asarray(y, float)
+        self.mx, self.sx = X.mean(0), X.std(0) + 1e-9
+        self.my, self.sy = y.mean(), y.std() + 1e-12
+        self.Z, t = (X - self.mx) / self.sx, (y - self.my) / self.sy
+        D = cdist(self.Z, self.Z, "sqeuclidean")
+        best = None
+        for ell in self.LENGTHS:
+            for noise in self.NOISES:
+                K = np.exp(-D / (2 * ell * ell)) + noise * np.eye(len(t))
+                c = cho_factor(K, lower=True)
+                alpha = cho_solve(c, t)
+                evidence = -0.5 * t @ alpha - np.log(np.diag(c[0])).sum()
+                if best is None or evidence > best[0]:
+                    best = (evidence, ell, noise, c, alpha)
+        _, self.ell, self.noise, self._chol, self._alpha = best
+        return self
+
+    def predict(self, X) -> tuple[np.ndarray, np.ndarray]:
+        """Mean and standard deviation at ``X``, in the targets' units."""
+        from scipy.linalg import cho_solve
+        from scipy.spatial.distance import cdist
+
+        Z = (np.asarray(X, float) - self.mx) / self.sx
+        k = np.exp(-cdist(Z, self.Z, "sqeuclidean") / (2 * self.ell * self.ell))
+        mean = k @ self._alpha
+        var = np.maximum(1.0 + self.noise - np.einsum("ij,ji->i", k, cho_solve(self._chol, k.T)), 1e-12)
+        return self.my + self.sy * mean, self.sy * np.sqrt(var)
+
+
+def _training(study, features_of):
+    """The evaluated designs' features and values, the certificates seen, and the study's own."""
+    from optuna.trial import TrialState
+
+    X, Y, seen, baseline = [], [], set(), []
+    records = [t.user_attrs.get("record") for t in study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))]
+    records += list(study.user_attrs.get("extra_records", []))
+    for rec in records:
+        if not rec:
+            continue
+        seen.add(rec["certificate"])
+        if rec.get("status") != "ok" or rec.get("values") is None or rec.get("duplicate_of"):
+            continue
+        X.append(features_of(rec))
+        Y.append(rec["values"])
+        if rec.get("origin") == "study":
+            baseline.append(rec["values"])
+    return np.array(X, float), np.array(Y, float), seen, baseline
+
+
+class ScreenStrategy:
+    """A child generation strategy of NSGA-II: the best of ``k`` children of ``draw``.
+
+    ``draw(study, search_space, parents) -> params`` proposes a child (NSGA-II's strategy);
+    ``plan`` gives the start topology, library and constraints; ``memo`` the site memo;
+    ``features_of(record) -> array`` the features of an evaluated design (cached by the search).
+    ``stats`` counts the candidates decoded, the known ones passed over, the children, and the
+    seconds the strategy took (decoding, certificates, the model).
+    """
+
+    def __init__(self, draw, k: int, plan, memo, features_of, seed: int = 0):
+        self.draw, self.k, self.plan, self.memo, self.features_of = draw, int(k), plan, memo, features_of
+        self.rng = np.random.default_rng(seed)
+        self.picked: list[tuple[str, np.ndarray]] = []  # this generation's children: certificate, mean point
+        self.decoded: dict = {}  # the candidates' decodings, by their parameters
+        self.certificates: dict = {}  # and their certificates
+        self.stats = {"decoded": 0, "known": 0, "children": 0, "seconds": 0.0}
+        self._model = None
+
+    def __call__(self, study, search_space, parent_population) -> dict:
+        t0 = time.perf_counter()
+        try:
+            return self._child(study, search_space, parent_population)
+        finally:
+            self.stats["seconds"] += time.perf_counter() - t0
+
+    def _child(self, study, search_space, parent_population) -> dict:
+        if self._model is None:
+            self._model = self._fit(study)
+        seen = self._model["seen"] | {c for c, _ in self.picked}
+        pool, fallback = [], None
+        for _ in range(self.k):
+            params = self._complete(self.draw(study, search_space, parent_population), search_space)
+            d, certificate = self.decode(params)
+            fallback = fallback or params
+            self.stats["decoded"] += 1
+            faces = d.counts["faces"]
+            if certificate in seen or (self.plan.config.max_faces is not None and faces > self.plan.config.max_faces):
+                self.stats["known"] += 1
+                continue
+            seen.add(certificate)
+            pool.append((params, d, certificate))
+        self.stats["children"] += 1
+        if not pool:
+            return fallback
+        params, certificate, mean = self._best(pool)
+        self.picked.append((certificate, mean))
+        return params
+
+    def _complete(self, params: dict, search_space) -> dict:
+        """The child with the genes NSGA-II leaves to mutation drawn here, uniformly (Optuna would
+        draw them after the strategy; the candidate must be whole to be judged)."""
+        from optuna.distributions import CategoricalDistribution
+
+        params = dict(params)
+        for name, dist in search_space.items():
+            if name not in params:
+                if isinstance(dist, CategoricalDistribution):
+                    params[name] = dist.choices[int(self.rng.integers(len(dist.choices)))]
+                else:
+                    params[name] = float(self.rng.uniform(dist.low, dist.high))
+        return params
+
+    def decode(self, params):
+        """The candidate's decoding and the certificate the search's records carry (`loop._candidate`'s)."""
+        from topofind.engine.isomorphism import canonical_hash
+
+        key = tuple(sorted(params.items()))
+        d = self.decoded.get(key)
+        if d is None:
+            d = self.decoded[key] = decode(self.plan.start, genome_from_params(params, self.plan.config.max_steps),
+                                           self.plan.library, self.memo)
+            self.certificates[key] = canonical_hash(d.mesh)
+        return d, self.certificates[key]
+
+    def _fit(self, study) -> dict:
+        X, Y, seen, baseline = _training(study, self.features_of)
+        model = {"seen": seen, "gps": None}
+        if len(X) < MIN_TRAINING:
+            return model
+        logs = np.all(Y > 0, axis=0)  # masses and skewness are positive and spread over decades
+        T = np.where(logs, np.log(np.where(Y > 0, Y, 1.0)), Y)
+        model["gps"] = [GaussianProcess().fit(X, T[:, j]) for j in range(Y.shape[1])]
+        model["logs"] = logs
+        model["scale"], model["ref"] = normaliser(baseline if baseline else Y)
+        model["front"] = Y[non_dominated(Y)]
+        return model
+
+    def _best(self, pool):
+        """The candidate of largest optimistic hypervolume gain; its parameters, certificate, mean."""
+        m = self._model
+        if m["gps"] is None:
+            params, _, certificate = pool[0]
+            return params, certificate, None
+        X = np.array([self.features_of({"certificate": c, "mesh": d.mesh}) for _, d, c in pool])
+        means, lows = [], []
+        for j, gp in enumerate(m["gps"]):
+            mu, sd = gp.predict(X)
+            lo = mu - OPTIMISM * sd
+            means.append(np.exp(mu) if m["logs"][j] else mu)
+            lows.append(np.exp(lo) if m["logs"][j] else lo)
+        means, lows = np.array(means).T, np.array(lows).T
+        front = np.vstack([m["front"], *[p[None] for _, p in self.picked if p is not None]])
+        scale, ref = m["scale"], m["ref"]
+        F = scale(front)
+        base = hypervolume(F, ref)
+        L = scale(lows)
+        gain = np.array([hypervolume(np.vstack([F, p[None]]), ref) - base for p in L])
+        # a candidate that adds nothing: how far its optimistic point is from adding something
+        # (the least, over the front, of its largest excess), negated
+        shortfall = np.min(np.max(L[:, None, :] - F[None, :, :], axis=2), axis=1)
+        score = np.where(gain > 0, gain, -np.maximum(shortfall, 0.0) - 1e-12)
+        i = int(np.argmax(score))
+        return pool[i][0], pool[i][2], means[i]
+
+
+class FeatureCache:
+    """`coarse_features` by certificate; a design known only by its record is rebuilt from its
+    sequence with sites on the start topology (a resumed search's trials)."""
+
+    def __init__(self, plan):
+        self.plan, self.known = plan, {}
+
+    def add(self, certificate: str, mesh) -> None:
+        if certificate not in self.known:
+            self.known[certificate] = coarse_features(mesh)
+
+    def __call__(self, record) -> np.ndarray:
+        certificate = record["certificate"]
+        x = self.known.get(certificate)
+        if x is None:
+            mesh = record.get("mesh")
+            if mesh is None:
+                from topofind.engine.runner import Runner
+
+                mesh = self.plan.start.copy()
+                if record.get("sequence"):
+                    Runner(self.plan.library).run(mesh, record["sequence"])
+            x = self.known[certificate] = coarse_features(mesh)
+        return x
