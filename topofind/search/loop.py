@@ -178,11 +178,12 @@ def _baseline(trials) -> list:
 
 
 def _candidate(plan, name, sequence, mesh, origin, genome=None, steps=None) -> dict:
-    from topofind.engine.isomorphism import canonical_hash
+    from topofind.engine.canonical import certificate
 
     from .genome import Decoded
 
-    d = Decoded(sequence, steps or [], mesh, canonical_hash(mesh))
+    # the exact certificate (equal exactly when the topologies are): a cache hit is the same design
+    d = Decoded(sequence, steps or [], mesh, certificate(mesh))
     return {"name": name, "origin": origin, "sequence": sequence, "genome": genome, "steps": d.steps,
             "certificate": d.certificate, "counts": d.counts, "mesh": mesh}
 

@@ -167,7 +167,6 @@ class ScreenStrategy:
         self.rng = np.random.default_rng(seed)
         self.picked: list[tuple[str, np.ndarray]] = []  # this generation's children: certificate, mean point
         self.decoded: dict = {}  # the candidates' decodings, by their parameters
-        self.certificates: dict = {}  # and their certificates
         self.stats = {"decoded": 0, "known": 0, "children": 0, "seconds": 0.0}
         self._model = None
 
@@ -216,16 +215,13 @@ class ScreenStrategy:
         return params
 
     def decode(self, params):
-        """The candidate's decoding and the certificate the search's records carry (`loop._candidate`'s)."""
-        from topofind.engine.isomorphism import canonical_hash
-
+        """The candidate's decoding and its certificate (the one the search's records carry)."""
         key = tuple(sorted(params.items()))
         d = self.decoded.get(key)
         if d is None:
             d = self.decoded[key] = decode(self.plan.start, genome_from_params(params, self.plan.config.max_steps),
                                            self.plan.library, self.memo)
-            self.certificates[key] = canonical_hash(d.mesh)
-        return d, self.certificates[key]
+        return d, d.certificate
 
     def _fit(self, study) -> dict:
         X, Y, seen, baseline = _training(study, self.features_of)
