@@ -66,7 +66,7 @@ def baseline_run(study, objectives, folder, executor):
     return time.perf_counter() - t0, table1_points(out.records, objectives)
 
 
-def goal(objectives, budget, workers, seed, folder, max_steps=6, population=20, alphabet=None, extend=0.0, screen=0):
+def goal(objectives, budget, workers, seed, folder, max_steps=6, population=20, alphabet=None, extend=None, screen=None):
     study = british_museum_study()
     config = SearchConfig(objectives=tuple(objectives), max_steps=max_steps, population=population,
                           alphabet=tuple(alphabet) if alphabet else None, extend=extend, screen=screen)
@@ -85,7 +85,7 @@ def goal(objectives, budget, workers, seed, folder, max_steps=6, population=20, 
     tagged = "told to NSGA-II as its first generation" if loop.seed_generation("nsga2") else "told untagged (never bred from)"
     print(f"the study's designs {tagged}")
     print(f"({', '.join(objectives)}), {budget} evaluations, alphabet {','.join(plan.alphabet)}, max_steps {max_steps}, "
-          f"population {population}, extend {extend:g}, screen {screen}, seed {seed}, "
+          f"population {population}, extend {plan.config.extend:g}, screen {plan.config.screen}, seed {seed}, "
           f"{where}, load average {load0:.1f} at the start, {os.getloadavg()[0]:.1f} at the end")
     print(f"  the 16 Table 1 designs: hypervolume {hv_base:.4f} ({len(base)} with these objectives), explored in {t_base:.1f} s")
     print(f"  the search's front:     hypervolume {hv_front:.4f}, {len(front)} designs, {len(new)} isomorphic to none of the 16")
@@ -98,7 +98,7 @@ def goal(objectives, budget, workers, seed, folder, max_steps=6, population=20, 
             "folded" if "folded" in t["status"] else "no step applied" if not t["sequence"] else "other violation"
         fates[kind] = fates.get(kind, 0) + 1
     print(f"  the {len(searched)} searched trials: {fates}")
-    if screen:
+    if plan.config.screen:
         sc = outcome.screening
         print(f"  screening: {sc['children']} children chosen among {sc['decoded']} candidates decoded, "
               f"{sc['known']} of them passed over (known topology or too many faces), in {sc['seconds']:.1f} s")
@@ -239,8 +239,9 @@ def compare(budget, workers, seed, folder, population=20, objectives=("S", "M2")
     from topofind.search.loop import front_of
 
     study = british_museum_study()
+    # plain NSGA-II against plain NSGA-II: no local moves, no screening
     config = SearchConfig(objectives=tuple(objectives), population=population, max_steps=max_steps,
-                          alphabet=tuple(alphabet) if alphabet else None)
+                          alphabet=tuple(alphabet) if alphabet else None, extend=0.0, screen=0)
     rows = []
     load0 = os.getloadavg()[0]
     with open_executor("process", workers) as (executor, where):
@@ -281,10 +282,10 @@ def main(argv=None) -> int:
     p.add_argument("--max-steps", type=int, default=6)
     p.add_argument("--population", type=int, default=20)
     p.add_argument("--alphabet", help="the rules a step may use, A,B,... (default: every rule of the study)")
-    p.add_argument("--extend", type=float, default=0.0,
-                   help="the share of NSGA-II's children that are a front member plus one step (default 0)")
-    p.add_argument("--screen", type=int, default=0,
-                   help="each NSGA-II child the best of K candidates by the surrogate (default 0: off)")
+    p.add_argument("--extend", type=float, default=None,
+                   help="the share of NSGA-II's children that are a front member plus one step (default: the search's, 0.5)")
+    p.add_argument("--screen", type=int, default=None,
+                   help="each NSGA-II child the best of K candidates by the surrogate (default: the search's, 16; 0: off)")
     p.add_argument("--compare", action="store_true")
     p.add_argument("--untagged-seeds", action="store_true",
                    help="tell the study's designs to NSGA-II without its generation key, as before the fix (they "

@@ -10,15 +10,17 @@ STUDY = '[study]\nexample = "british-museum"\n'
 def test_defaults_without_a_table():
     cfg = parse_search_table(STUDY, "s.toml")
     assert (cfg.alphabet, cfg.max_steps, cfg.objectives, cfg.population, cfg.max_faces) == (None, 6, ("S", "M2"), 20, None)
-    assert cfg.extend == 0.0
+    assert (cfg.extend, cfg.screen) == (None, None)  # the sampler's defaults
+    assert (cfg.for_sampler("nsga2").extend, cfg.for_sampler("nsga2").screen) == (0.5, 16)
+    assert (cfg.for_sampler("random").extend, cfg.for_sampler("random").screen) == (0.0, 0)
 
 
 def test_every_key():
     cfg = parse_search_table(STUDY + '[search]\nalphabet = ["G", "J"]\nmax_steps = 3\nobjectives = ["C", "M3"]\n'
-                             'population = 8\nextend = 0.25\nseed_with_study = false\n[search.constraints]\nmax_faces = 40\n',
+                             'population = 8\nextend = 0.25\nscreen = 4\nseed_with_study = false\n[search.constraints]\nmax_faces = 40\n',
                              "s.toml")
-    assert (cfg.alphabet, cfg.max_steps, cfg.objectives, cfg.population, cfg.extend, cfg.seed_with_study,
-            cfg.max_faces) == (("G", "J"), 3, ("C", "M3"), 8, 0.25, False, 40)
+    assert (cfg.alphabet, cfg.max_steps, cfg.objectives, cfg.population, cfg.extend, cfg.screen, cfg.seed_with_study,
+            cfg.max_faces) == (("G", "J"), 3, ("C", "M3"), 8, 0.25, 4, False, 40)
     assert parse_search_table(STUDY + '[search]\nextend = 1\n', "s.toml").extend == 1.0
 
 

@@ -41,7 +41,7 @@ def stored_records(folder) -> int:
     return sum("record" in t.user_attrs for t in complete) + len(ostudy.user_attrs.get("extra_records", []))
 
 
-@pytest.mark.parametrize("config", [CONFIG, replace(CONFIG, screen=4)], ids=["nsga2", "screened"])
+@pytest.mark.parametrize("config", [replace(CONFIG, extend=0.0, screen=0), CONFIG], ids=["nsga2", "screened"])
 def test_a_resumed_search_gives_the_front_of_an_uninterrupted_one(tmp_path, config):
     whole = search(plan_for(tmp_path, budget=15, config=config), tmp_path / "whole", SerialExecutor())
     assert len(whole.trials) == 15 and whole.front
@@ -66,8 +66,8 @@ def test_a_resumed_search_gives_the_front_of_an_uninterrupted_one(tmp_path, conf
     assert resumed.resumed == kept and 6 <= kept < 15 and kept % 3 == 0
     assert front_of(resumed) == front_of(whole)
     assert [t["sequence"] for t in resumed.trials] == [t["sequence"] for t in whole.trials]
-    if config.screen:
-        assert whole.screening["children"] > 0 and whole.screening["decoded"] >= 4 * whole.screening["children"]
+    if config.screen is None:  # NSGA-II's default: screened
+        assert whole.screening["children"] > 0 and whole.screening["decoded"] >= 16 * whole.screening["children"]
 
 
 def test_nsga2_breeds_from_the_study_designs_it_was_told(tmp_path):
@@ -167,7 +167,8 @@ def test_with_extend_the_children_are_earlier_designs_plus_one_gene(tmp_path):
     from topofind.search.genome import gene
 
     plan = plan_for(tmp_path, budget=12, config=replace(CONFIG, extend=1.0))
-    assert "-extend1-" in plan.study_name and "-extend" not in plan_for(tmp_path).study_name
+    assert "-extend1-" in plan.study_name and "-extend" not in plan_for(tmp_path, config=replace(CONFIG, extend=0.0)).study_name
+    assert "-extend0.5-screen16-" in plan_for(tmp_path).study_name  # NSGA-II's defaults
     outcome = search(plan, tmp_path / "s", SerialExecutor())
     genomes = [[gene(g) for g in t["genome"]] if t["genome"] else None for t in outcome.trials]
     later = range(2 * CONFIG.population, len(genomes))  # bred: after the seeds and the first generation
@@ -176,3 +177,10 @@ def test_with_extend_the_children_are_earlier_designs_plus_one_gene(tmp_path):
         assert near, f"trial {i}'s genome {genomes[i]} is one gene from no earlier trial"
     default = search(plan_for(tmp_path, budget=12), tmp_path / "d", SerialExecutor())
     assert [t["genome"] for t in default.trials[6:]] != [t["genome"] for t in outcome.trials[6:]]
+
+
+def test_the_other_samplers_take_neither_local_moves_nor_screening(tmp_path):
+    plan = prepare(write_study(tmp_path), CONFIG, sampler="tpe", seed=3, budget=4, quick=True)
+    assert (plan.config.extend, plan.config.screen) == (0.0, 0)
+    nsga2 = plan_for(tmp_path)
+    assert (nsga2.config.extend, nsga2.config.screen) == (0.5, 16)

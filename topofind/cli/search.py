@@ -35,9 +35,10 @@ def register(sub) -> None:
     p.add_argument("--max-steps", type=integer, metavar="K", help="steps in a genome (default: the [search] table's, or 6)")
     p.add_argument("--population", type=integer, metavar="N", help="designs per generation (default 20)")
     p.add_argument("--extend", type=number, metavar="P", help="NSGA-II: the share of children that are a front "
-                   "member plus one step (default: the [search] table's, or 0)")
+                   "member plus one step (default: the [search] table's, or 0.5 with NSGA-II)")
     p.add_argument("--screen", type=integer, metavar="K", help="NSGA-II: each child the best of K candidates, judged "
-                   "on their coarse meshes by a model of the designs evaluated (default: the [search] table's, or 0: off)")
+                   "on their coarse meshes by a model of the designs evaluated (default: the [search] table's, or 16 with "
+                   "NSGA-II; 0: off)")
     p.add_argument("--no-seed-designs", action="store_true", help="do not evaluate the study's own designs first")
     p.add_argument("--quick", action="store_true", help="the study at its coarse density")
     p.add_argument("--storage", metavar="URL", help="Optuna RDB storage (default: the journal file DIR/search.journal; "
@@ -100,9 +101,9 @@ def run(args) -> int:
                                  seed_with_study=False if args.no_seed_designs else None)
     if config.max_steps < 1 or config.population < 2:
         raise InputError("--max-steps must be at least 1 and --population at least 2")
-    if not 0.0 <= config.extend <= 1.0:
+    if config.extend is not None and not 0.0 <= config.extend <= 1.0:
         raise InputError(f"--extend {config.extend:g}: expected a share between 0 and 1")
-    if not 0 <= config.screen <= MAX_SCREEN:
+    if config.screen is not None and not 0 <= config.screen <= MAX_SCREEN:
         raise InputError(f"--screen {config.screen}: expected between 0 and {MAX_SCREEN} candidates per child")
     if objectives is not None or alphabet is not None:
         config = config.with_options(path="--objectives" if alphabet is None else "--alphabet" if objectives is None

@@ -10,9 +10,10 @@
                                       # per support condition, two_colourable and strips_to_delete when its
                                       # [metrics] topology asks for them), faces, poles, singularities
     population = 20                   # designs per generation (NSGA-II), per batch otherwise
-    extend = 0.0                      # NSGA-II: the share of children that are a front member plus one step
-    screen = 0                        # NSGA-II: each child the best of this many candidates by a model of
+    extend = 0.5                      # NSGA-II: the share of children that are a front member plus one step
+    screen = 16                       # NSGA-II: each child the best of this many candidates by a model of
                                       # the coarse mesh (0: off; topofind.search.screening)
+                                      # (both default to 0 with the other samplers, and must be 0 with them)
     seed_with_study = true            # evaluate the study's own designs first (they count)
     [search.constraints]
     max_faces = 80                    # coarse faces; larger designs are refused before any stage
@@ -51,6 +52,10 @@ CONSTRAINTS = {"max_faces": int, "two_colourable": bool}
 COUNT_OBJECTIVES = ("faces", "poles", "singularities")
 MAX_STEPS = 20
 MAX_SCREEN = 1000
+#: NSGA-II's defaults: half the children local moves, each child the best of 16 candidates (the
+#: measured choice: README, "Searching the design space")
+NSGA2_EXTEND = 0.5
+NSGA2_SCREEN = 16
 
 
 @dataclass(frozen=True)
@@ -61,12 +66,26 @@ class SearchConfig:
     max_steps: int = 6
     objectives: tuple = ("S", "M2")
     population: int = 20
-    extend: float = 0.0  # NSGA-II's children made by ExtendStrategy (a front member plus one step)
-    screen: int = 0  # candidates per NSGA-II child, ranked by a surrogate (ScreenStrategy); 0: off
+    extend: float | None = None  # NSGA-II's children made by ExtendStrategy (a front member plus one step)
+    screen: int | None = None  # candidates per NSGA-II child, ranked by a surrogate (ScreenStrategy); 0: off
     seed_with_study: bool = True
     max_faces: int | None = None
     two_colourable: bool | None = None
     path: str = "<study>"
+
+    def for_sampler(self, sampler: str) -> "SearchConfig":
+        """The settings with the sampler's defaults for ``extend`` and ``screen`` where none was
+        given: NSGA-II's `NSGA2_EXTEND` and `NSGA2_SCREEN`, 0 for the others (they shape
+        NSGA-II's children only).
+
+        >>> SearchConfig().for_sampler("nsga2").screen, SearchConfig(screen=0).for_sampler("nsga2").screen
+        (16, 0)
+        >>> SearchConfig().for_sampler("tpe").extend
+        0.0
+        """
+        nsga2 = sampler == "nsga2"
+        return replace(self, extend=float(self.extend) if self.extend is not None else NSGA2_EXTEND if nsga2 else 0.0,
+                       screen=self.screen if self.screen is not None else NSGA2_SCREEN if nsga2 else 0)
 
     def with_options(self, **options) -> "SearchConfig":
         """A copy with the command line's options (None: keep the file's)."""

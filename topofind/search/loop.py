@@ -78,6 +78,7 @@ def prepare(study, config, *, sampler="nsga2", seed=0, budget=200, quick=True, s
     from topofind.exploration.pipeline import rule_library
     from topofind.exploration.run import _rule_digests, start_topology
 
+    config = config.for_sampler(sampler)
     if not isinstance(budget, int) or isinstance(budget, bool) or budget < 1:
         raise InputError(f"--budget must be a positive number of evaluations, got {budget!r}")
     known = study_objectives(study)
