@@ -352,7 +352,9 @@ def enumerate_sequence(
     max_results, max_attempts, time_limit : optional budgets
         Distinct results of the last level, attempts, seconds (of this session, when resuming).
     sink : MemorySink or store.FolderSink, optional
-        Where levels and results go (default: in memory, returned in ``meshes``).
+        Where levels and results go (default: in memory, returned in ``meshes``). A sink that
+        also has ``worker_encoding(index, last)`` and ``add_encoded(index, last, result, data)``
+        gets its results encoded by the parallel workers (`parallel`).
     prune : bool
         Try one site per symmetry class (False: every site; the same results, for checks).
     workers : int
@@ -436,8 +438,11 @@ class _LevelRun:
             "levels": [dict(lv.__dict__) for lv in self.levels],
         }
 
-    def record(self, outcome: str, kept) -> str | None:
-        """Count one attempt; keep its result; return a stop reason if a budget is now spent."""
+    def record(self, outcome: str, kept, encoded: bool = False) -> str | None:
+        """Count one attempt; keep its result; return a stop reason if a budget is now spent.
+
+        ``kept`` is ``(Result, mesh)``, or with ``encoded`` ``(Result, the sink's encoding)``.
+        """
         self.counters["attempts"] += 1
         self.budget.attempts += 1
         self.report.attempts += 1
@@ -446,7 +451,10 @@ class _LevelRun:
             self.report.refused += 1
         elif outcome == "new":
             self.seen.add(kept[0].certificate)
-            self.sink.add(self.k, self.last, kept[0], kept[1])
+            if encoded:
+                self.sink.add_encoded(self.k, self.last, kept[0], kept[1])
+            else:
+                self.sink.add(self.k, self.last, kept[0], kept[1])
             self.report.distinct += 1
             if self.last and self.budget.max_results is not None and self.report.distinct >= self.budget.max_results:
                 return "max_results"

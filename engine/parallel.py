@@ -1,11 +1,14 @@
 """Parallel levels: a level's frontier split over worker processes, merged in serial order.
 
 Each task explores a run of consecutive frontier meshes with its own certificate set and sends
-back every attempt's outcome in order (and the meshes of its first-seen results). The merge
-walks the tasks in frontier order and replays the outcomes through the same bookkeeping as a
-serial run (`enumeration._LevelRun.record`): a task's new result that an earlier task already
-found becomes a repeat. So the results, their order and every count are those of a serial run,
-budgets on results and attempts included; only a time limit can cut elsewhere.
+back every attempt's outcome in order, and the meshes of its first-seen results; or, for a sink
+that offers a ``worker_encoding`` (`topofind.formats.enumeration.FolderSink`), their text, so that
+the run's process only numbers and writes them instead of encoding results while the workers
+compete with it for the cores. The merge walks the tasks in frontier order and replays the
+outcomes through the same bookkeeping as a serial run (`enumeration._LevelRun.record`): a task's
+new result that an earlier task already found becomes a repeat. So the results, their order and
+every count are those of a serial run, budgets on results and attempts included; only a time
+limit can cut elsewhere.
 
 Examples
 --------
@@ -42,11 +45,14 @@ def _library(rules: tuple):
     return lib
 
 
-def explore_task(rules: tuple, batch, parents: list, prune: bool, attempt_limit, deadline):
+def explore_task(rules: tuple, batch, parents: list, prune: bool, attempt_limit, deadline, encode=None,
+                 contexts=None):
     """Explore frontier meshes ``[(history, mesh), ...]``; per parent (pruned, outcomes, complete).
 
     ``outcomes`` lists ``(outcome, kept)`` in attempt order; ``kept`` (a result and its mesh) only
-    for the task's first sighting of a certificate.
+    for the task's first sighting of a certificate. With ``encode`` (a sink's
+    ``worker_encoding``), ``kept`` holds the result and ``encode(result, mesh, parent, context)``
+    instead of the mesh, ``contexts`` giving each parent's context.
     """
     from .enumeration import explore_parent
 
@@ -54,7 +60,7 @@ def explore_task(rules: tuple, batch, parents: list, prune: bool, attempt_limit,
     seen: set = set()
     out = []
     left = attempt_limit
-    for history, mesh in parents:
+    for j, (history, mesh) in enumerate(parents):
         pruned, outcomes, complete = 0, [], True
         for kind, value, kept in explore_parent(mesh, history, batch, library, seen, prune, left, deadline):
             if kind == "pruned":
@@ -62,7 +68,9 @@ def explore_task(rules: tuple, batch, parents: list, prune: bool, attempt_limit,
             elif kind == "cut":
                 complete = False
             else:
-                if kept is not None:
+                if kept is not None and encode is not None:
+                    kept = (kept[0], encode(kept[0], kept[1], mesh, contexts[j]))
+                elif kept is not None:
                     _leave_out_parent_attributes(kept[1], mesh)
                 outcomes.append((value, kept))
         if left is not None:
@@ -119,14 +127,18 @@ def _run(run, frontier, skip, executor, workers, progress) -> str:
     size = max(1, min(64, (total - skip) // (workers * 8) or 1))
     pending: deque = deque()
     chunks = _chunks(frontier, skip, size)
+    encoding = getattr(run.sink, "worker_encoding", None)
+    encode, context = encoding(run.k, run.last) if encoding is not None else (None, None)
 
     def submit():
         chunk = next(chunks, None)
         if chunk is None:
             return False
         parents = [p for _, p in chunk]
+        contexts = [context(mesh) for _, mesh in parents] if encode is not None else None
         pending.append((chunk[0][0], parents, executor.submit(explore_task, rules, run.batch, parents, run.prune,
-                                                                run.budget.attempts_left(), run.budget.deadline)))
+                                                                run.budget.attempts_left(), run.budget.deadline,
+                                                                encode, contexts)))
         return True
 
     for _ in range(2 * workers):
@@ -142,9 +154,9 @@ def _run(run, frontier, skip, executor, workers, progress) -> str:
                 for n, (outcome, kept) in enumerate(outcomes):
                     if outcome == "new" and kept[0].certificate in run.seen:
                         outcome, kept = "seen", None
-                    elif kept is not None:
+                    elif kept is not None and encode is None:
                         _put_back_parent_attributes(kept[1], parents[j][1])
-                    stop = run.record(outcome, kept)
+                    stop = run.record(outcome, kept, encoded=encode is not None)
                     if stop:
                         more = n + 1 < len(outcomes) or not complete or i + 1 < total
                         return run.stopped(stop, more)

@@ -135,9 +135,13 @@ def test_results_keep_the_start_attributes_once_in_start_json(capsys, tmp_path):
             mesh = read_mesh(result)
             assert mesh.attributes["edge_polylines"] == polylines and mesh.attributes["history"]
             assert mesh_to_dict(mesh)["faces"] == data["faces"]
-    assert [p.read_text() for p in sorted((tmp_path / "gg1").glob("result-*.json"))] == [
-        p.read_text() for p in sorted((tmp_path / "gg2").glob("result-*.json"))
-    ]
+    # 2 workers encode the results themselves: every file is the serial run's, byte for byte
+    # (but the state, which holds times, and the preview sample, drawn for 3 seconds)
+    folders = [{p.relative_to(out).as_posix(): p.read_bytes() for p in sorted(out.rglob("*"))
+                if p.is_file() and p.name != "state.json" and p.parent.name != "sample"}
+               for out in (tmp_path / "gg1", tmp_path / "gg2")]
+    assert len(folders[0]) == 320 + 3 and folders[0].keys() == folders[1].keys()
+    assert [name for name in folders[0] if folders[0][name] != folders[1][name]] == []
 
 
 def test_a_resume_from_a_start_with_other_attributes_is_refused(capsys, tmp_path):

@@ -167,6 +167,65 @@ class TestFolder:
         assert not (out / "result-00999.json").exists()
         assert len((out / "index.jsonl").read_text().splitlines()) == rest.count == 43
 
+    @pytest.mark.parametrize("how", [{"executor": SerialExecutor()}, {"workers": 2}])
+    def test_a_parallel_run_writes_the_serial_runs_folder_byte_for_byte(self, tmp_path, how):
+        """Parallel workers encode the results (the result file's and the lines' text, the start's
+        attributes named); the run's process numbers and writes them. J-J-G runs its second level
+        (frontier lines) and its last (result files) in parallel."""
+        start = _with_polylines()
+        serial = enumerate_sequence(start, "J-J-G", LIBRARY, sink=FolderSink(tmp_path / "serial", start, "J-J-G"))
+        parallel = enumerate_sequence(start, "J-J-G", LIBRARY, sink=FolderSink(tmp_path / "parallel", start, "J-J-G"), **how)
+        assert [lv.distinct for lv in serial.levels] == [3, 6, 93]
+        a, b = _folder_files(tmp_path / "serial"), _folder_files(tmp_path / "parallel")
+        assert "levels/level-1.jsonl" in a and "result-00092.json" in a
+        assert "[0.5, 0.1]" not in a["result-00092.json"] + a["levels/level-1.jsonl"]  # the polylines: in start.json
+        assert sorted(b) == sorted(a) and [name for name in a if a[name] != b[name]] == []
+        assert _checkpoint(tmp_path / "parallel") == _checkpoint(tmp_path / "serial")
+        assert _untimed(parallel.summary()) == _untimed(serial.summary())
+
+    def test_the_folder_holds_the_documented_text(self, tmp_path):
+        """The files are JSON as `json.dumps` writes it, "n" first in a record, the start's
+        attributes named in a result file and listed in a frontier record (encoded here
+        independently from the results kept in memory)."""
+        from topofind.formats.topofind_json import mesh_to_dict
+
+        start = _with_polylines()
+        enumerate_sequence(start, "J-J-G", LIBRARY, sink=FolderSink(tmp_path / "run", start, "J-J-G"), workers=2)
+        files = _folder_files(tmp_path / "run")
+        sink = MemorySink()
+        enumerate_sequence(start, "J-J-G", LIBRARY, sink=sink)
+        shared = ["edge_polylines", "name"]
+        for k, level in enumerate(sink.levels[:-1]):
+            expected = []
+            for n, (result, mesh) in enumerate(level):
+                data = mesh_to_dict(mesh)
+                data["attributes"] = {a: v for a, v in data["attributes"].items() if a not in shared}
+                expected.append(json.dumps({"n": n, **result.as_dict(), "mesh": data, "shared_attributes": shared}))
+            assert files[f"levels/level-{k}.jsonl"] == "".join(line + "\n" for line in expected)
+        lines = []
+        for n, (result, mesh) in enumerate(sink.levels[-1]):
+            lines.append(json.dumps({"n": n, **result.as_dict()}) + "\n")
+            data = mesh_to_dict(mesh)
+            data["attributes"] = {"history": result.sequence, "certificate": result.certificate}
+            data["attributes_from"] = {"file": "start.json", "names": shared}
+            assert files[f"result-{n:05d}.json"] == json.dumps(data)
+        assert files["index.jsonl"] == "".join(lines) and len(lines) == 93
+
+    @pytest.mark.parametrize("budget", [{"max_attempts": 40}, {"max_results": 30}])
+    def test_a_parallel_run_stopped_and_resumed_writes_the_serial_runs_folder(self, tmp_path, budget):
+        start = _with_polylines()
+        enumerate_sequence(start, "J-J-G", LIBRARY, sink=FolderSink(tmp_path / "serial", start, "J-J-G"))
+        out = tmp_path / "parallel"
+        first = enumerate_sequence(start, "J-J-G", LIBRARY, sink=FolderSink(out, start, "J-J-G"), workers=2, **budget)
+        assert not first.exhaustive
+        if "max_results" in budget:
+            return  # a stop at the last level's cap is the end of that run: nothing to resume
+        sink = FolderSink(out, start, "J-J-G", resume=True)
+        rest = enumerate_sequence(start, "J-J-G", LIBRARY, sink=sink, resume=sink.resume_state, workers=2)
+        assert rest.exhaustive
+        a, b = _folder_files(tmp_path / "serial"), _folder_files(out)
+        assert sorted(b) == sorted(a) and [name for name in a if a[name] != b[name]] == []
+
     def test_an_existing_folder_is_refused_without_resume_or_fresh(self, tmp_path):
         out = tmp_path / "d"
         enumerate_sequence(topology_0(), "G", LIBRARY, sink=FolderSink(out, topology_0(), "G"))
@@ -200,6 +259,22 @@ def test_a_site_less_lizard_step_starts_everywhere_up_to_symmetry(letters, mesh)
         assert f"L[{letters}]@(" in history
         replayed = Runner(LIBRARY).run(mesh.copy(), history).mesh
         assert certificate(replayed) == certificate(result)
+
+
+def _folder_files(folder) -> dict[str, str]:
+    """Every file of an enumeration folder but its state (which holds times), by relative path."""
+    return {p.relative_to(folder).as_posix(): p.read_text() for p in sorted(folder.rglob("*"))
+            if p.is_file() and p.name != "state.json"}
+
+
+def _untimed(record: dict) -> dict:
+    """A summary or a checkpoint without its times."""
+    return {**record, "seconds": 0, "levels": [{**level, "seconds": 0} for level in record["levels"]]}
+
+
+def _checkpoint(folder) -> dict:
+    state = json.loads((folder / "state.json").read_text())
+    return {**state, "checkpoint": _untimed(state["checkpoint"]), "summary": _untimed(state["summary"])}
 
 
 def _with_polylines():

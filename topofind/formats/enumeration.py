@@ -41,7 +41,7 @@ from topofind.engine.canonical import certificate
 from topofind.engine.mesh import QuadMesh
 from topofind.errors import InputError
 
-__all__ = ["FolderSink", "SampleFolder", "SharedAttributes", "is_enumeration_folder"]
+__all__ = ["FolderSink", "LevelEncoding", "SampleFolder", "SharedAttributes", "is_enumeration_folder"]
 
 STATE = "state.json"
 _MISSING = object()
@@ -192,19 +192,28 @@ class FolderSink:
         return seen
 
     def add(self, index: int, last: bool, result, mesh: QuadMesh) -> None:
-        from topofind.formats.topofind_json import mesh_to_dict
+        self.add_encoded(index, last, result, LevelEncoding(last).encode(result, mesh, self.shared))
 
+    def worker_encoding(self, index: int, last: bool):
+        """``(encode, context)`` for parallel workers: they send a level's text, not its meshes.
+
+        ``context(parent)``, here, names the parent's attributes that are the start's values;
+        ``encode(result, mesh, parent, context)``, in a worker, gives what `add_encoded` writes:
+        the same text as `add` (`LevelEncoding`).
+        """
+        return LevelEncoding(last), self._shared_names
+
+    def _shared_names(self, parent: QuadMesh) -> list[str]:
+        return self.shared.names(parent.attributes)
+
+    def add_encoded(self, index: int, last: bool, result, encoded: tuple) -> None:
+        """Write a result encoded by `LevelEncoding`: its file, then its line, numbered here."""
+        data, line = encoded
         fh = self._handles[index]
         n = self.counts[index]
         if last:
-            mesh.attributes["history"] = result.sequence
-            mesh.attributes["certificate"] = result.certificate
-            _write_atomic(self.folder / f"result-{n:05d}.json", _result_text(mesh, self.shared))
-            fh.write(json.dumps({"n": n, **result.as_dict()}) + "\n")
-        else:  # the start's attributes are not repeated on every line: `frontier` puts them back
-            data = mesh_to_dict(mesh)
-            shared = self.shared.strip(data["attributes"])
-            fh.write(json.dumps({"n": n, **result.as_dict(), "mesh": data, "shared_attributes": shared}) + "\n")
+            _write_atomic(self.folder / f"result-{n:05d}.json", data)
+        fh.write(f'{{"n": {n}, {line[1:]}\n')  # json.dumps({"n": n, **record}): "n" first
         fh.flush()
         self.counts[index] = n + 1
 
@@ -265,6 +274,51 @@ class FolderSink:
         write_json_atomic(self.folder / STATE, data)
 
 
+class LevelEncoding:
+    """A level's results as the folder's text, the start's attribute values named, not repeated.
+
+    The last level's result is a topofind JSON file (its ``history`` and ``certificate`` set as
+    attributes) and an ``index.jsonl`` record; an earlier level's, a frontier record with the
+    mesh. A record leaves out its number ``n``, which `FolderSink.add_encoded` puts first. Small
+    and picklable: parallel workers encode their results with it (`parallel.explore_task`), so
+    the run's process only writes, and the text is the serial run's (which uses it too).
+
+    Examples
+    --------
+    >>> from topofind.engine.examples import grid
+    >>> from topofind.engine.enumeration import Result
+    >>> mesh = grid(1, 1)
+    >>> mesh.attributes["curves"] = curves = {"0-1": [[0, 0], [1, 0]]}
+    >>> result = Result("G@(0,1)", "c0ffee", (4, 4, 1), {"interior": {}, "boundary": {}})
+    >>> data, record = LevelEncoding(True).encode(result, mesh, SharedAttributes({"curves": curves}))
+    >>> json.loads(data)["attributes_from"], record[:28]
+    ({'file': 'start.json', 'names': ['curves']}, '{"sequence": "G@(0,1)", "cer')
+    """
+
+    def __init__(self, last: bool) -> None:
+        self.last = last
+
+    def encode(self, result, mesh: QuadMesh, shared: SharedAttributes) -> tuple[bytes | None, str]:
+        """``(the result file's bytes, or None before the last level; the record without n)``."""
+        from topofind.formats.topofind_json import mesh_to_dict
+
+        if self.last:
+            mesh.attributes["history"] = result.sequence
+            mesh.attributes["certificate"] = result.certificate
+            return _result_text(mesh, shared).encode(), json.dumps(result.as_dict())
+        # the start's attributes are not repeated on every line: `FolderSink.frontier` puts them back
+        data = mesh_to_dict(mesh)
+        names = shared.strip(data["attributes"])
+        return None, json.dumps({**result.as_dict(), "mesh": data, "shared_attributes": names})
+
+    def __call__(self, result, mesh: QuadMesh, parent: QuadMesh, names) -> tuple[bytes | None, str]:
+        """`encode` in a worker: ``names`` are the parent's attributes that are the start's values
+        (`SharedAttributes.names`, in the run's process); a result shares them if it holds the
+        parent's own objects."""
+        theirs = parent.attributes
+        return self.encode(result, mesh, SharedAttributes({name: theirs[name] for name in names}))
+
+
 def _result_text(mesh: QuadMesh, shared: SharedAttributes) -> str:
     """A result's topofind JSON, the start's attribute values named, not repeated (`SharedAttributes`)."""
     from topofind.formats.topofind_json import mesh_to_dict
@@ -290,15 +344,22 @@ def _keep_start(folder: Path, start: QuadMesh, resume: bool) -> None:
     write_mesh_json(start, path)
 
 
-def _write_atomic(path: Path, text: str) -> None:
+def _write_atomic(path: Path, data: bytes) -> None:
     """Write beside, then rename: a reader (or a resume) never sees half a file.
 
     No fsync per result (`topofind.formats.atomic` does one, which costs more than an attempt on
     a busy disk): the checkpoint, fsynced, is what a resume trusts, and it is written after the
-    results it counts.
+    results it counts. Plain `os` calls: a result costs the run's process half the time of
+    ``Path.write_text`` (bench/bench_enumerate.py, part 5).
     """
     tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text, encoding="utf-8")
+    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o666)
+    try:
+        view = memoryview(data)
+        while view:
+            view = view[os.write(fd, view):]
+    finally:
+        os.close(fd)
     os.replace(tmp, path)
 
 
@@ -329,7 +390,7 @@ class SampleFolder:
         self.seen.add(result.certificate)
         mesh.attributes["history"] = result.sequence
         mesh.attributes["certificate"] = result.certificate
-        _write_atomic(self.folder / f"result-{self.count:05d}.json", _result_text(mesh, self.shared))
+        _write_atomic(self.folder / f"result-{self.count:05d}.json", _result_text(mesh, self.shared).encode())
         self._index.write(json.dumps({"n": self.count, **result.as_dict()}) + "\n")
         self._index.flush()
         self.count += 1
