@@ -10,11 +10,14 @@
 4. G-G-G-G-J-J from topology 0 into a folder, with a time limit (default 600 s): first result on
    disk (target < 5 s), and the count, or the budget stop with its estimate.
 5. The README's command: G-G-G through the CLI into a folder, from the British Museum's
-   decomposition (a start with 100 kB of curved edges), on 1 and 2 workers: time and folder size.
+   decomposition (a start with 100 kB of curved edges), on 1 and 2 workers: time and folder size;
+   with ``--baseline CHECKOUT`` beside another checkout's CLI (its own .venv), interleaved, with
+   the ratio, and the two folders compared byte for byte.
 
 The machine may be shared: the load average is printed before and after; read the ratios.
 
-Run: ``.venv/bin/python bench/bench_enumerate.py [--quick] [--limit SECONDS]``.
+Run: ``.venv/bin/python bench/bench_enumerate.py [--quick] [--limit SECONDS] [--skip 1,2,3,4]
+[--baseline /path/to/main-clone --repeat 2]``.
 """
 
 from __future__ import annotations
@@ -237,30 +240,64 @@ def bench_long(limit: float, workers: int) -> None:
     print(f"   folder: {out}")
 
 
-def bench_folder(workers: int) -> None:
-    """The README's command: G-G-G from the British Museum's decomposition into a folder."""
-    import contextlib
-    import io
+def bench_folder(workers: int, baseline: str | None, repeat: int) -> None:
+    """The README's command: G-G-G from the British Museum's decomposition into a folder.
 
-    from topofind.cli import main as cli
+    Each run is a fresh ``topofind`` process (this checkout's, and with ``baseline`` that
+    checkout's own, from its ``.venv``), interleaved, the best of ``repeat``; the folders of the
+    two checkouts are compared file by file (all but state.json, which holds times, and the
+    preview sample, drawn for 3 seconds).
+    """
+    import subprocess
 
     print(f"\n5. topofind enumerate bm.json --sequence G-G-G -o DIR (the decomposition's start, with its "
-          f"curved edges), 1 and {workers} workers")
+          f"curved edges), 1 and {workers} workers, the best of {repeat}")
     tmp = Path(tempfile.mkdtemp())
-    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
-        cli(["decompose", "--example", "british-museum", "-o", str(tmp / "bm.json")])
+    here = Path(sys.executable).parent / "topofind"
+    subprocess.run([str(here), "decompose", "--example", "british-museum", "-o", str(tmp / "bm.json")],
+                   check=True, capture_output=True)
     print(f"   start file: {(tmp / 'bm.json').stat().st_size / 1e3:.0f} kB")
+    checkouts = [("this checkout", here)]
+    if baseline:
+        checkouts.insert(0, (f"baseline {baseline}", Path(baseline) / ".venv" / "bin" / "topofind"))
     for w in sorted({1, workers}):
-        out = tmp / f"ggg-{w}"
-        t0 = time.perf_counter()
-        with contextlib.redirect_stdout(io.StringIO()):
-            code = cli(["enumerate", str(tmp / "bm.json"), "--sequence", "G-G-G", "-o", str(out), "--workers", str(w)])
-        t = time.perf_counter() - t0
-        size = sum(f.stat().st_size for f in out.rglob("*") if f.is_file())
-        n = len((out / "index.jsonl").read_text().splitlines())
-        print(f"   {w} worker(s): exit {code}, {n:,} results in {t:.1f} s, folder {size / 1e6:.0f} MB "
-              f"({size / max(n, 1) / 1e3:.1f} kB a result)")
-        shutil.rmtree(out)
+        best: dict[str, float] = {}
+        for _ in range(repeat):
+            for name, exe in checkouts:
+                out = tmp / f"ggg-{w}-{name.split()[0]}"
+                shutil.rmtree(out, ignore_errors=True)
+                t0 = time.perf_counter()
+                code = subprocess.run([str(exe), "enumerate", str(tmp / "bm.json"), "--sequence", "G-G-G", "-o", str(out),
+                                       "--workers", str(w)], capture_output=True).returncode
+                t = time.perf_counter() - t0
+                best[name] = min(best.get(name, t), t)
+                n = len((out / "index.jsonl").read_text().splitlines())
+                size = sum(f.stat().st_size for f in out.rglob("*") if f.is_file())
+                print(f"   {w} worker(s), {name}: exit {code}, {n:,} results in {t:.1f} s, folder {size / 1e6:.0f} MB "
+                      f"({size / max(n, 1) / 1e3:.1f} kB a result)", flush=True)
+            if baseline:
+                print(f"   {w} worker(s): the folders are {_same_folders(tmp / f'ggg-{w}-baseline', tmp / f'ggg-{w}-this')}")
+            for out in tmp.glob(f"ggg-{w}-*"):
+                shutil.rmtree(out)
+        if baseline:
+            ratio = best[checkouts[0][0]] / best["this checkout"]
+            print(f"   {w} worker(s): best {best['this checkout']:.1f} s against {best[checkouts[0][0]]:.1f} s, "
+                  f"{ratio:.2f} x faster than the baseline")
+    if baseline:
+        print("   (2 workers against 1 on this checkout: see the rows above; the load average is printed at the end)")
+
+
+def _same_folders(a: Path, b: Path) -> str:
+    """``"identical"``, or what differs, between two enumeration folders (state and sample aside)."""
+    def files(folder):
+        return {p.relative_to(folder).as_posix() for p in folder.rglob("*")
+                if p.is_file() and p.name != "state.json" and "sample" not in p.relative_to(folder).parts}
+
+    fa, fb = files(a), files(b)
+    if fa != fb:
+        return f"different: {len(fa ^ fb)} files in one only"
+    differ = [name for name in sorted(fa) if (a / name).read_bytes() != (b / name).read_bytes()]
+    return f"identical, byte for byte ({len(fa):,} files)" if not differ else f"different: {len(differ)} files, {differ[:3]}"
 
 
 def main(argv=None) -> int:
@@ -269,6 +306,9 @@ def main(argv=None) -> int:
     p.add_argument("--limit", type=float, default=600.0, help="time limit of the long run (s)")
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--skip", default="", help="comma-separated parts to skip (1,2,3,4,5)")
+    p.add_argument("--baseline", metavar="CHECKOUT", help="part 5 also runs CHECKOUT/.venv/bin/topofind (e.g. a clone "
+                   "of main), interleaved, and compares the folders")
+    p.add_argument("--repeat", type=int, default=1, help="part 5: the best of N runs (default 1)")
     args = p.parse_args(argv)
     skip = set(args.skip.split(",")) - {""}
     print(f"bench_enumerate: {load()}; canonical backends: nauty up to 600 nodes, the map code above (bliss where it does not apply)")
@@ -281,7 +321,7 @@ def main(argv=None) -> int:
     if "4" not in skip and not args.quick:
         bench_long(args.limit, args.workers)
     if "5" not in skip:
-        bench_folder(args.workers)
+        bench_folder(args.workers, args.baseline, args.repeat)
     print(f"\nafter: {load()}")
     return 0
 

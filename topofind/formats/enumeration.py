@@ -40,6 +40,7 @@ from typing import Iterator
 from topofind.engine.canonical import certificate
 from topofind.engine.mesh import QuadMesh
 from topofind.errors import InputError
+from topofind.formats.topofind_json import mesh_json
 
 __all__ = ["FolderSink", "LevelEncoding", "SampleFolder", "SharedAttributes", "is_enumeration_folder"]
 
@@ -123,6 +124,7 @@ class FolderSink:
         self._prepare(resume, fresh)
         _keep_start(self.folder, mesh, resume)
         self._handles: dict[int, object] = {}
+        self._encodings: dict[int, LevelEncoding] = {}
         self.counts: dict[int, int] = {}
         self._state: dict | None = None
         self._written_at = 0.0
@@ -188,11 +190,12 @@ class FolderSink:
                     p.unlink()
             self._last_level = index
         self._handles[index] = open(path, "a", encoding="utf-8")
+        self._encodings[index] = LevelEncoding(last)
         self.counts[index] = len(lines)
         return seen
 
     def add(self, index: int, last: bool, result, mesh: QuadMesh) -> None:
-        self.add_encoded(index, last, result, LevelEncoding(last).encode(result, mesh, self.shared))
+        self.add_encoded(index, last, result, self._encodings[index].encode(result, mesh, self.shared))
 
     def worker_encoding(self, index: int, last: bool):
         """``(encode, context)`` for parallel workers: they send a level's text, not its meshes.
@@ -297,19 +300,22 @@ class LevelEncoding:
 
     def __init__(self, last: bool) -> None:
         self.last = last
+        self.vertex_texts: dict = {}  # `mesh_json`'s: results share most of their parent's vertices
+
+    def __getstate__(self) -> dict:
+        return {"last": self.last, "vertex_texts": {}}
 
     def encode(self, result, mesh: QuadMesh, shared: SharedAttributes) -> tuple[bytes | None, str]:
         """``(the result file's bytes, or None before the last level; the record without n)``."""
-        from topofind.formats.topofind_json import mesh_to_dict
-
         if self.last:
             mesh.attributes["history"] = result.sequence
             mesh.attributes["certificate"] = result.certificate
-            return _result_text(mesh, shared).encode(), json.dumps(result.as_dict())
+            return _result_text(mesh, shared, self.vertex_texts).encode(), json.dumps(result.as_dict())
         # the start's attributes are not repeated on every line: `FolderSink.frontier` puts them back
-        data = mesh_to_dict(mesh)
-        names = shared.strip(data["attributes"])
-        return None, json.dumps({**result.as_dict(), "mesh": data, "shared_attributes": names})
+        attributes = dict(mesh.attributes)
+        names = shared.strip(attributes)
+        text = mesh_json(mesh, attributes, vertex_texts=self.vertex_texts)
+        return None, f'{json.dumps(result.as_dict())[:-1]}, "mesh": {text}, "shared_attributes": {json.dumps(names)}}}'
 
     def __call__(self, result, mesh: QuadMesh, parent: QuadMesh, names) -> tuple[bytes | None, str]:
         """`encode` in a worker: ``names`` are the parent's attributes that are the start's values
@@ -319,15 +325,12 @@ class LevelEncoding:
         return self.encode(result, mesh, SharedAttributes({name: theirs[name] for name in names}))
 
 
-def _result_text(mesh: QuadMesh, shared: SharedAttributes) -> str:
+def _result_text(mesh: QuadMesh, shared: SharedAttributes, vertex_texts: dict | None = None) -> str:
     """A result's topofind JSON, the start's attribute values named, not repeated (`SharedAttributes`)."""
-    from topofind.formats.topofind_json import mesh_to_dict
-
-    data = mesh_to_dict(mesh)
-    names = shared.strip(data["attributes"])
-    if names:
-        data["attributes_from"] = {"file": START, "names": names}
-    return json.dumps(data)
+    attributes = dict(mesh.attributes)
+    names = shared.strip(attributes)
+    more = {"attributes_from": {"file": START, "names": names}} if names else None
+    return mesh_json(mesh, attributes, more, vertex_texts)
 
 
 def _keep_start(folder: Path, start: QuadMesh, resume: bool) -> None:

@@ -31,6 +31,7 @@ True
 from __future__ import annotations
 
 import json
+import operator
 import os
 from pathlib import Path
 
@@ -49,7 +50,7 @@ from .readers import (
     reading,
 )
 
-__all__ = ["FORMAT", "VERSION", "mesh_to_dict", "mesh_from_dict", "write_mesh_json", "read_mesh_json"]
+__all__ = ["FORMAT", "VERSION", "mesh_to_dict", "mesh_json", "mesh_from_dict", "write_mesh_json", "read_mesh_json"]
 
 FORMAT = "topofind/coarse-mesh"
 VERSION = 1
@@ -76,22 +77,66 @@ def mesh_to_dict(mesh: QuadMesh) -> dict:
         If a face is neither a quad nor a pseudo-quad.
     """
     check_writable(mesh)
-    vertices = {}
-    for key in mesh.vertices():
-        attr = mesh.vertex[key]
-        entry = {"xyz": [float(c) for c in attr["xyz"]]}
-        entry.update((name, value) for name, value in attr.items() if name != "xyz")
-        vertices[str(key)] = entry
     return {
         "format": FORMAT,
         "version": VERSION,
-        "vertices": vertices,
+        "vertices": {str(key): _vertex_entry(mesh.vertex[key]) for key in mesh.vertices()},
         "faces": {str(f): list(mesh.face[f]) for f in mesh.faces()},
         "poles": {str(f): mesh.face_pole[f] for f in sorted(mesh.face_pole)},
         "next_vertex_key": mesh.next_vertex_key,
         "next_face_key": mesh.next_face_key,
         "attributes": dict(mesh.attributes),
     }
+
+
+def _vertex_entry(attr: dict) -> dict:
+    entry = {"xyz": [float(c) for c in attr["xyz"]]}
+    entry.update((name, value) for name, value in attr.items() if name != "xyz")
+    return entry
+
+
+def mesh_json(mesh: QuadMesh, attributes: dict | None = None, more: dict | None = None,
+              vertex_texts: dict | None = None) -> str:
+    """``json.dumps`` of `mesh_to_dict` (with ``attributes`` instead of the mesh's, and the items
+    of ``more`` after them), the same text, written faster for meshes that share vertices.
+
+    Writing a float costs a microsecond (its shortest ``repr``), and a vertex holds three to six:
+    the vertices are most of the text and of the time. An enumeration writes thousands of
+    results that keep most of their parent's vertices, and a copy of a mesh shares its vertices'
+    attribute values (`QuadMesh.copy` copies each vertex's dict, not the values in it; nothing
+    changes a value in place, or a copy would change with it). So ``vertex_texts``, a dict kept
+    between calls, holds each vertex key's text with the values it was written from, and a
+    vertex whose values are those same objects gets that text back.
+
+    Examples
+    --------
+    >>> from topofind.engine.examples import topology_0
+    >>> m, texts = topology_0(), {}
+    >>> mesh_json(m, vertex_texts=texts) == json.dumps(mesh_to_dict(m)), len(texts)
+    (True, 20)
+    >>> c = m.copy()
+    >>> c.vertex[5]["xyz"] = (3.3, 3.4, 0.0)
+    >>> mesh_json(c, {}, {"attributes_from": None}, texts) == json.dumps(mesh_to_dict(c) | {"attributes": {}, "attributes_from": None})
+    True
+    """
+    check_writable(mesh)
+    dumps = json.dumps
+    texts = vertex_texts if vertex_texts is not None else {}
+    vertices = []
+    for key in mesh.vertices():
+        attr = mesh.vertex[key]
+        cached = texts.get(key)
+        values = tuple(attr.values())
+        if cached is None or cached[0] != tuple(attr) or not all(map(operator.is_, cached[1], values)):
+            cached = texts[key] = (tuple(attr), values, dumps(_vertex_entry(attr)))
+        vertices.append(f'"{key}": {cached[2]}')
+    data = {"format": FORMAT, "version": VERSION, "vertices": None,
+            "faces": {str(f): list(mesh.face[f]) for f in mesh.faces()},
+            "poles": {str(f): mesh.face_pole[f] for f in sorted(mesh.face_pole)},
+            "next_vertex_key": mesh.next_vertex_key, "next_face_key": mesh.next_face_key,
+            "attributes": dict(mesh.attributes) if attributes is None else attributes, **(more or {})}
+    head, tail = dumps(data).split('"vertices": null', 1)  # the first such text: keys come first
+    return head + '"vertices": {' + ", ".join(vertices) + "}" + tail
 
 
 def write_mesh_json(mesh: QuadMesh, path: str | os.PathLike) -> None:
