@@ -30,10 +30,12 @@ Examples
 
 from __future__ import annotations
 
+import gc
 import itertools
 import math
 import random
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Callable, Iterator
 
@@ -327,6 +329,25 @@ def explore_parent(parent: QuadMesh, history: str, batch: Batch, library, seen: 
         yield ("attempt", outcome, kept)
 
 
+@contextmanager
+def paused_cyclic_gc():
+    """Pause Python's cyclic garbage collector for an enumeration (as it was, afterwards).
+
+    An enumeration keeps thousands of meshes (a run's frontier and results, a task's new
+    results) and makes no reference cycles (tests/engine/test_enumeration.py checks it): the
+    collector's full passes only walked the meshes kept so far, again and again. They took half
+    the CPU time of the run's process in a parallel ``G-G-G`` kept in memory, and a sixth of a
+    task's. Memory is still freed by reference counting.
+    """
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
 def enumerate_sequence(
     mesh: QuadMesh,
     sequence: str | Sequence,
@@ -388,25 +409,26 @@ def enumerate_sequence(
             return enumerate_sequence(mesh, seq, library, max_results, max_attempts, time_limit, sink, prune,
                                       workers, pool, progress, resume)
     stop, cut, n = "exhaustive", None, len(seq.steps)
-    for k in range(level0, n):
-        report, last = levels[k], k == n - 1
-        run = _LevelRun(k, last, seq.steps[k], levels, sink, budget, library, prune, counters, before, start)
-        report.parents_total = 1 if k == 0 else sink.level_size(k - 1)
-        frontier = [("", mesh)] if k == 0 else sink.frontier(k - 1)
-        skip = parents_done if k == level0 else 0
-        if executor is not None and report.parents_total - skip > 1:
-            from .parallel import run_level_parallel
+    with paused_cyclic_gc():
+        for k in range(level0, n):
+            report, last = levels[k], k == n - 1
+            run = _LevelRun(k, last, seq.steps[k], levels, sink, budget, library, prune, counters, before, start)
+            report.parents_total = 1 if k == 0 else sink.level_size(k - 1)
+            frontier = [("", mesh)] if k == 0 else sink.frontier(k - 1)
+            skip = parents_done if k == level0 else 0
+            if executor is not None and report.parents_total - skip > 1:
+                from .parallel import run_level_parallel
 
-            stop = run_level_parallel(run, frontier, skip, workers, executor, progress)
-        else:
-            stop = run.run_serial(frontier, skip, progress)
-        if stop != "exhaustive":
-            report.complete, cut = False, k
-            break
-        run.boundary(k + 1, 0)
-        sink.checkpoint(run.state)
-        if report.distinct == 0:
-            break
+                stop = run_level_parallel(run, frontier, skip, workers, executor, progress)
+            else:
+                stop = run.run_serial(frontier, skip, progress)
+            if stop != "exhaustive":
+                report.complete, cut = False, k
+                break
+            run.boundary(k + 1, 0)
+            sink.checkpoint(run.state)
+            if report.distinct == 0:
+                break
     result = Enumeration(
         count=levels[-1].distinct, exhaustive=stop == "exhaustive", stop_reason=stop, cut_level=cut,
         levels=levels, attempts=counters["attempts"], refused=counters["refused"],

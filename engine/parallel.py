@@ -54,9 +54,15 @@ def explore_task(rules: tuple, batch, parents: list, prune: bool, attempt_limit,
     ``worker_encoding``), ``kept`` holds the result and ``encode(result, mesh, parent, context)``
     instead of the mesh, ``contexts`` giving each parent's context.
     """
+    from .enumeration import paused_cyclic_gc
+
+    with paused_cyclic_gc():  # a task keeps its new results: the collector would walk them again and again
+        return _explore(_library(rules), batch, parents, prune, attempt_limit, deadline, encode, contexts)
+
+
+def _explore(library, batch, parents, prune, attempt_limit, deadline, encode, contexts) -> list:
     from .enumeration import explore_parent
 
-    library = _library(rules)
     seen: set = set()
     out = []
     left = attempt_limit

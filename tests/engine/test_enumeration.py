@@ -14,6 +14,7 @@ from topofind.engine.library import builtin_library
 from topofind.errors import InputError, RuleRefused
 from topofind.executors import SerialExecutor
 from topofind.formats.enumeration import FolderSink
+from topofind.grammar.sequence import parse_sequence
 
 LIBRARY = builtin_library()
 
@@ -94,6 +95,34 @@ def test_a_parallel_run_equals_a_serial_run():
     for a, b in ((serial, with_executor), (serial_k, processes)):
         assert a.histories == b.histories
         assert [lv.as_dict() | {"seconds": 0} for lv in a.levels] == [lv.as_dict() | {"seconds": 0} for lv in b.levels]
+
+
+@pytest.mark.parametrize("enabled", [True, False])
+def test_an_enumeration_makes_no_reference_cycles_and_leaves_the_collector_as_it_was(enabled, tmp_path):
+    """The cyclic garbage collector is paused during an enumeration (`paused_cyclic_gc`): that
+    is only right while an enumeration makes no garbage that reference counting cannot free."""
+    import gc
+
+    from topofind.engine import parallel
+
+    enumerate_sequence(topology_0(), "G", LIBRARY)  # first calls (caches, lark) out of the way
+    start = _with_polylines()
+    gc.collect()
+    was = gc.isenabled()
+    (gc.enable if enabled else gc.disable)()
+    try:
+        for sequence in ("G-G", "J-G-J", "K-J-G"):
+            result = enumerate_sequence(start, sequence, LIBRARY, executor=SerialExecutor())
+            assert gc.isenabled() == enabled and result.count > 0
+            parallel.explore_task(tuple(sorted((n, r.rule) for n, r in LIBRARY.items())), parse_sequence("G").steps[0],
+                                  [("", start)], True, None, None)
+            assert gc.isenabled() == enabled
+            gc.disable()
+            enumerate_sequence(start, sequence, LIBRARY, sink=FolderSink(tmp_path / sequence, start, sequence))
+            assert gc.collect() == 0, sequence
+            (gc.enable if enabled else gc.disable)()
+    finally:
+        (gc.enable if was else gc.disable)()
 
 
 def test_budgets_in_parallel_cut_where_serial_runs_cut():
