@@ -12,7 +12,8 @@
 5. The README's command: G-G-G through the CLI into a folder, from the British Museum's
    decomposition (a start with 100 kB of curved edges), on 1 and 2 workers: time and folder size;
    with ``--baseline CHECKOUT`` beside another checkout's CLI (its own .venv), interleaved, with
-   the ratio, and the two folders compared byte for byte.
+   the ratio, and the two folders compared byte for byte. Then the same through the library
+   (no folder, the results kept as meshes), with the CPU time of the run's process.
 
 The machine may be shared: the load average is printed before and after; read the ratios.
 
@@ -283,8 +284,44 @@ def bench_folder(workers: int, baseline: str | None, repeat: int) -> None:
             ratio = best[checkouts[0][0]] / best["this checkout"]
             print(f"   {w} worker(s): best {best['this checkout']:.1f} s against {best[checkouts[0][0]]:.1f} s, "
                   f"{ratio:.2f} x faster than the baseline")
-    if baseline:
-        print("   (2 workers against 1 on this checkout: see the rows above; the load average is printed at the end)")
+    _library_path(tmp / "bm.json", workers, checkouts, repeat)
+
+
+_LIBRARY_RUN = """
+import sys, time
+from topofind.engine.enumeration import enumerate_sequence
+from topofind.engine.library import builtin_library
+from topofind.formats import read_mesh
+if __name__ == "__main__":
+    mesh, library = read_mesh(sys.argv[1]), builtin_library()
+    t0, c0 = time.perf_counter(), time.process_time()
+    r = enumerate_sequence(mesh, "G-G-G", library, workers=int(sys.argv[2]))
+    print(r.count, len(r.meshes), time.perf_counter() - t0, time.process_time() - c0)
+"""
+
+
+def _library_path(start: Path, workers: int, checkouts, repeat: int) -> None:
+    """The same run through the library (no folder: the results kept in memory, as meshes)."""
+    import subprocess
+
+    script = start.parent / "library_run.py"
+    script.write_text(_LIBRARY_RUN)
+    print(f"   the library path (enumerate_sequence, no folder: {len(checkouts)} checkout(s), results kept as meshes)")
+    for w in sorted({1, workers}):
+        best: dict[str, tuple[float, float]] = {}
+        for _ in range(repeat):
+            for name, exe in checkouts:
+                python = exe.parent / "python"
+                out = subprocess.run([str(python), str(script), str(start), str(w)], capture_output=True, text=True)
+                count, kept, t, cpu = out.stdout.split()
+                t, cpu = float(t), float(cpu)
+                best[name] = min(best.get(name, (t, cpu)), (t, cpu))
+                print(f"   {w} worker(s), {name}: {int(count):,} results ({int(kept):,} meshes) in {t:.1f} s, "
+                      f"the run's process {cpu:.1f} CPU s", flush=True)
+        if len(checkouts) > 1:
+            (t0, c0), (t1, c1) = best[checkouts[0][0]], best["this checkout"]
+            print(f"   {w} worker(s), library path: best {t1:.1f} s against {t0:.1f} s, {t0 / t1:.2f} x faster; "
+                  f"the run's process {c1:.1f} against {c0:.1f} CPU s")
 
 
 def _same_folders(a: Path, b: Path) -> str:
