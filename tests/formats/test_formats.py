@@ -603,3 +603,40 @@ def test_a_polygon_mesh_with_an_infinite_number_in_a_kept_key_is_refused():
         polymesh_from_dict(data, "x.json")
     data["maps"] = {"a": [1.0, 2.5]}
     assert polymesh_from_dict(data, "x.json").extra["maps"] == {"a": [1.0, 2.5]}
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.data())
+def test_mesh_json_is_json_dumps_of_the_document_with_the_vertex_texts_kept_between_meshes(data):
+    """`mesh_json` writes each vertex once and gives its text back to the meshes that share its
+    values (copies): the text is `json.dumps(mesh_to_dict(...))` all the same, when vertices move
+    (to -0.0 too), gain attributes, or are other vertices under the same key in another mesh."""
+    from topofind.engine.library import builtin_library
+    from topofind.formats.topofind_json import mesh_json
+
+    from strategies import edited_meshes
+
+    texts: dict = {}
+    library = builtin_library()
+    for _ in range(data.draw(st.integers(1, 4))):
+        mesh = data.draw(edited_meshes(library, max_steps=2))
+        for copy in range(data.draw(st.integers(1, 3))):
+            other = mesh.copy()
+            keys = sorted(other.vertex)
+            for key in data.draw(st.lists(st.sampled_from(keys), max_size=3)):
+                change = data.draw(st.sampled_from(["move", "negative zero", "attribute", "feature"]))
+                attr = other.vertex[key]
+                if change == "move":
+                    attr["xyz"] = (attr["xyz"][0] + 0.5, attr["xyz"][1], attr["xyz"][2])
+                elif change == "negative zero":
+                    attr["xyz"] = (-0.0, attr["xyz"][1], -0.0)
+                elif change == "attribute":
+                    attr["surface_xyz"] = [1.0, 2.0, data.draw(st.floats(allow_nan=False))]
+                else:
+                    attr["feature"] = True
+            attributes = data.draw(st.sampled_from([None, {}, {"history": "G@(0,1)", "n": 1.5}]))
+            more = data.draw(st.sampled_from([None, {"attributes_from": {"file": "start.json", "names": ["a"]}}]))
+            expected = mesh_to_dict(other)
+            if attributes is not None:
+                expected["attributes"] = attributes
+            assert mesh_json(other, attributes, more, texts) == json.dumps({**expected, **(more or {})})

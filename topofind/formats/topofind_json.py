@@ -114,9 +114,10 @@ def mesh_json(mesh: QuadMesh, attributes: dict | None = None, more: dict | None 
     >>> m, texts = topology_0(), {}
     >>> mesh_json(m, vertex_texts=texts) == json.dumps(mesh_to_dict(m)), len(texts)
     (True, 20)
-    >>> c = m.copy()
+    >>> c = m.copy()  # shares 19 vertices' values with m; not vertex 5's, moved
     >>> c.vertex[5]["xyz"] = (3.3, 3.4, 0.0)
-    >>> mesh_json(c, {}, {"attributes_from": None}, texts) == json.dumps(mesh_to_dict(c) | {"attributes": {}, "attributes_from": None})
+    >>> more = {"attributes_from": {"file": "start.json", "names": []}}
+    >>> mesh_json(c, {}, more, texts) == json.dumps(mesh_to_dict(c) | {"attributes": {}} | more)
     True
     """
     check_writable(mesh)
