@@ -30,10 +30,12 @@ Examples
 
 from __future__ import annotations
 
+import gc
 import itertools
 import math
 import random
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Callable, Iterator
 
@@ -327,6 +329,25 @@ def explore_parent(parent: QuadMesh, history: str, batch: Batch, library, seen: 
         yield ("attempt", outcome, kept)
 
 
+@contextmanager
+def paused_cyclic_gc():
+    """Pause Python's cyclic garbage collector for an enumeration (as it was, afterwards).
+
+    An enumeration keeps thousands of meshes (a run's frontier and results, a task's new
+    results) and makes no reference cycles (tests/engine/test_enumeration.py checks it): the
+    collector's full passes only walked the meshes kept so far, again and again. They took half
+    the CPU time of the run's process in a parallel ``G-G-G`` kept in memory, and a sixth of a
+    task's. Memory is still freed by reference counting.
+    """
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
 def enumerate_sequence(
     mesh: QuadMesh,
     sequence: str | Sequence,
@@ -352,7 +373,9 @@ def enumerate_sequence(
     max_results, max_attempts, time_limit : optional budgets
         Distinct results of the last level, attempts, seconds (of this session, when resuming).
     sink : MemorySink or store.FolderSink, optional
-        Where levels and results go (default: in memory, returned in ``meshes``).
+        Where levels and results go (default: in memory, returned in ``meshes``). A sink that
+        also has ``worker_encoding(index, last)`` and ``add_encoded(index, last, result, data)``
+        gets its results encoded by the parallel workers (`parallel`).
     prune : bool
         Try one site per symmetry class (False: every site; the same results, for checks).
     workers : int
@@ -386,25 +409,26 @@ def enumerate_sequence(
             return enumerate_sequence(mesh, seq, library, max_results, max_attempts, time_limit, sink, prune,
                                       workers, pool, progress, resume)
     stop, cut, n = "exhaustive", None, len(seq.steps)
-    for k in range(level0, n):
-        report, last = levels[k], k == n - 1
-        run = _LevelRun(k, last, seq.steps[k], levels, sink, budget, library, prune, counters, before, start)
-        report.parents_total = 1 if k == 0 else sink.level_size(k - 1)
-        frontier = [("", mesh)] if k == 0 else sink.frontier(k - 1)
-        skip = parents_done if k == level0 else 0
-        if executor is not None and report.parents_total - skip > 1:
-            from .parallel import run_level_parallel
+    with paused_cyclic_gc():
+        for k in range(level0, n):
+            report, last = levels[k], k == n - 1
+            run = _LevelRun(k, last, seq.steps[k], levels, sink, budget, library, prune, counters, before, start)
+            report.parents_total = 1 if k == 0 else sink.level_size(k - 1)
+            frontier = [("", mesh)] if k == 0 else sink.frontier(k - 1)
+            skip = parents_done if k == level0 else 0
+            if executor is not None and report.parents_total - skip > 1:
+                from .parallel import run_level_parallel
 
-            stop = run_level_parallel(run, frontier, skip, workers, executor, progress)
-        else:
-            stop = run.run_serial(frontier, skip, progress)
-        if stop != "exhaustive":
-            report.complete, cut = False, k
-            break
-        run.boundary(k + 1, 0)
-        sink.checkpoint(run.state)
-        if report.distinct == 0:
-            break
+                stop = run_level_parallel(run, frontier, skip, workers, executor, progress)
+            else:
+                stop = run.run_serial(frontier, skip, progress)
+            if stop != "exhaustive":
+                report.complete, cut = False, k
+                break
+            run.boundary(k + 1, 0)
+            sink.checkpoint(run.state)
+            if report.distinct == 0:
+                break
     result = Enumeration(
         count=levels[-1].distinct, exhaustive=stop == "exhaustive", stop_reason=stop, cut_level=cut,
         levels=levels, attempts=counters["attempts"], refused=counters["refused"],
@@ -436,8 +460,11 @@ class _LevelRun:
             "levels": [dict(lv.__dict__) for lv in self.levels],
         }
 
-    def record(self, outcome: str, kept) -> str | None:
-        """Count one attempt; keep its result; return a stop reason if a budget is now spent."""
+    def record(self, outcome: str, kept, encoded: bool = False) -> str | None:
+        """Count one attempt; keep its result; return a stop reason if a budget is now spent.
+
+        ``kept`` is ``(Result, mesh)``, or with ``encoded`` ``(Result, the sink's encoding)``.
+        """
         self.counters["attempts"] += 1
         self.budget.attempts += 1
         self.report.attempts += 1
@@ -446,7 +473,10 @@ class _LevelRun:
             self.report.refused += 1
         elif outcome == "new":
             self.seen.add(kept[0].certificate)
-            self.sink.add(self.k, self.last, kept[0], kept[1])
+            if encoded:
+                self.sink.add_encoded(self.k, self.last, kept[0], kept[1])
+            else:
+                self.sink.add(self.k, self.last, kept[0], kept[1])
             self.report.distinct += 1
             if self.last and self.budget.max_results is not None and self.report.distinct >= self.budget.max_results:
                 return "max_results"
