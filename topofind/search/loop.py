@@ -242,12 +242,13 @@ def search(plan: Plan, output, executor, *, progress=None, run_study=None) -> Se
                           run_study=run_study, start=plan.start)
     trials = _restore(plan, evaluator, ostudy, memo)
     resumed = len(trials)
-    screens: list = []
+    screens: list = []  # the batch's strategy (make_sampler makes one per batch)
+    screening = dict.fromkeys(("decoded", "known", "children", "seconds"), 0)
     features = FeatureCache(plan) if config.screen else None
 
     def screen(draw, seed):
-        screens.append(ScreenStrategy(draw, config.screen, plan, memo, features, seed))
-        return screens[-1]
+        screens[:] = [ScreenStrategy(draw, config.screen, plan, memo, features, seed)]
+        return screens[0]
 
     def report(batch):
         trials.extend(batch)
@@ -268,11 +269,14 @@ def search(plan: Plan, output, executor, *, progress=None, run_study=None) -> Se
         ostudy.sampler = make_sampler(plan.sampler, plan.seed * 1_000_003 + len(trials), config.population,
                                       config.extend, plan.alphabet, screen if config.screen else None)
         asked = [ostudy.ask(space) for _ in range(n)]
-        _batch(plan, evaluator, ostudy, asked, memo, report, len(trials), screens[-1] if screens else None, features)
+        _batch(plan, evaluator, ostudy, asked, memo, report, len(trials), screens[0] if screens else None, features)
+        if screens:  # its counts kept, its candidates' meshes let go
+            for k, v in screens.pop().stats.items():
+                screening[k] += v
     baseline = _baseline(trials)
     outcome = SearchOutcome(trials, front_of(trials), baseline, hypervolume_history(trials, baseline),
                             stages=dict(evaluator.stages), resumed=resumed,
-                            screening={k: sum(s.stats[k] for s in screens) for k in ("decoded", "known", "children", "seconds")})
+                            screening=screening)
     outcome.files = write_outputs(plan, folder, outcome)
     outcome.seconds = time.perf_counter() - t0
     return outcome
@@ -316,8 +320,7 @@ def _batch(plan, evaluator, ostudy, asked, memo, report, order: int, screen=None
     cands = []
     for trial in asked:
         genome = genome_from_params(trial.params, plan.config.max_steps)
-        d = screen.decoded.get(tuple(sorted(trial.params.items()))) if screen is not None else None
-        d = d or decode(plan.start, genome, plan.library, memo)
+        d = screen.decode(trial.params) if screen is not None else decode(plan.start, genome, plan.library, memo)
         if features is not None:
             features.add(d.certificate, d.mesh)
         cands.append(dict(_candidate(plan, f"t{trial.number:04d}", d.sequence, d.mesh, "search", genome, d.steps)))

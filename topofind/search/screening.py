@@ -184,20 +184,20 @@ class ScreenStrategy:
         pool, fallback = [], None
         for _ in range(self.k):
             params = self._complete(self.draw(study, search_space, parent_population), search_space)
-            d, certificate = self.decode(params)
+            d = self.decode(params)
             fallback = fallback or params
             self.stats["decoded"] += 1
             faces = d.counts["faces"]
-            if certificate in seen or (self.plan.config.max_faces is not None and faces > self.plan.config.max_faces):
+            if d.certificate in seen or (self.plan.config.max_faces is not None and faces > self.plan.config.max_faces):
                 self.stats["known"] += 1
                 continue
-            seen.add(certificate)
-            pool.append((params, d, certificate))
+            seen.add(d.certificate)
+            pool.append((params, d))
         self.stats["children"] += 1
         if not pool:
             return fallback
-        params, certificate, mean = self._best(pool)
-        self.picked.append((certificate, mean))
+        params, d, mean = self._best(pool)
+        self.picked.append((d.certificate, mean))
         return params
 
     def _complete(self, params: dict, search_space) -> dict:
@@ -215,13 +215,14 @@ class ScreenStrategy:
         return params
 
     def decode(self, params):
-        """The candidate's decoding and its certificate (the one the search's records carry)."""
+        """The genome's decoding (its certificate is the one the search's records carry), decoded
+        once: the search evaluates the children the strategy decoded."""
         key = tuple(sorted(params.items()))
         d = self.decoded.get(key)
         if d is None:
             d = self.decoded[key] = decode(self.plan.start, genome_from_params(params, self.plan.config.max_steps),
                                            self.plan.library, self.memo)
-        return d, d.certificate
+        return d
 
     def _fit(self, study) -> dict:
         X, Y, seen, baseline = _training(study, self.features_of)
@@ -237,12 +238,11 @@ class ScreenStrategy:
         return model
 
     def _best(self, pool):
-        """The candidate of largest optimistic hypervolume gain; its parameters, certificate, mean."""
+        """The candidate of largest optimistic hypervolume gain; its parameters, decoding, mean."""
         m = self._model
         if m["gps"] is None:
-            params, _, certificate = pool[0]
-            return params, certificate, None
-        X = np.array([self.features_of({"certificate": c, "mesh": d.mesh}) for _, d, c in pool])
+            return (*pool[0], None)
+        X = np.array([self.features_of({"certificate": d.certificate, "mesh": d.mesh}) for _, d in pool])
         means, lows = [], []
         for j, gp in enumerate(m["gps"]):
             mu, sd = gp.predict(X)
@@ -261,7 +261,7 @@ class ScreenStrategy:
         shortfall = np.min(np.max(L[:, None, :] - F[None, :, :], axis=2), axis=1)
         score = np.where(gain > 0, gain, -np.maximum(shortfall, 0.0) - 1e-12)
         i = int(np.argmax(score))
-        return pool[i][0], pool[i][2], means[i]
+        return (*pool[i], means[i])
 
 
 class FeatureCache:
