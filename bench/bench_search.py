@@ -66,10 +66,11 @@ def baseline_run(study, objectives, folder, executor):
     return time.perf_counter() - t0, table1_points(out.records, objectives)
 
 
-def goal(objectives, budget, workers, seed, folder, max_steps=6, population=20, alphabet=None, extend=None, screen=None):
+def goal(objectives, budget, workers, seed, folder, max_steps=6, population=20, alphabet=None, extend=None, screen=None,
+         probe=None):
     study = british_museum_study()
     config = SearchConfig(objectives=tuple(objectives), max_steps=max_steps, population=population,
-                          alphabet=tuple(alphabet) if alphabet else None, extend=extend, screen=screen)
+                          alphabet=tuple(alphabet) if alphabet else None, extend=extend, screen=screen, probe=probe)
     load0 = os.getloadavg()[0]
     with open_executor("process", workers) as (executor, where):
         t_base, base = baseline_run(study, objectives, folder, executor)
@@ -85,7 +86,7 @@ def goal(objectives, budget, workers, seed, folder, max_steps=6, population=20, 
     tagged = "told to NSGA-II as its first generation" if loop.seed_generation("nsga2") else "told untagged (never bred from)"
     print(f"the study's designs {tagged}")
     print(f"({', '.join(objectives)}), {budget} evaluations, alphabet {','.join(plan.alphabet)}, max_steps {max_steps}, "
-          f"population {population}, extend {plan.config.extend:g}, screen {plan.config.screen}, seed {seed}, "
+          f"population {population}, extend {plan.config.extend:g}, screen {plan.config.screen}, probe {plan.config.probe}, seed {seed}, "
           f"{where}, load average {load0:.1f} at the start, {os.getloadavg()[0]:.1f} at the end")
     print(f"  the 16 Table 1 designs: hypervolume {hv_base:.4f} ({len(base)} with these objectives), explored in {t_base:.1f} s")
     print(f"  the search's front:     hypervolume {hv_front:.4f}, {len(front)} designs, {len(new)} isomorphic to none of the 16")
@@ -101,7 +102,8 @@ def goal(objectives, budget, workers, seed, folder, max_steps=6, population=20, 
     if plan.config.screen:
         sc = outcome.screening
         print(f"  screening: {sc['children']} children chosen among {sc['decoded']} candidates decoded, "
-              f"{sc['known']} of them passed over (known topology or too many faces), in {sc['seconds']:.1f} s")
+              f"{sc['known']} of them passed over (known topology or too many faces), in {sc['seconds']:.1f} s; "
+              f"{sc['probed']} probed (geometry run), {sc['probes_invalid']} of them invalid (folded or failed)")
     ideal = np.min(np.asarray(base, float), axis=0)
     ok = np.asarray([t["values"] for t in outcome.trials if t["values"] is not None and t["status"] == "ok"], float)
     print(f"  one design at the 16's best of every objective at once ({', '.join(f'{v:.4g}' for v in ideal)}) "
@@ -286,6 +288,8 @@ def main(argv=None) -> int:
                    help="the share of NSGA-II's children that are a front member plus one step (default: the search's, 0.5)")
     p.add_argument("--screen", type=int, default=None,
                    help="each NSGA-II child the best of K candidates by the surrogate (default: the search's, 16; 0: off)")
+    p.add_argument("--probe", type=int, default=None,
+                   help="of each child's screened candidates, the R best get their geometry run (default: the search's)")
     p.add_argument("--compare", action="store_true")
     p.add_argument("--untagged-seeds", action="store_true",
                    help="tell the study's designs to NSGA-II without its generation key, as before the fix (they "
@@ -303,7 +307,7 @@ def main(argv=None) -> int:
                     args.alphabet.split(",") if args.alphabet else None, args.max_steps)
         else:
             goal(args.objectives.split(","), args.budget, args.workers, args.seed, folder, args.max_steps, args.population,
-                 args.alphabet.split(",") if args.alphabet else None, args.extend, args.screen)
+                 args.alphabet.split(",") if args.alphabet else None, args.extend, args.screen, args.probe)
     finally:
         if not args.output:
             shutil.rmtree(folder, ignore_errors=True)

@@ -51,6 +51,10 @@ def test_a_small_search_writes_its_outputs_and_resumes(tmp_path, capsys):
     (["--screen", "8", "--sampler", "random"], SEARCH, r"screen = 8 chooses NSGA-II's children; the sampler is random"),
     ([], SEARCH + "screen = 5000\n", r"study.toml:.*\[search\] screen must be between 0 and 1000"),
     ([], SEARCH + "screen = 0.5\n", r"study.toml:.*\[search\] screen = 0.5 has the wrong type: expected an integer"),
+    (["--probe", "-2"], SEARCH, "--probe -2: expected between 0 and 1000 candidates per child"),
+    (["--probe", "3", "--screen", "0"], SEARCH, r"probe = 3 probes the screened candidates .*not screened \(screen = 0\)"),
+    (["--probe", "3", "--sampler", "tpe"], SEARCH, r"probe = 3 probes the screened candidates .*not screened \(tpe\)"),
+    ([], SEARCH + "probe = 2000\n", r"study.toml:.*\[search\] probe must be between 0 and 1000"),
 ])
 def test_bad_input_is_refused_with_nothing_written(extra, table, message, tmp_path, capsys):
     study = with_search_table(tmp_path, table)

@@ -1,3 +1,5 @@
+from dataclasses import replace
+
 import pytest
 
 from topofind.errors import InputError
@@ -13,15 +15,18 @@ def test_defaults_without_a_table():
     assert (cfg.extend, cfg.screen) == (None, None)  # the sampler's defaults
     assert (cfg.for_sampler("nsga2").extend, cfg.for_sampler("nsga2").screen) == (0.5, 16)
     assert (cfg.for_sampler("random").extend, cfg.for_sampler("random").screen) == (0.0, 0)
+    assert (cfg.probe, cfg.for_sampler("random").probe) == (None, 0)
+    assert replace(cfg, screen=0).for_sampler("nsga2").probe == 0  # nothing screened, nothing probed
 
 
 def test_every_key():
     cfg = parse_search_table(STUDY + '[search]\nalphabet = ["G", "J"]\nmax_steps = 3\nobjectives = ["C", "M3"]\n'
-                             'population = 8\nextend = 0.25\nscreen = 4\nseed_with_study = false\n[search.constraints]\nmax_faces = 40\n',
-                             "s.toml")
+                             'population = 8\nextend = 0.25\nscreen = 4\nprobe = 3\nseed_with_study = false\n'
+                             '[search.constraints]\nmax_faces = 40\n', "s.toml")
     assert (cfg.alphabet, cfg.max_steps, cfg.objectives, cfg.population, cfg.extend, cfg.screen, cfg.seed_with_study,
             cfg.max_faces) == (("G", "J"), 3, ("C", "M3"), 8, 0.25, 4, False, 40)
     assert parse_search_table(STUDY + '[search]\nextend = 1\n', "s.toml").extend == 1.0
+    assert cfg.probe == 3
 
 
 @pytest.mark.parametrize("table, message", [

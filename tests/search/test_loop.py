@@ -41,7 +41,8 @@ def stored_records(folder) -> int:
     return sum("record" in t.user_attrs for t in complete) + len(ostudy.user_attrs.get("extra_records", []))
 
 
-@pytest.mark.parametrize("config", [replace(CONFIG, extend=0.0, screen=0), CONFIG], ids=["nsga2", "screened"])
+@pytest.mark.parametrize("config", [replace(CONFIG, extend=0.0, screen=0), CONFIG, replace(CONFIG, probe=2)],
+                         ids=["nsga2", "screened", "probed"])
 def test_a_resumed_search_gives_the_front_of_an_uninterrupted_one(tmp_path, config):
     whole = search(plan_for(tmp_path, budget=15, config=config), tmp_path / "whole", SerialExecutor())
     assert len(whole.trials) == 15 and whole.front
@@ -68,6 +69,27 @@ def test_a_resumed_search_gives_the_front_of_an_uninterrupted_one(tmp_path, conf
     assert [t["sequence"] for t in resumed.trials] == [t["sequence"] for t in whole.trials]
     if config.screen is None:  # NSGA-II's default: screened
         assert whole.screening["children"] > 0 and whole.screening["decoded"] >= 16 * whole.screening["children"]
+    if config.probe:  # the probes' geometry ran through run_study too: the stop came in the middle of asking
+        assert whole.screening["probed"] > 0 and resumed.screening["probed"] > 0
+
+
+def test_a_search_stopped_while_it_probes_a_child_s_candidates_resumes_to_the_same_front(tmp_path):
+    config = replace(CONFIG, probe=2)
+    whole = search(plan_for(tmp_path, budget=15, config=config), tmp_path / "whole", SerialExecutor())
+    assert whole.screening["probed"] > 0
+
+    def stop_at_the_first_probe(sub):
+        if any(d.name.startswith("probe-") for d in sub.designs):  # inside the sampler's ask
+            raise KeyboardInterrupt
+        records = explore(sub, tmp_path / "cut", SerialExecutor(), quick=True, report=False).records
+        return [_flat(r, sub.conditions) for r in records]
+
+    with pytest.raises(KeyboardInterrupt):
+        search(plan_for(tmp_path, budget=15, config=config), tmp_path / "cut", SerialExecutor(),
+               run_study=stop_at_the_first_probe)
+    resumed = search(plan_for(tmp_path, budget=15, config=config), tmp_path / "cut", SerialExecutor())
+    assert front_of(resumed) == front_of(whole)
+    assert [t["sequence"] for t in resumed.trials] == [t["sequence"] for t in whole.trials]
 
 
 def test_nsga2_breeds_from_the_study_designs_it_was_told(tmp_path):

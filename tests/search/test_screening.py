@@ -120,3 +120,71 @@ def test_genes_left_to_mutation_are_drawn_so_the_candidate_is_whole():
     assert set(child) == set(SPACE) and child["rule_0"] == "J"
 
 
+
+
+# ---------------------------------------------------------------- probing: the geometry of the shortlist
+
+def probed_strategy(draws, x_of, rows, batch=1, shortlist=2):
+    """A probing strategy over fixed proposals; ``rows[certificate]`` is the geometry a probe
+    gives (S exact, the other metrics equal to it); a row with folds is an invalid geometry."""
+    s, study = strategy(draws, x_of, geometry_training())
+    s.plan.config.objectives = ("S", "M2")
+    s.probe, s.shortlist, s.batch = probes(rows), shortlist, batch
+    return s, study
+
+
+def geometry_training():
+    """`training`, with the metrics of the geometry the designs' records carry (S is the first objective)."""
+    return [dict(r, metrics=dict.fromkeys(("C", "S", "L", "L_relative"), r["values"][0])) for r in training(12)]
+
+
+def probes(rows):
+    def probe(shortlist):
+        probe.asked.append([d.certificate for _, d in shortlist])
+        out = []
+        for _, d in shortlist:
+            s_value, folds = rows[d.certificate]
+            out.append({"status": "ok", "counts": {"inverted_faces": folds},
+                        "metrics": dict.fromkeys(("C", "S", "L", "L_relative"), s_value)})
+        return out
+
+    probe.asked = []
+    return probe
+
+
+def test_a_probed_candidate_whose_geometry_folds_is_never_the_child():
+    # the coarse model ranks J first, G second, OFF last; J's geometry folds
+    rows = {certificate_of(J_SITE): (0.5, 3), certificate_of(G_ORBIT): (1.0, 0), certificate_of(OFF): (0.1, 0)}
+    s, study = probed_strategy([J_SITE, G_ORBIT, OFF], [(J_SITE, 0.5), (G_ORBIT, 1.0), (OFF, 9.0)], rows)
+    assert s(study, SPACE, []) == G_ORBIT
+    assert s.probe.asked == [[certificate_of(J_SITE), certificate_of(G_ORBIT)]]  # the shortlist, not OFF
+    assert (s.stats["probed"], s.stats["probes_invalid"]) == (2, 1)
+
+
+def test_the_probe_s_exact_objective_overrules_the_coarse_model():
+    # the coarse model expects J to be best; its geometry says S = 50 (beyond the reference), G's 1.5
+    rows = {certificate_of(J_SITE): (50.0, 0), certificate_of(G_ORBIT): (1.5, 0)}
+    s, study = probed_strategy([J_SITE, G_ORBIT], [(J_SITE, 0.5), (G_ORBIT, 1.0)], rows)
+    assert s(study, SPACE, []) == G_ORBIT
+    # S, which the geometry gives, is exact (no spread); M2 is estimated, optimistically
+    probed = [((p, s.decode(p)), row) for p, row in zip([J_SITE, G_ORBIT], probes(rows)([(p, s.decode(p)) for p in
+                                                                                      (J_SITE, G_ORBIT)]))]
+    lows, means = s._refined(study, probed)
+    assert lows[:, 0].tolist() == means[:, 0].tolist() == [50.0, 1.5]
+    assert np.all(lows[:, 1] < means[:, 1])
+
+
+def test_a_probed_generation_is_chosen_at_once_and_served_in_order():
+    rows = {certificate_of(p): (v, 0) for p, v in ((J_SITE, 0.5), (G_ORBIT, 1.0), (OFF, 1.2))}
+    s, study = probed_strategy([J_SITE, G_ORBIT, OFF, J_SITE], [(J_SITE, 0.5), (G_ORBIT, 1.0), (OFF, 1.2)], rows,
+                               batch=2)
+    s.k = 2
+    first, second = s(study, SPACE, []), s(study, SPACE, [])
+    assert len(s.probe.asked) == 1 and s.stats["decoded"] == 4  # one probe, every draw made by the first call
+    assert {first["rule_0"], second["rule_0"]} <= {"J", "G", "-"} and first != second
+
+
+def test_when_every_probe_folds_the_child_is_the_best_candidate_not_probed():
+    rows = {certificate_of(J_SITE): (0.5, 2), certificate_of(G_ORBIT): (1.0, 2)}
+    s, study = probed_strategy([J_SITE, G_ORBIT, OFF], [(J_SITE, 0.5), (G_ORBIT, 1.0), (OFF, 9.0)], rows)
+    assert s(study, SPACE, []) == OFF

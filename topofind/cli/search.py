@@ -39,6 +39,9 @@ def register(sub) -> None:
     p.add_argument("--screen", type=integer, metavar="K", help="NSGA-II: each child the best of K candidates, judged "
                    "on their coarse meshes by a model of the designs evaluated (default: the [search] table's, or 16 with "
                    "NSGA-II; 0: off)")
+    p.add_argument("--probe", type=integer, metavar="R", help="NSGA-II, screened: of each child's candidates, the R best "
+                   "have their geometry run before the child is chosen (default: the [search] table's, or 2 with NSGA-II; "
+                   "0: off)")
     p.add_argument("--no-seed-designs", action="store_true", help="do not evaluate the study's own designs first")
     p.add_argument("--quick", action="store_true", help="the study at its coarse density")
     p.add_argument("--storage", metavar="URL", help="Optuna RDB storage (default: the journal file DIR/search.journal; "
@@ -97,7 +100,7 @@ def run(args) -> int:
     objectives = _names(args.objectives, "--objectives")
     alphabet = _names(args.alphabet, "--alphabet")
     config = config.with_options(objectives=objectives, alphabet=alphabet, max_steps=args.max_steps,
-                                 population=args.population, extend=args.extend, screen=args.screen,
+                                 population=args.population, extend=args.extend, screen=args.screen, probe=args.probe,
                                  seed_with_study=False if args.no_seed_designs else None)
     if config.max_steps < 1 or config.population < 2:
         raise InputError("--max-steps must be at least 1 and --population at least 2")
@@ -105,6 +108,8 @@ def run(args) -> int:
         raise InputError(f"--extend {config.extend:g}: expected a share between 0 and 1")
     if config.screen is not None and not 0 <= config.screen <= MAX_SCREEN:
         raise InputError(f"--screen {config.screen}: expected between 0 and {MAX_SCREEN} candidates per child")
+    if config.probe is not None and not 0 <= config.probe <= MAX_SCREEN:
+        raise InputError(f"--probe {config.probe}: expected between 0 and {MAX_SCREEN} candidates per child")
     if objectives is not None or alphabet is not None:
         config = config.with_options(path="--objectives" if alphabet is None else "--alphabet" if objectives is None
                                      else "--objectives/--alphabet")

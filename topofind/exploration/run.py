@@ -455,7 +455,7 @@ def _report(folder: Path, records: list[DesignRecord], summary: dict, code: str)
 
 
 def explore(study: Study, output, executor, *, quick: bool = False, progress=None, fresh: bool = False,
-            report: bool = True, executor_description: str = "") -> StudyOutcome:
+            report: bool = True, executor_description: str = "", cache=None) -> StudyOutcome:
     """Run every design of ``study`` on ``executor``; write the designs and the report to ``output``.
 
     Parameters
@@ -470,6 +470,8 @@ def explore(study: Study, output, executor, *, quick: bool = False, progress=Non
     fresh : ignore the cache (results are still stored)
     report : write table.csv, table.md, gallery.png, som.png and report.html (when their inputs
         changed)
+    cache : folder of the stage cache, optional (default ``output/.cache``): another folder's, so
+        that this run's stage results serve that folder's runs (the search's geometry probes)
 
     Raises
     ------
@@ -494,7 +496,7 @@ def explore(study: Study, output, executor, *, quick: bool = False, progress=Non
     refused = _unknown_rules(study, library)
     lock = _open_folder(folder)
     try:
-        cache = StageCache(folder / ".cache")
+        cache = StageCache(Path(cache) if cache is not None else folder / ".cache")
         files = {k: file_digest(v) for k, v in (("domain", study.domain), ("surface", study.surface)) if v}
         code = code_digest()
         tasks = _tasks(study, quick, mesh_to_dict(start), rules_digest)

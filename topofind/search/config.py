@@ -13,7 +13,10 @@
     extend = 0.5                      # NSGA-II: the share of children that are a front member plus one step
     screen = 16                       # NSGA-II: each child the best of this many candidates by a model of
                                       # the coarse mesh (0: off; topofind.search.screening)
-                                      # (both default to 0 with the other samplers, and must be 0 with them)
+    probe = 2                         # NSGA-II, screened: of each child's candidates, this many best have
+                                      # their geometry stage run (cached for their evaluation) before the
+                                      # child is chosen (0 or 1: none)
+                                      # (the three default to 0 with the other samplers, and must be 0 with them)
     seed_with_study = true            # evaluate the study's own designs first (they count)
     [search.constraints]
     max_faces = 80                    # coarse faces; larger designs are refused before any stage
@@ -31,7 +34,7 @@ Examples
 >>> parse_search_table('[search]\\nmax_step = 4\\n', "s.toml")
 Traceback (most recent call last):
 ...
-topofind.errors.InputError: s.toml:2: [search] has an unknown key 'max_step' (known: alphabet, max_steps, objectives, population, extend, screen, seed_with_study, constraints)
+topofind.errors.InputError: s.toml:2: [search] has an unknown key 'max_step' (known: alphabet, max_steps, objectives, population, extend, screen, probe, seed_with_study, constraints)
 """
 
 from __future__ import annotations
@@ -45,7 +48,7 @@ from topofind.formats.readers import loads_toml
 __all__ = ["SearchConfig", "parse_search_table", "strip_search_table", "COUNT_OBJECTIVES"]
 
 SCHEMA = {"alphabet": list, "max_steps": int, "objectives": list, "population": int, "extend": (float, int),
-          "screen": int,
+          "screen": int, "probe": int,
           "seed_with_study": bool, "constraints": dict}
 CONSTRAINTS = {"max_faces": int, "two_colourable": bool}
 #: objectives counted on the coarse mesh (cheap: known before any stage runs)
@@ -56,6 +59,7 @@ MAX_SCREEN = 1000
 #: measured choice: README, "Searching the design space")
 NSGA2_EXTEND = 0.5
 NSGA2_SCREEN = 16
+NSGA2_PROBE = 0
 
 
 @dataclass(frozen=True)
@@ -68,6 +72,7 @@ class SearchConfig:
     population: int = 20
     extend: float | None = None  # NSGA-II's children made by ExtendStrategy (a front member plus one step)
     screen: int | None = None  # candidates per NSGA-II child, ranked by a surrogate (ScreenStrategy); 0: off
+    probe: int | None = None  # of a child's screened candidates, this many best get their geometry run (0, 1: none)
     seed_with_study: bool = True
     max_faces: int | None = None
     two_colourable: bool | None = None
@@ -85,7 +90,8 @@ class SearchConfig:
         """
         nsga2 = sampler == "nsga2"
         return replace(self, extend=float(self.extend) if self.extend is not None else NSGA2_EXTEND if nsga2 else 0.0,
-                       screen=self.screen if self.screen is not None else NSGA2_SCREEN if nsga2 else 0)
+                       screen=self.screen if self.screen is not None else NSGA2_SCREEN if nsga2 else 0,
+                       probe=self.probe if self.probe is not None else NSGA2_PROBE if nsga2 and self.screen != 0 else 0)
 
     def with_options(self, **options) -> "SearchConfig":
         """A copy with the command line's options (None: keep the file's)."""
@@ -161,6 +167,9 @@ def parse_search_table(text: str, source: str = "<study>") -> SearchConfig:
     if "screen" in values and not 0 <= values["screen"] <= MAX_SCREEN:
         raise err("search", "screen", f"[search] screen must be between 0 and {MAX_SCREEN} candidates per child, "
                   f"got {values['screen']}")
+    if "probe" in values and not 0 <= values["probe"] <= MAX_SCREEN:
+        raise err("search", "probe", f"[search] probe must be between 0 and {MAX_SCREEN} candidates per child, "
+                  f"got {values['probe']}")
     for key, value in values.pop("constraints", {}).items():
         table = "search.constraints"
         if key not in CONSTRAINTS:

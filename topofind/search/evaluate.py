@@ -28,7 +28,7 @@ from topofind.engine.colouring import strip_two_colouring
 from topofind.exploration.study import Design
 from topofind.metrics.topology import HIGHER_IS_BETTER
 
-__all__ = ["Evaluator", "objective_conditions"]
+__all__ = ["Evaluator", "objective_conditions", "geometry_violation"]
 
 
 def objective_conditions(study, objectives) -> dict:
@@ -61,6 +61,7 @@ class Evaluator:
         self.quick = quick
         self.executor = executor
         self.run_study = run_study or self._explore
+        self._probe_study = run_study  # the probes' geometry: explore into output/probes unless a test fakes it
         self.known: dict[str, dict] = {}  # certificate -> the record of its first evaluation
         self.stages = {"computed": 0, "cached": 0, "screened": 0}
         self.seconds: dict[str, float] = {}  # stage kind -> the stages' own seconds, summed
@@ -112,17 +113,42 @@ class Evaluator:
                 self.remember(rec)
         return [rec for _, rec in out]
 
+    def probe(self, candidates) -> list[dict]:
+        """The geometry stage alone of ``candidates`` (dicts with name and sequence): per candidate
+        its flat row (status, counts, and the metrics the geometry gives: C, S, L, L_relative),
+        in order (`geometry_violation` says whether the geometry is valid).
+
+        The designs are explored into ``output/probes`` on the search's own stage cache, so that
+        a probed design evaluated later takes its geometry from the cache; they are not records of
+        the search.
+        """
+        if not candidates:
+            return []
+        sub = self._study_of(candidates, conditions={})
+        if self._probe_study is not None:
+            rows = self._probe_study(sub)
+        else:
+            from topofind.exploration.run import explore
+
+            out = explore(sub, Path(self.output) / "probes", self.executor, quick=self.quick, report=False,
+                          cache=Path(self.output) / ".cache")
+            rows = [_flat(r, {}) for r in out.records]
+        by_name = {r["design"]: r for r in rows}
+        self._time(by_name.values(), ("geometry",))
+        return [by_name[c["name"]] for c in candidates]
+
+    def _study_of(self, recs, **change):
+        return dataclasses.replace(self.sub, designs=[Design(r["name"], r["sequence"]) for r in recs], **change)
+
     def _run(self, run: list[dict]) -> None:
         """Geometry for all of ``run``, then sizing for those whose geometry is valid."""
-        def study_of(recs, **change):
-            return dataclasses.replace(self.sub, designs=[Design(r["name"], r["sequence"]) for r in recs], **change)
-
+        study_of = self._study_of
         if self.sub.conditions:
             shapes = {r["design"]: r for r in self.run_study(study_of(run, conditions={}))}
             self._time(shapes.values(), ("geometry",))
             sized = []
             for rec in run:
-                if _geometry_violation(shapes[rec["name"]]) is None:
+                if geometry_violation(shapes[rec["name"]]) is None:
                     sized.append(rec)
                 else:
                     self._score(rec, shapes[rec["name"]])
@@ -150,7 +176,7 @@ class Evaluator:
         metrics.update(rec["counts"])
         rec["metrics"] = metrics
         status = explored["status"]
-        why = _geometry_violation(explored)
+        why = geometry_violation(explored)
         if why is None:
             missing = [o for o in self.objectives if metrics.get(o) is None]
             if missing:
@@ -163,7 +189,7 @@ class Evaluator:
                                         for o in self.objectives])
 
 
-def _geometry_violation(explored: dict) -> str | None:
+def geometry_violation(explored: dict) -> str | None:
     """Why an explored design's geometry is invalid (a failed stage, folded faces), or None."""
     if explored["status"].startswith("failed"):
         return explored["status"]

@@ -67,6 +67,7 @@ class Plan:
         space = hashlib.blake2b(f"{','.join(self.alphabet)}|{self.config.max_steps}".encode(), digest_size=3).hexdigest()
         extend = f"-extend{self.config.extend:g}" if self.config.extend else ""
         extend += f"-screen{self.config.screen}" if self.config.screen else ""
+        extend += f"-probe{self.config.probe}" if self.config.screen and (self.config.probe or 0) > 1 else ""
         return f"{self.study.name}-{'-'.join(self.config.objectives)}-{self.sampler}{extend}-seed{self.seed}-{space}" + \
             ("-quick" if self.quick else "")
 
@@ -101,6 +102,9 @@ def prepare(study, config, *, sampler="nsga2", seed=0, budget=200, quick=True, s
     if config.screen and sampler != "nsga2":
         raise InputError(f"{config.path}: [search] screen = {config.screen} chooses NSGA-II's children; "
                          f"the sampler is {sampler}")
+    if (config.probe or 0) > 1 and not config.screen:
+        raise InputError(f"{config.path}: [search] probe = {config.probe} probes the screened candidates of NSGA-II's "
+                         f"children; the search is not screened ({'screen = 0' if sampler == 'nsga2' else sampler})")
     if storage is not None:
         open_storage(storage)
     start, _ = start_topology(study)
@@ -243,12 +247,18 @@ def search(plan: Plan, output, executor, *, progress=None, run_study=None) -> Se
     trials = _restore(plan, evaluator, ostudy, memo)
     resumed = len(trials)
     screens: list = []  # the batch's strategy (make_sampler makes one per batch)
-    screening = dict.fromkeys(("decoded", "known", "children", "seconds"), 0)
+    screening = dict.fromkeys(("decoded", "known", "children", "probed", "probes_invalid", "seconds"), 0)
     features = FeatureCache(plan) if config.screen else None
+    batch = [0]  # the size of the batch being asked
 
     def screen(draw, seed):
-        screens[:] = [ScreenStrategy(draw, config.screen, plan, memo, features, seed)]
+        screens[:] = [ScreenStrategy(draw, config.screen, plan, memo, features, seed, probe=probe,
+                                     shortlist=config.probe or 0, batch=batch[0])]
         return screens[0]
+
+    def probe(shortlist):
+        cands = [_candidate(plan, f"probe-{d.certificate[:16]}", d.sequence, d.mesh, "probe") for _, d in shortlist]
+        return evaluator.probe(cands)
 
     def report(batch):
         trials.extend(batch)
@@ -260,15 +270,14 @@ def search(plan: Plan, output, executor, *, progress=None, run_study=None) -> Se
 
     if plan.seeds and not ostudy.user_attrs.get("seeded"):
         _seed(plan, evaluator, ostudy, space, memo, report, len(trials))
+    # the batch a stopped run was asking or evaluating: asked again below, trial by trial
     in_flight = ostudy.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,))
-    if in_flight:  # asked by a run that stopped: evaluate them as they were asked
-        _batch(plan, evaluator, ostudy, [_reopen(ostudy, t) for t in in_flight],
-               memo, report, len(trials))
     while len(trials) < plan.budget:
-        n = min(config.population, plan.budget - len(trials))
+        n = batch[0] = min(config.population, plan.budget - len(trials))
         ostudy.sampler = make_sampler(plan.sampler, plan.seed * 1_000_003 + len(trials), config.population,
                                       config.extend, plan.alphabet, screen if config.screen else None)
-        asked = [ostudy.ask(space) for _ in range(n)]
+        asked = [_reask(ostudy, t, space) for t in in_flight] + [ostudy.ask(space) for _ in range(n - len(in_flight))]
+        in_flight = []
         _batch(plan, evaluator, ostudy, asked, memo, report, len(trials), screens[0] if screens else None, features)
         if screens:  # its counts kept, its candidates' meshes let go
             for k, v in screens.pop().stats.items():
@@ -282,11 +291,24 @@ def search(plan: Plan, output, executor, *, progress=None, run_study=None) -> Se
     return outcome
 
 
-def _reopen(ostudy, frozen):
-    """A RUNNING trial of the storage as a live Trial, to tell its result."""
-    import optuna
+def _reask(ostudy, frozen, space):
+    """A trial that a stopped run asked (RUNNING in the storage), as a live trial with every gene.
 
-    return optuna.trial.Trial(ostudy, frozen._trial_id)
+    The batch's sampler is the one the stopped run asked it of (the same seed), so it makes the
+    same child again: a trial keeps the genes it was given, and one the run stopped in the middle
+    of asking (a screened child takes seconds) gets them now. The batch then goes on as the
+    stopped run's would have.
+    """
+    import optuna
+    from optuna.distributions import CategoricalDistribution
+
+    trial = optuna.trial.Trial(ostudy, frozen._trial_id)  # the sampler makes the child here
+    for name, dist in space.items():
+        if isinstance(dist, CategoricalDistribution):
+            trial.suggest_categorical(name, dist.choices)
+        else:
+            trial.suggest_float(name, dist.low, dist.high)
+    return trial
 
 
 def _seed(plan, evaluator, ostudy, space, memo, report, order: int) -> None:

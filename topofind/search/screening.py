@@ -35,6 +35,7 @@ import time
 
 import numpy as np
 
+from .evaluate import geometry_violation
 from .genome import decode
 from .pareto import hypervolume, non_dominated, normaliser
 from .samplers import genome_from_params
@@ -45,6 +46,8 @@ __all__ = ["coarse_features", "GaussianProcess", "ScreenStrategy", "FeatureCache
 MIN_TRAINING = 8
 #: the optimism of a candidate's point: its mean less this many standard deviations
 OPTIMISM = 1.0
+#: the geometry stage's metrics, which the refined model of probed candidates sees
+GEOMETRY_METRICS = ("C", "S", "L", "L_relative")
 
 
 def coarse_features(mesh) -> np.ndarray:
@@ -132,8 +135,9 @@ class GaussianProcess:
         return self.my + self.sy * mean, self.sy * np.sqrt(var)
 
 
-def _training(study, features_of):
-    """The evaluated designs' features and values, the certificates seen, and the study's own."""
+def _training(study, features_of, geometry=()):
+    """The evaluated designs' features and values, the certificates seen, and the study's own.
+    With ``geometry`` (metric names), each design's features end with those of its metrics."""
     from optuna.trial import TrialState
 
     X, Y, seen, baseline = [], [], set(), []
@@ -145,11 +149,17 @@ def _training(study, features_of):
         seen.add(rec["certificate"])
         if rec.get("status") != "ok" or rec.get("values") is None or rec.get("duplicate_of"):
             continue
-        X.append(features_of(rec))
+        x = features_of(rec)
+        X.append(np.concatenate([x, _geometry_row(rec["metrics"])]) if geometry else x)
         Y.append(rec["values"])
         if rec.get("origin") == "study":
             baseline.append(rec["values"])
     return np.array(X, float), np.array(Y, float), seen, baseline
+
+
+def _geometry_row(metrics) -> np.ndarray:
+    """The geometry's metrics as features (a missing one as 0)."""
+    return np.array([float(metrics.get(k) or 0.0) for k in GEOMETRY_METRICS])
 
 
 class ScreenStrategy:
@@ -162,16 +172,23 @@ class ScreenStrategy:
     seconds the strategy took (decoding, certificates, the model).
     """
 
-    def __init__(self, draw, k: int, plan, memo, features_of, seed: int = 0):
+    def __init__(self, draw, k: int, plan, memo, features_of, seed: int = 0, probe=None, shortlist: int = 0,
+                 batch: int = 0):
         self.draw, self.k, self.plan, self.memo, self.features_of = draw, int(k), plan, memo, features_of
         self.rng = np.random.default_rng(seed)
+        self.probe, self.shortlist, self.batch = probe, int(shortlist), int(batch)
         self.picked: list[tuple[str, np.ndarray]] = []  # this generation's children: certificate, mean point
         self.decoded: dict = {}  # the candidates' decodings, by their parameters
-        self.stats = {"decoded": 0, "known": 0, "children": 0, "seconds": 0.0}
+        self.queue: list[dict] = []  # the generation's children chosen at once (probing)
+        self.stats = {"decoded": 0, "known": 0, "children": 0, "probed": 0, "probes_invalid": 0, "seconds": 0.0}
         self._model = None
 
     def __call__(self, study, search_space, parent_population) -> dict:
         t0 = time.perf_counter()
+        # Optuna hands a generation's first ask its parents in selection order, every later ask
+        # (and a resumed run's first) in trial order: the trial order always, so that a run
+        # resumed in the middle of asking draws as the uninterrupted one did
+        parent_population = sorted(parent_population, key=lambda t: t.number)
         try:
             return self._child(study, search_space, parent_population)
         finally:
@@ -180,7 +197,30 @@ class ScreenStrategy:
     def _child(self, study, search_space, parent_population) -> dict:
         if self._model is None:
             self._model = self._fit(study)
+        self.stats["children"] += 1
+        if self._probing():
+            if not self.queue:
+                self.queue = self._generation(study, search_space, parent_population)
+            if self.queue:
+                return self.queue.pop(0)
         seen = self._model["seen"] | {c for c, _ in self.picked}
+        pool, fallback = self._pool(study, search_space, parent_population, seen)
+        if not pool:
+            return fallback
+        i, mean = 0, None  # without a model, the first new candidate
+        if self._model["gps"] is not None:
+            score, means = self._scores(self._optimistic(pool))
+            i = int(np.argmax(score))
+            mean = means[i]
+        self.picked.append((pool[i][1].certificate, mean))
+        return pool[i][0]
+
+    def _probing(self) -> bool:
+        return self.probe is not None and self.shortlist > 1 and self.batch > 0 and self._model["gps"] is not None
+
+    def _pool(self, study, search_space, parent_population, seen) -> tuple[list, dict]:
+        """``k`` candidates drawn, less those passed over (``seen`` grows with the others); and the
+        first drawn, the child when every one is passed over."""
         pool, fallback = [], None
         for _ in range(self.k):
             params = self._complete(self.draw(study, search_space, parent_population), search_space)
@@ -193,12 +233,65 @@ class ScreenStrategy:
                 continue
             seen.add(d.certificate)
             pool.append((params, d))
-        self.stats["children"] += 1
-        if not pool:
-            return fallback
-        params, d, mean = self._best(pool)
-        self.picked.append((d.certificate, mean))
-        return params
+        return pool, fallback
+
+    def _generation(self, study, search_space, parent_population) -> list[dict]:
+        """The batch's children at once. Per child, the ``shortlist`` best of its ``k`` candidates
+        by the coarse model are probed (their geometry stage run, cached for their evaluation);
+        then the children are picked among the valid probes, by the objectives the geometry gives
+        exactly and a model that also sees the geometry's metrics for the others. Should fewer
+        probes be valid than children are needed, the others are each slot's best candidate not
+        probed (or its first drawn)."""
+        seen = self._model["seen"] | {c for c, _ in self.picked}
+        short, spare = [], []
+        for _ in range(self.batch):
+            pool, fallback = self._pool(study, search_space, parent_population, seen)
+            if not pool:
+                spare.append(fallback)
+                continue
+            score, means = self._scores(self._optimistic(pool))
+            order = np.argsort(-score, kind="stable")
+            self.picked.append((pool[order[0]][1].certificate, means[order[0]]))  # the next slot's pick aims elsewhere
+            short += [pool[i] for i in order[: self.shortlist]]
+            spare.append(pool[order[self.shortlist]][0] if len(order) > self.shortlist else fallback)
+        rows = self.probe(short)
+        valid = [(c, row) for c, row in zip(short, rows) if geometry_violation(row) is None]
+        self.stats["probed"] += len(short)
+        self.stats["probes_invalid"] += len(short) - len(valid)
+        self.picked, children = [], []
+        if valid:
+            lows, means = self._refined(study, valid)
+            left = list(range(len(valid)))
+            while left and len(children) < self.batch:
+                score, _ = self._scores((lows[left], means[left]))
+                k = left.pop(int(np.argmax(score)))
+                self.picked.append((valid[k][0][1].certificate, means[k]))
+                children.append(valid[k][0][0])
+        return children + spare[: self.batch - len(children)]
+
+    def _refined(self, study, probed) -> tuple[np.ndarray, np.ndarray]:
+        """Optimistic and mean points of probed candidates ``((params, decoding), row)``: an
+        objective the geometry gives (C, S, L, L_relative, the counts) exactly, the others by a
+        Gaussian process on the coarse features and the geometry's metrics."""
+        from topofind.metrics.topology import HIGHER_IS_BETTER
+
+        objectives = self.plan.config.objectives
+        X, Y = _training(study, self.features_of, GEOMETRY_METRICS)[:2]
+        Xp = np.array([np.concatenate([self.features_of({"certificate": d.certificate, "mesh": d.mesh}),
+                                       _geometry_row(row["metrics"])]) for (_, d), row in probed])
+        lows, means = np.empty((len(probed), len(objectives))), np.empty((len(probed), len(objectives)))
+        for j, o in enumerate(objectives):
+            exact = [row["metrics"].get(o) for _, row in probed]
+            if all(v is not None for v in exact):
+                v = np.array(exact, float)
+                lows[:, j] = means[:, j] = -v if o in HIGHER_IS_BETTER else v
+                continue
+            log = bool(np.all(Y[:, j] > 0))
+            gp = GaussianProcess().fit(X, np.log(Y[:, j]) if log else Y[:, j])
+            mu, sd = gp.predict(Xp)
+            lo = mu - OPTIMISM * sd
+            means[:, j], lows[:, j] = (np.exp(mu), np.exp(lo)) if log else (mu, lo)
+        return lows, means
 
     def _complete(self, params: dict, search_space) -> dict:
         """The child with the genes NSGA-II leaves to mutation drawn here, uniformly (Optuna would
@@ -237,11 +330,9 @@ class ScreenStrategy:
         model["front"] = Y[non_dominated(Y)]
         return model
 
-    def _best(self, pool):
-        """The candidate of largest optimistic hypervolume gain; its parameters, decoding, mean."""
+    def _optimistic(self, pool) -> tuple[np.ndarray, np.ndarray]:
+        """The coarse model's optimistic and mean points of the candidates of ``pool``."""
         m = self._model
-        if m["gps"] is None:
-            return (*pool[0], None)
         X = np.array([self.features_of({"certificate": d.certificate, "mesh": d.mesh}) for _, d in pool])
         means, lows = [], []
         for j, gp in enumerate(m["gps"]):
@@ -249,19 +340,23 @@ class ScreenStrategy:
             lo = mu - OPTIMISM * sd
             means.append(np.exp(mu) if m["logs"][j] else mu)
             lows.append(np.exp(lo) if m["logs"][j] else lo)
-        means, lows = np.array(means).T, np.array(lows).T
+        return np.array(lows).T, np.array(means).T
+
+    def _scores(self, points) -> tuple[np.ndarray, np.ndarray]:
+        """Each candidate's score from its optimistic point: the hypervolume it adds to the front
+        of the evaluated designs and the children picked so far (at their means), or, when it adds
+        nothing, how far it is from adding something (the least, over the front, of its largest
+        excess), negated. Returns the scores and the mean points."""
+        lows, means = points
+        m = self._model
         front = np.vstack([m["front"], *[p[None] for _, p in self.picked if p is not None]])
         scale, ref = m["scale"], m["ref"]
         F = scale(front)
         base = hypervolume(F, ref)
         L = scale(lows)
         gain = np.array([hypervolume(np.vstack([F, p[None]]), ref) - base for p in L])
-        # a candidate that adds nothing: how far its optimistic point is from adding something
-        # (the least, over the front, of its largest excess), negated
         shortfall = np.min(np.max(L[:, None, :] - F[None, :, :], axis=2), axis=1)
-        score = np.where(gain > 0, gain, -np.maximum(shortfall, 0.0) - 1e-12)
-        i = int(np.argmax(score))
-        return (*pool[i], means[i])
+        return np.where(gain > 0, gain, -np.maximum(shortfall, 0.0) - 1e-12), means
 
 
 class FeatureCache:
