@@ -55,11 +55,11 @@ CONSTRAINTS = {"max_faces": int, "two_colourable": bool}
 COUNT_OBJECTIVES = ("faces", "poles", "singularities")
 MAX_STEPS = 20
 MAX_SCREEN = 1000
-#: NSGA-II's defaults: half the children local moves, each child the best of 16 candidates (the
-#: measured choice: README, "Searching the design space")
+#: NSGA-II's defaults: half the children local moves, each child the best of 16 candidates, the
+#: best 2 of them probed (the measured choice: README, "Searching the design space")
 NSGA2_EXTEND = 0.5
 NSGA2_SCREEN = 16
-NSGA2_PROBE = 0
+NSGA2_PROBE = 2
 
 
 @dataclass(frozen=True)
@@ -79,9 +79,9 @@ class SearchConfig:
     path: str = "<study>"
 
     def for_sampler(self, sampler: str) -> "SearchConfig":
-        """The settings with the sampler's defaults for ``extend`` and ``screen`` where none was
-        given: NSGA-II's `NSGA2_EXTEND` and `NSGA2_SCREEN`, 0 for the others (they shape
-        NSGA-II's children only).
+        """The settings with the sampler's defaults for ``extend``, ``screen`` and ``probe`` where
+        none was given: NSGA-II's `NSGA2_EXTEND`, `NSGA2_SCREEN` and `NSGA2_PROBE` (no probe when
+        nothing is screened), 0 for the others (they shape NSGA-II's children only).
 
         >>> SearchConfig().for_sampler("nsga2").screen, SearchConfig(screen=0).for_sampler("nsga2").screen
         (16, 0)
