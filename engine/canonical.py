@@ -33,8 +33,11 @@ False
 from __future__ import annotations
 
 import hashlib
+from collections import Counter
 from dataclasses import dataclass
 from functools import lru_cache
+from itertools import compress, filterfalse, repeat
+from operator import contains
 
 from .mesh import QuadMesh
 
@@ -78,13 +81,11 @@ class ColouredGraph:
         classes tell boundary vertices and poles (graphs built without ``features``).
         """
         colours = dict(self.classes)
-        adjacency = self.adjacency
+        row = self.adjacency.__getitem__
         out = {}
         for where, name, regular in (("interior", "vi", 4), ("boundary", "vb", 3)):
-            counts: dict[int, int] = {}
-            for k in [len(adjacency[u]) for u in colours.get(name, ())]:
-                if k != regular:
-                    counts[k] = counts.get(k, 0) + 1
+            counts = Counter(map(len, map(row, colours.get(name, ()))))  # valences, counted in C
+            counts.pop(regular, None)
             out[where] = dict(sorted(counts.items()))
         return out
 
@@ -98,29 +99,23 @@ class ColouredGraph:
 def coloured_graph(mesh: QuadMesh, features: bool = False, keys_as_nodes: bool = False) -> ColouredGraph:
     """The coloured incidence graph of the mesh (``features=True`` also colours feature vertices).
 
-    ``keys_as_nodes``: when the vertex keys are 0..n-1, number each vertex node by its key and
-    let the face rows be the mesh's own cycles (read only). A certificate does not depend on the
-    numbering; the ranks of symmetric vertices would, so `canonical_form` keeps the key order of
-    the mesh when it computes them.
+    ``keys_as_nodes``: when the vertex keys are 0..n-1 (and without ``features``), number each
+    vertex node by its key and let the face rows be the mesh's own cycles (read only): the
+    enumeration's path, `_dense_graph`. A certificate does not depend on the numbering; the ranks
+    of symmetric vertices would, so `canonical_form` keeps the key order of the mesh when it
+    computes them.
     """
     he = mesh.halfedge
     nv = len(he)
+    if keys_as_nodes and not features and mesh._next_vertex == nv:
+        return _dense_graph(mesh)
     poles = mesh._pole_faces
-    # enumeration builds a graph per attempt: the rows as pynauty reads them, directly (a
-    # vertex's row lists each edge both ways: nauty sets the same bit twice)
     # an outgoing boundary side tells a boundary vertex (see topology.singularity_census)
-    if keys_as_nodes and mesh._next_vertex == nv:
-        vertices = list(range(nv))
-        node_of = None
-        adjacency = {u: list(nbrs) for u, nbrs in he.items()}
-        boundary = [u for u, nbrs in he.items() if None in nbrs.values()]
-        pole_nodes = set(poles)
-    else:
-        vertices = list(he)
-        node_of = dict(zip(vertices, range(nv))).__getitem__
-        adjacency = dict(zip(range(nv), [list(map(node_of, nbrs)) for nbrs in he.values()]))
-        boundary = [i for i, nbrs in enumerate(he.values()) if None in nbrs.values()]
-        pole_nodes = set(map(node_of, poles))
+    vertices = list(he)
+    node_of = dict(zip(vertices, range(nv))).__getitem__
+    adjacency = dict(zip(range(nv), [list(map(node_of, nbrs)) for nbrs in he.values()]))
+    boundary = [i for i, nbrs in enumerate(he.values()) if None in nbrs.values()]
+    pole_nodes = set(map(node_of, poles))
     on_boundary = set(boundary)
     if features:
         colours: dict[str, list[int]] = {}
@@ -138,30 +133,85 @@ def coloured_graph(mesh: QuadMesh, features: bool = False, keys_as_nodes: bool =
     faces = list(mesh.face)
     n = nv + len(faces)
     face_pole = mesh.face_pole
-    quads = colours.setdefault("f4", [])
     node = nv
     for f, cycle in mesh.face.items():
-        pole = face_pole.get(f) if face_pole else None
+        pole = face_pole.get(f)
         if pole is None:
-            adjacency[node] = cycle if node_of is None else list(map(node_of, cycle))
-            if len(cycle) == 4:
-                quads.append(node)
-            else:
-                k = len(cycle)
-                colours.setdefault(_SIDES.get(k) or f"f{k}", []).append(node)
+            adjacency[node] = list(map(node_of, cycle))
+            k = len(cycle)
+            colours.setdefault(_SIDES.get(k) or f"f{k}", []).append(node)
         else:  # the pole side of a pseudo-quad, told apart by a marker node
-            if node_of is None:
-                adjacency[node] = [x if x != pole else n for x in cycle]
-                adjacency[n] = [pole]
-            else:
-                adjacency[node] = [node_of(x) if x != pole else n for x in cycle]
-                adjacency[n] = [node_of(pole)]
+            adjacency[node] = [node_of(x) if x != pole else n for x in cycle]
+            adjacency[n] = [node_of(pole)]
             colours.setdefault("fp", []).append(node)
             colours.setdefault("pm", []).append(n)
             n += 1
         node += 1
     classes = [(name, colours[name]) for name in sorted(colours, key=_colour_order) if colours[name]]
     return ColouredGraph(n, adjacency, classes, vertices, faces)
+
+
+def _dense_graph(mesh: QuadMesh) -> ColouredGraph:
+    """`coloured_graph` of a mesh whose vertex keys are 0..n-1, built for speed (once per attempt).
+
+    The same graph up to the numbering of its face and marker nodes: vertex node = vertex key, the
+    faces without a pole first (their rows are the mesh's own cycles), then the pseudo-quads, then
+    their markers. The loops over vertices and faces run in C (map, zip, compress); a vertex's row
+    lists each edge both ways (pynauty sets the same bit twice). The tests check the certificate
+    against the general path's on random meshes.
+    """
+    he = mesh.halfedge
+    nv = len(he)
+    face = mesh.face
+    face_pole = mesh.face_pole
+    poles = mesh._pole_faces
+    adjacency = dict(zip(he, map(list, he.values())))
+    # a boundary vertex has an outgoing boundary side (see topology.singularity_census)
+    boundary = set(compress(he, map(contains, map(dict.values, he.values()), repeat(None))))
+    if poles:
+        vb = [u for u in boundary if u not in poles]
+        vi = [u for u in he if u not in boundary and u not in poles]
+    else:
+        vb = list(boundary)
+        vi = list(filterfalse(boundary.__contains__, he))
+    if face_pole:
+        plain = list(filterfalse(face_pole.__contains__, face))
+        cycles = list(map(face.__getitem__, plain))
+    else:
+        plain = list(face)
+        cycles = list(face.values())
+    np_ = len(plain)
+    adjacency.update(zip(range(nv, nv + np_), cycles))
+    lengths = list(map(len, cycles))
+    quads = lengths.count(4) == np_
+    if quads:
+        colours = {"f4": list(range(nv, nv + np_))}
+    else:  # n-gons: only transient, inside a rewrite
+        colours = {}
+        for node, k in enumerate(lengths, nv):
+            colours.setdefault(_SIDES.get(k) or f"f{k}", []).append(node)
+    n = nv + len(face)
+    if face_pole:
+        node, marker = nv + np_, n
+        for f, pole in face_pole.items():
+            row = face[f].copy()
+            row[row.index(pole)] = marker
+            adjacency[node] = row
+            adjacency[marker] = [pole]
+            node += 1
+            marker += 1
+        colours["fp"] = list(range(nv + np_, n))
+        colours["pm"] = list(range(n, marker))
+        n = marker
+    colours["vp"], colours["vb"], colours["vi"] = sorted(poles), vb, vi
+    if quads:  # the usual mesh: its colours in the order of _colour_order
+        classes = [(name, nodes) for name in _USUAL if (nodes := colours.get(name))]
+    else:
+        classes = [(name, colours[name]) for name in sorted(colours, key=_colour_order) if colours[name]]
+    return ColouredGraph(n, adjacency, classes, list(range(nv)), plain + list(face_pole))
+
+
+_USUAL = ("vp", "vb", "vi", "fp", "pm", "f4")
 
 
 _SIDES = {3: "f3", 4: "f4"}
@@ -172,7 +222,7 @@ def _colour_order(name: str):
 
 
 def _header(graph: ColouredGraph) -> bytes:
-    return ";".join(f"{name}:{len(nodes)}" for name, nodes in graph.classes).encode()
+    return ";".join([f"{name}:{len(nodes)}" for name, nodes in graph.classes]).encode()
 
 
 def _nauty(graph: ColouredGraph, want_group: bool):
@@ -298,10 +348,10 @@ def canonical_form(mesh: QuadMesh, group: bool = True, backend: str | None = Non
     return Canonical(digest, generators, order, rank)
 
 
-def _map_form(mesh: QuadMesh, group: bool, features: bool) -> Canonical | None:
+def _map_form(mesh: QuadMesh, group: bool, features: bool, ranks: bool = True) -> Canonical | None:
     from .mapcode import map_code
 
-    code = map_code(mesh, features=features, group=group)
+    code = map_code(mesh, features=features, group=group, ranks=ranks)
     if code is None:
         return None
     digest = hashlib.sha256(b"map|" + code.digest.encode()).hexdigest()
@@ -324,11 +374,18 @@ def certificate_and_graph(mesh: QuadMesh, backend: str | None = None) -> tuple[s
     if backend == "nauty":
         graph = coloured_graph(mesh, keys_as_nodes=True)
         return _digest(backend, graph, _nauty(graph, False)[0]), graph
+    if backend == "map":
+        form = _map_form(mesh, False, False, ranks=False)
+        if form is not None:
+            return form.certificate, None
+        backend = "bliss" if _available("igraph") else _graph_backend(0)  # as canonical_form falls back
     return canonical_form(mesh, group=False, backend=backend).certificate, None
 
 
 def _digest(backend: str, graph: ColouredGraph, cert: bytes) -> str:
-    return hashlib.sha256(backend.encode() + b"|" + _header(graph) + b"|" + cert).hexdigest()
+    h = hashlib.sha256(backend.encode() + b"|" + _header(graph) + b"|")
+    h.update(cert)
+    return h.hexdigest()
 
 
 def _automorphism(mesh: QuadMesh, graph: ColouredGraph, perm: list[int]) -> Automorphism:

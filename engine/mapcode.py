@@ -89,10 +89,16 @@ def darts(mesh: QuadMesh, features: bool = False) -> Darts | None:
     cycles = list(faces.values())
     lengths = np.fromiter(map(len, cycles), dtype=np.int64, count=len(cycles))
     flat = np.fromiter(itertools.chain.from_iterable(cycles), dtype=np.int64, count=int(lengths.sum()))
-    keys, src = _ranks(flat)
-    nv = len(keys)
-    if nv != len(mesh.halfedge):
-        return None  # a vertex on no face
+    he = mesh.halfedge
+    nv = len(he)
+    if mesh._next_vertex == nv:  # keys 0..nv-1: they are their own ranks
+        if not all(he.values()):
+            return None  # a vertex on no face (an empty row)
+        keys, src = np.arange(nv), flat
+    else:
+        keys, src = _ranks(flat)
+        if len(keys) != nv:
+            return None  # a vertex on no face
     n = len(flat)
     ends = np.cumsum(lengths)
     nxt = np.arange(1, n + 1)
@@ -104,16 +110,21 @@ def darts(mesh: QuadMesh, features: bool = False) -> Darts | None:
         pole_of_face = np.fromiter((mesh.face_pole.get(f, -1) for f in faces), dtype=np.int64, count=len(cycles))
         pole = np.repeat(np.where(pole_of_face >= 0, np.searchsorted(keys, pole_of_face), -1), lengths)
         colour = np.where(pole >= 0, np.where(src == pole, 6, np.where(dst == pole, 7, 8)), colour)
-    # twins of the face darts; the darts without one are the boundary's
-    code = src * nv + dst
-    order = np.argsort(code)
-    sorted_code = code[order]
-    if n > 1 and np.any(sorted_code[1:] == sorted_code[:-1]):
-        return None
-    want = dst * nv + src
-    where = np.minimum(np.searchsorted(sorted_code, want), n - 1)
-    found = sorted_code[where] == want
-    twin = np.where(found, order[where], -1)
+    # twins of the face darts, by one sort of the undirected edges: a twin pair is a run of two
+    # (opposite directions); the darts left alone are on the boundary
+    low, high = np.minimum(src, dst), np.maximum(src, dst)
+    order = np.argsort(low * nv + high, kind="stable")
+    edge = (low * nv + high)[order]
+    same = edge[1:] == edge[:-1]
+    if n > 2 and np.any(same[1:] & same[:-1]):
+        return None  # an edge met three times or more
+    first = np.flatnonzero(same)
+    a, b = order[first], order[first + 1]
+    if np.any(src[a] == src[b]):
+        return None  # an edge met twice in one direction
+    twin = np.full(n, -1, dtype=np.int64)
+    twin[a], twin[b] = b, a
+    found = twin >= 0
     open_ = np.flatnonzero(~found)  # face dart u->v on the boundary: its boundary dart is v->u
     nb = len(open_)
     if nb:
@@ -131,7 +142,7 @@ def darts(mesh: QuadMesh, features: bool = False) -> Darts | None:
     if features:
         feature = np.fromiter((bool(mesh.vertex[k].get("feature")) for k in keys.tolist()), dtype=bool, count=nv)
         colour = colour + 16 * feature[src]
-    return Darts(src, nxt, twin, colour.astype(np.int64), keys)
+    return Darts(src, nxt, twin, colour.astype(np.int64, copy=False), keys)
 
 
 def mirror(d: Darts) -> Darts:
@@ -142,14 +153,16 @@ def mirror(d: Darts) -> Darts:
     """
     previous = np.empty_like(d.next)
     previous[d.next] = np.arange(len(d.next))
-    flags, colour = d.colour // 16, d.colour % 16
-    colour = np.where(colour == 6, 7, np.where(colour == 7, 6, colour))
+    flags, colour = d.colour >> 4, _SWAP_POLE_PLACE[d.colour & 15]
     origin = d.origin[d.next]
     if flags.any():  # feature colours belong to the origin vertex
         feature = np.zeros(len(d.vertices), dtype=np.int64)
         feature[d.origin] = flags
         flags = feature[origin]
     return Darts(origin, previous, d.twin, colour + 16 * flags, d.vertices)
+
+
+_SWAP_POLE_PLACE = np.array([0, 1, 2, 3, 4, 5, 7, 6, *range(8, 16)], dtype=np.int64)  # origin 6 <-> end 7
 
 
 def _ranks(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -230,7 +243,8 @@ def _code(d: Darts, graph: csr_matrix, start: int) -> tuple[bytes, np.ndarray] |
     return code.tobytes(), order
 
 
-def map_code(mesh: QuadMesh, features: bool = False, group: bool = True, max_starts: int = MAX_STARTS) -> MapCode | None:
+def map_code(mesh: QuadMesh, features: bool = False, group: bool = True, max_starts: int = MAX_STARTS,
+             ranks: bool = True) -> MapCode | None:
     """The canonical code of the mesh as an oriented map, up to reflection; None if it does not apply.
 
     Parameters
@@ -242,6 +256,8 @@ def map_code(mesh: QuadMesh, features: bool = False, group: bool = True, max_sta
         Also list the automorphisms (vertex maps).
     max_starts : int
         Give up (None) when the start class of one orientation is larger: a graph tool is faster.
+    ranks : bool
+        Also rank the vertices (False: ``rank`` is empty; a certificate does not need it).
     """
     a = darts(mesh, features=features)
     if a is None:
@@ -257,26 +273,99 @@ def map_code(mesh: QuadMesh, features: bool = False, group: bool = True, max_sta
     if counts[chosen] > 2 * max_starts:
         return None
     starts = np.flatnonzero(c == chosen)
-    sides = [(a, _graph(a), starts[starts < n]), (b, _graph(b), starts[starts >= n] - n)]
-    codes = []  # (code, orientation, start order)
-    for orientation, (d, graph, starts) in enumerate(sides):
-        for s in starts.tolist():
-            got = _code(d, graph, s)
-            if got is None:
-                return None
-            codes.append((got[0], orientation, got[1]))
+    sides = [(a, _graph(a)), (b, _graph(b))] if group else _Sides(a, b)
+    if group:
+        codes = _every_code(sides, starts, n)
+    else:
+        codes = _least_codes(sides, starts, n)
+    if codes is None:
+        return None
     best = min(c for c, _, _ in codes)
     hits = [(o, order) for c, o, order in codes if c == best]
     o0, order0 = hits[0]
     d0 = sides[o0][0]
     keys = d0.vertices
     origin0 = d0.origin[order0]
-    vertex, first_seen = np.unique(origin0, return_index=True)  # every vertex: the position of its first dart
-    rank = dict(zip(keys[vertex].tolist(), first_seen.tolist()))
+    rank = {}
+    if ranks:
+        vertex, first_seen = np.unique(origin0, return_index=True)  # every vertex: the position of its first dart
+        rank = dict(zip(keys[vertex].tolist(), first_seen.tolist()))
     automorphisms = []
     if group:
         for o, order in hits[1:]:
             image = np.empty(len(keys), dtype=np.int64)
             image[origin0] = sides[o][0].origin[order]
             automorphisms.append((dict(zip(keys.tolist(), keys[image].tolist())), o == o0))
-    return MapCode(hashlib.sha256(best).hexdigest(), tuple(automorphisms), len(hits), rank)
+    return MapCode(hashlib.sha256(best).hexdigest(), tuple(automorphisms), len(hits) if group else 1, rank)
+
+
+class _Sides:
+    """The two orientations' (darts, walk graph), each graph built on first use."""
+
+    def __init__(self, a: Darts, b: Darts) -> None:
+        self.darts, self.graphs = (a, b), [None, None]
+
+    def __getitem__(self, o: int):
+        if self.graphs[o] is None:
+            self.graphs[o] = _graph(self.darts[o])
+        return self.darts[o], self.graphs[o]
+
+
+def _every_code(sides, starts: np.ndarray, n: int):
+    """``(code, orientation, order)`` from every start (union numbering: orientation * n + dart)."""
+    codes = []
+    for s in starts.tolist():
+        o, x = divmod(s, n)
+        got = _code(sides[o][0], sides[o][1], x)
+        if got is None:
+            return None
+        codes.append((got[0], o, got[1]))
+    return codes
+
+
+def _least_codes(sides, starts: np.ndarray, n: int):
+    """`_every_code` without the starts that a symmetry found on the way maps onto a start done.
+
+    Two starts with the same code give a symmetry of the map (dart ``order0[i]`` to ``order[i]``,
+    in both orientations at once: a dart map that keeps or swaps the orientations does so on the
+    mirror too), and a symmetry maps the start class onto itself. Starts so shown to be images of
+    a start already coded have its code: the smallest code is the one of `_every_code`, from as
+    many starts as the symmetry group has orbits on the class, plus one per generator (a grid: 3
+    of its 8 corner darts). Only the smallest code and one start reaching it are returned.
+    """
+    root = {s: s for s in starts.tolist()}
+    done = set()  # roots of the classes of starts with a known code
+
+    def find(x):
+        while root[x] != x:
+            root[x] = root[root[x]]
+            x = root[x]
+        return x
+
+    best = None
+    for s in list(root):
+        if find(s) in done:
+            continue
+        o, x = divmod(s, n)
+        got = _code(sides[o][0], sides[o][1], x)
+        if got is None:
+            return None
+        code, order = got
+        if best is None or code < best[0]:
+            best = (code, o, order)
+        elif code == best[0]:
+            _, o0, order0 = best
+            image = np.empty(2 * n, dtype=np.int64)
+            image[o0 * n + order0] = o * n + order
+            image[(1 - o0) * n + order0] = (1 - o) * n + order
+            for t in list(root):
+                u = int(image[t])
+                if u in root:
+                    rt, ru = find(t), find(u)
+                    if rt != ru:
+                        root[rt] = ru
+                        if rt in done:
+                            done.discard(rt)
+                            done.add(ru)
+        done.add(find(s))
+    return [best]
