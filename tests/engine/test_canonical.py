@@ -174,3 +174,36 @@ def test_the_certificate_graph_gives_the_singularity_census(mesh, seed):
         assert cert == certificate(m, "nauty")
         assert graph.singularity_census() == singularity_census(m)
         assert coloured_graph(m).singularity_census() == singularity_census(m)
+
+
+@settings(max_examples=80)
+@given(mesh=edited_meshes(EDIT, max_steps=4))
+def test_the_dense_graph_is_the_general_graph_renumbered(mesh):
+    """Enumeration's graph builder (`_dense_graph`, vertex keys 0..n-1) against the general one:
+    the same colour classes, the same edges once faces and markers are matched, the same
+    certificate."""
+    from topofind.engine.canonical import _digest, _nauty, coloured_graph
+
+    if mesh.next_vertex_key != mesh.number_of_vertices():
+        mesh = relabelled(mesh, 0)
+        mesh = QuadMesh.from_vertices_and_faces(  # keys 0..n-1 again
+            dict(enumerate(mesh.xyz(v) for v in sorted(mesh.vertex))),
+            {f: [sorted(mesh.vertex).index(v) for v in c] for f, c in mesh.face.items()},
+            poles={f: sorted(mesh.vertex).index(p) for f, p in mesh.face_pole.items()})
+    dense, general = coloured_graph(mesh, keys_as_nodes=True), coloured_graph(mesh)
+    assert dense.vertices == general.vertices == list(range(mesh.number_of_vertices()))
+    assert [(k, sorted(c)) for k, c in dense.classes if k[0] == "v"] == [(k, sorted(c)) for k, c in general.classes if k[0] == "v"]
+    assert [(k, len(c)) for k, c in dense.classes] == [(k, len(c)) for k, c in general.classes]
+    # a face node -> its face key; a marker -> its face key too, told apart by a flag
+    def named(graph):
+        nv, nf = len(graph.vertices), len(graph.faces)
+        markers = {}
+        for j, f in enumerate(graph.faces):
+            for x in graph.adjacency[nv + j]:
+                if x >= nv + nf:
+                    markers[x] = f
+        name = {nv + j: ("f", f) for j, f in enumerate(graph.faces)} | {x: ("m", f) for x, f in markers.items()}
+        label = lambda x: ("v", x) if x < nv else name[x]  # noqa: E731
+        return {frozenset((label(a), label(b))) for a, b in graph.edges}
+    assert named(dense) == named(general)
+    assert _digest("nauty", dense, _nauty(dense, False)[0]) == _digest("nauty", general, _nauty(general, False)[0])

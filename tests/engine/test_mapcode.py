@@ -6,6 +6,8 @@ from collections import deque
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from topofind.engine.canonical import canonical_form, certificate
 from topofind.engine.enumeration import enumerate_sequence
@@ -14,6 +16,7 @@ from topofind.engine.library import builtin_library
 from topofind.engine.mapcode import _code, _graph, darts, map_code, mirror
 from topofind.engine.mesh import QuadMesh
 
+from strategies import edited_meshes
 from support import relabelled
 
 LIBRARY = builtin_library()
@@ -89,3 +92,73 @@ def test_where_the_code_does_not_apply_the_graph_backend_answers():
     assert certificate(bowtie, "map") == certificate(relabelled(bowtie, 1), "map")
     # a start class larger than allowed: the code gives up (a graph tool is the faster then)
     assert map_code(grid(4, 4), max_starts=1) is None
+
+
+def python_darts(mesh):
+    """The dart arrays by their definition, in Python: face darts in face and cycle order, their
+    twins by lookup, then one boundary dart per face dart without a twin, in that order."""
+    keys = sorted(mesh.halfedge)
+    index = {k: i for i, k in enumerate(keys)}
+    src, nxt, colour, at = [], [], [], {}
+    for f, cycle in mesh.face.items():
+        n, base, pole = len(cycle), len(src), mesh.face_pole.get(f)
+        for i, v in enumerate(cycle):
+            w = cycle[(i + 1) % n]
+            at[(v, w)] = len(src)
+            src.append(index[v])
+            nxt.append(base + (i + 1) % n)
+            colour.append(min(n, 5) if pole is None else 6 if v == pole else 7 if w == pole else 8)
+    m = len(src)
+    twin = [at.get((keys[src[nxt[i]]], keys[src[i]]), -1) for i in range(m)]
+    open_ = [i for i in range(m) if twin[i] < 0]
+    by_origin = {src[nxt[i]]: k for k, i in enumerate(open_)}  # the boundary dart v->u leaves v
+    for k, i in enumerate(open_):
+        twin[i] = m + k
+        src.append(src[nxt[i]])
+        nxt.append(m + by_origin[src[i]])
+        twin.append(i)
+        colour.append(0)
+    return src, nxt, twin, colour, keys
+
+
+@settings(max_examples=60)
+@given(mesh=edited_meshes({k: LIBRARY[k] for k in ("A", "G", "K", "J", "Gd")}, max_steps=4), seed=st.integers(0, 10**6))
+def test_the_dart_arrays_are_those_of_their_definition(mesh, seed):
+    """Both paths of `darts` (keys 0..n-1 as their own ranks, and ranked keys) against Python."""
+    for m in (mesh, relabelled(mesh, seed)):
+        d = darts(m)
+        if d is None:  # two boundary loops touch: the graph backends answer (tested below)
+            continue
+        src, nxt, twin, colour, keys = python_darts(m)
+        assert d.origin.tolist() == src and d.next.tolist() == nxt and d.twin.tolist() == twin
+        assert d.colour.tolist() == colour and d.vertices.tolist() == keys
+
+
+@settings(max_examples=60)
+@given(mesh=edited_meshes({k: LIBRARY[k] for k in ("A", "G", "K", "J", "Gd")}, max_steps=4), features=st.booleans())
+def test_a_certificate_from_the_orbits_of_the_starts_is_the_least_code_of_them_all(mesh, features):
+    """`map_code` without the group codes one start per orbit its symmetries show, and reaches the
+    digest of coding every start."""
+    if features:
+        for v in list(mesh.vertex)[::3]:
+            mesh.vertex[v]["feature"] = True
+    every = map_code(mesh, features=features)
+    least = map_code(mesh, features=features, group=False, ranks=False)
+    assert (every is None) == (least is None)
+    if every is not None:
+        assert least.digest == every.digest and least.rank == {} and every.rank
+
+
+def test_symmetric_starts_are_not_coded(monkeypatch):
+    import topofind.engine.mapcode as mapcode
+
+    coded = []
+    real = mapcode._code
+    monkeypatch.setattr(mapcode, "_code", lambda d, graph, start: coded.append(start) or real(d, graph, start))
+    for mesh, order in ((grid(6, 6), 8), (annulus(6, 2), 24)):
+        coded.clear()
+        every = map_code(mesh)
+        assert every.group_order == order and len(coded) == order  # the group needs them all
+        coded.clear()
+        assert map_code(mesh, group=False).digest == every.digest
+        assert len(coded) <= 4  # one orbit: the first start, and one per generator found
