@@ -370,7 +370,9 @@ def certificate_and_graph(mesh: QuadMesh, backend: str | None = None) -> tuple[s
     Enumeration's path, once per attempt: no group, no ranks, no form; the graph then gives a
     new result's census (`ColouredGraph.singularity_census`) without another pass over the mesh.
     """
-    backend = backend or default_backend(_nodes(mesh))
+    if backend is None:
+        nodes = len(mesh.halfedge) + len(mesh.face) + len(mesh.face_pole)  # `_nodes`, inlined
+        backend = "nauty" if nodes <= DENSE_LIMIT and _available("pynauty") else default_backend(nodes)
     if backend == "nauty":
         graph = coloured_graph(mesh, keys_as_nodes=True)
         return _digest(backend, graph, _nauty(graph, False)[0]), graph

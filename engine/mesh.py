@@ -262,6 +262,20 @@ class QuadMesh:
             self._journal.append(("add_vertex", key, prev_next))
         return key
 
+    def _add_point(self, xyz: tuple[float, float, float]) -> int:
+        """`add_vertex` of a new key at a position already made of three floats (no attributes).
+
+        The rewrite's and the propagation's new vertices, a score per attempt: the same writes as
+        ``add_vertex(xyz)``, without its checks and conversions (which cannot fail here).
+        """
+        key = self._next_vertex
+        self.vertex[key] = {XYZ: xyz}
+        self.halfedge[key] = {}
+        self._next_vertex = key + 1
+        if self._journal is not None:
+            self._journal.append(("add_vertex", key, key))
+        return key
+
     def delete_vertex(self, key: int) -> None:
         """Delete an isolated vertex (one that no face uses)."""
         nbrs = self.halfedge.get(key)

@@ -147,7 +147,7 @@ def _coons_regrid(mesh: QuadMesh, f: int) -> list[int]:
             sides[short] = [s] * long_len
             continue
         ps, pe = mesh.xyz(s), mesh.xyz(e)
-        new = [mesh.add_vertex(_lerp(ps, pe, k / (long_len - 1))) for k in range(1, long_len - 1)]
+        new = [mesh._add_point(_lerp(ps, pe, k / (long_len - 1))) for k in range(1, long_len - 1)]
         sides[short] = [s, *new, e]
         g = mesh.halfedge[e][s]
         if g is not None:
@@ -177,7 +177,7 @@ def _coons_regrid(mesh: QuadMesh, f: int) -> list[int]:
                     - ((1 - s) * (1 - t) * c00[k] + s * (1 - t) * c10[k] + s * t * c11[k] + (1 - s) * t * c01[k])
                     for k in range(3)
                 )
-                P[i][j] = mesh.add_vertex(pt)
+                P[i][j] = mesh._add_point(pt)
     mesh.delete_face(f)
     for i in range(n - 1):
         for j in range(m - 1):
@@ -202,21 +202,22 @@ def _split_quad(mesh: QuadMesh, f: int, cycle: list[int], h: int) -> list[int]:
     mid = cycle[h]
     s, e = c[(j + 2) % 4], c[(j + 3) % 4]  # the opposite side, s -> e
     c0, c1, c2, c3 = c
+    x = mesh._next_vertex  # the key add_vertex gives the new vertex on s -> e
     if j == 0:  # s1 = [c0, mid, c1], s3 = [c2, x, c3]
-        cells = ((c0, mid, None, c3), (mid, c1, c2, None))
+        cells = ((c0, mid, x, c3), (mid, c1, c2, x))
     elif j == 2:  # s3 = [c2, mid, c3], s1 = [c0, x, c1]
-        cells = ((c0, None, mid, c3), (None, c1, c2, mid))
+        cells = ((c0, x, mid, c3), (x, c1, c2, mid))
     elif j == 1:  # s2 = [c1, mid, c2], s4 = [c3, x, c0]
-        cells = ((c0, c1, mid, None), (None, mid, c2, c3))
+        cells = ((c0, c1, mid, x), (x, mid, c2, c3))
     else:  # s4 = [c3, mid, c0], s2 = [c1, x, c2]
-        cells = ((c0, c1, None, mid), (mid, None, c2, c3))
+        cells = ((c0, c1, x, mid), (mid, x, c2, c3))
     if mesh._journal is not None:  # in a transaction: the journalled primitives
         return _split_quad_journalled(mesh, f, s, e, cells)
     return _split_quad_raw(mesh, f, s, e, cells)
 
 
 def _split_quad_journalled(mesh: QuadMesh, f: int, s: int, e: int, cells) -> list[int]:
-    x = mesh.add_vertex(_lerp(mesh.xyz(s), mesh.xyz(e), 0.5))
+    x = mesh._add_point(_lerp(mesh.xyz(s), mesh.xyz(e), 0.5))
     touched = []
     g = mesh.halfedge[e][s]
     if g is not None:
@@ -224,7 +225,7 @@ def _split_quad_journalled(mesh: QuadMesh, f: int, s: int, e: int, cells) -> lis
         touched.append(g)
     mesh.delete_face(f)
     for cell in cells:
-        mesh.add_face([x if v is None else v for v in cell])
+        mesh.add_face(list(cell))
     return touched
 
 
@@ -233,19 +234,22 @@ def _split_quad_raw(mesh: QuadMesh, f: int, s: int, e: int, cells) -> list[int]:
 
     Enumeration's attempts run on copies, without a journal, and this step is a quarter of their
     time: the primitives' checks cannot fail here (the face and its neighbour are valid quads), and
-    the writes are the primitives' own, in the same order, so the rows' key orders are the same.
+    the writes are the primitives' own (`QuadMesh.add_vertex`, `insert_on_side`,
+    `_delete_face_raw`, `_add_face_raw` of two quads), in the same order, so the rows' key orders
+    are the same (tests/engine/test_propagation.py compares the two).
     """
     he = mesh.halfedge
+    vertex = mesh.vertex
     # add_vertex
     x = mesh._next_vertex
     mesh._next_vertex = x + 1
-    vertex = mesh.vertex
     vertex[x] = {XYZ: _lerp(vertex[s][XYZ], vertex[e][XYZ], 0.5)}
     he[x] = hx = {}
     # insert_on_side(g, e, s, [x]): detach e -> s (f is on the other side), attach e -> x -> s
     he_e = he[e]
     g = he_e[s]
     touched = []
+    edges = mesh._n_edges
     if g is not None:
         he_s = he[s]
         he_e[s] = None
@@ -253,7 +257,7 @@ def _split_quad_raw(mesh: QuadMesh, f: int, s: int, e: int, cells) -> list[int]:
         hx[e] = None
         hx[s] = g
         he_s[x] = None
-        mesh._n_edges += 2
+        edges += 2
         cycle_g = mesh.face[g]
         cycle_g.insert(cycle_g.index(e) + 1, x)
         old = mesh.hanging.get(g)
@@ -261,10 +265,45 @@ def _split_quad_raw(mesh: QuadMesh, f: int, s: int, e: int, cells) -> list[int]:
         hanging.add(x)
         mesh.hanging[g] = hanging
         touched.append(g)
-    mesh._delete_face_raw(f)
-    for cell in cells:
-        key = mesh._next_face
-        cycle = [x if v is None else v for v in cell]
-        mesh._add_face_raw(key, cycle, None, [he[v] for v in cycle])
-        mesh._next_face = key + 1
+    # _delete_face_raw(f): f has no pole (propagate splits only quads)
+    face = mesh.face
+    cycle = face.pop(f)
+    u = cycle[-1]
+    out = he[u]
+    for v in cycle:
+        back = he[v]
+        if back[u] is None:  # no face on the other side: the edge goes
+            del out[v]
+            del back[u]
+            edges -= 1
+        else:
+            out[v] = None
+        u, out = v, back
+    if f in mesh.face_pole:  # pragma: no cover - propagate splits only quads
+        raise AssertionError(f"face {f} is a pseudo-quad")
+    mesh.hanging.pop(f, None)
+    # _add_face_raw of the two quads, unrolled as there
+    key = mesh._next_face
+    for a, b, c, d in cells:
+        oa, ob, oc, od = he[a], he[b], he[c], he[d]
+        face[key] = [a, b, c, d]
+        if a not in ob:
+            ob[a] = None
+            edges += 1
+        oa[b] = key
+        if b not in oc:
+            oc[b] = None
+            edges += 1
+        ob[c] = key
+        if c not in od:
+            od[c] = None
+            edges += 1
+        oc[d] = key
+        if d not in oa:
+            oa[d] = None
+            edges += 1
+        od[a] = key
+        key += 1
+    mesh._next_face = key
+    mesh._n_edges = edges
     return touched

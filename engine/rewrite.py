@@ -15,12 +15,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from fractions import Fraction
+from functools import cached_property
 from typing import Callable, Iterator
 
 from topofind.errors import RewriteError
 from topofind.grammar import ast
 
-from .attributes import FEATURE
+from .attributes import FEATURE, XYZ
 from .mesh import MeshError, QuadMesh
 from .strips import strip_of_edge
 
@@ -29,6 +30,18 @@ __all__ = ["CompiledRule", "Match", "NoMatch", "compile_rule"]
 
 class NoMatch(RewriteError):
     """The rule does not match at this site; the message says why."""
+
+
+class _Where:
+    """``rule G at (3, 4)``, the start of a refusal's message, formatted only if one is raised."""
+
+    __slots__ = ("name", "u", "v")
+
+    def __init__(self, name: str, u: int, v: int) -> None:
+        self.name, self.u, self.v = name, u, v
+
+    def __str__(self) -> str:
+        return f"rule {self.name} at ({self.u}, {self.v})"
 
 
 class Match:
@@ -291,9 +304,13 @@ class CompiledRule:
 
     # -- matching ---------------------------------------------------------------
 
-    @property
+    @cached_property
     def is_polyedge_rule(self) -> bool:
         return self.rule.polyedge_rule
+
+    @cached_property
+    def _anchor(self) -> tuple[str, ...]:
+        return self.rule.anchor  # a property of the AST, computed: the match of every attempt reads it
 
     def match_site(self, mesh: QuadMesh, site: tuple[int, ...]) -> Match:
         """Match at a site: a half-edge ``(u, v)``, or a polyedge for a polyedge rule."""
@@ -320,12 +337,13 @@ class CompiledRule:
 
     def match(self, mesh: QuadMesh, u: int, v: int) -> Match:
         """Match the rule with its anchor at half-edge ``u -> v``; raise `NoMatch` with the reason."""
-        what = f"rule {self.name} at ({u}, {v})"
+        what = _Where(self.rule.name, u, v)  # formatted only into a refusal's message
         if self.is_polyedge_rule:
             raise NoMatch(f"{what}: the site of rule {self.name} is a polyedge (k0,k1,...,kn), not a half-edge")
-        if u not in mesh.vertex or v not in mesh.vertex or not mesh.has_edge(u, v):
+        row = mesh.halfedge.get(u)
+        if row is None or v not in mesh.vertex or v not in row:
             raise NoMatch(f"{what}: ({u}, {v}) is not a half-edge of the mesh")
-        a, b = self.rule.anchor
+        a, b = self._anchor
         env = {a: u, b: v}
         if u == v:
             raise NoMatch(f"{what}: a site needs two distinct vertices")
@@ -494,14 +512,15 @@ class CompiledRule:
                 )
         for f in m.faces:
             mesh.delete_face(f)
+        vertex = mesh.vertex
         for name, weights in self.position_weights:
             x = y = z = 0.0
             for src, w in weights:
-                p = mesh.xyz(env[src])
+                p = vertex[env[src]][XYZ]
                 x += w * p[0]
                 y += w * p[1]
                 z += w * p[2]
-            env[name] = mesh.add_vertex((x, y, z))
+            env[name] = mesh._add_point((x, y, z))
         for nf in rule.new_faces:
             mesh.add_face([env[n] for n in nf.cycle], pole=env[nf.pole] if nf.pole else None)
         touched = []

@@ -83,3 +83,31 @@ def test_split_quad_in_a_transaction_journals_the_same_split_and_rolls_back(h):
             assert ordered_state(journalled) == ordered_state(raw)
             raise RuntimeError("roll back")
     assert journalled.state() == before.state()
+
+
+def test_attempts_without_a_journal_make_the_meshes_of_the_journalled_primitives():
+    """Enumeration applies rules to copies without a journal (the inlined writes of
+    `_split_quad_raw`, `QuadMesh._add_point`); inside a transaction the same rules take the
+    journalled primitives. Both give the same meshes, dictionary orders included."""
+    starts = [topology_0(), grid(3, 4)] + enumerate_sequence(topology_0(), "G", LIBRARY).meshes[:3]
+    for step in ("G", "H", "K", "I", "J", "A", "E"):
+        batch = parse_sequence(step).steps[0]
+        applied = 0
+        for m in starts:
+            for combo in batch_choices(batch, LIBRARY, m, prune=False)[0]:
+                raw, journalled = m.copy(), m.copy()
+                try:
+                    apply_choice(raw, combo, atomic=False)
+                except (RuleRefused, MeshError, propagation.PropagationError):
+                    raw = None
+                try:
+                    with journalled.transaction():
+                        apply_choice(journalled, combo, atomic=False)
+                        state = ordered_state(journalled)
+                except (RuleRefused, MeshError, propagation.PropagationError):
+                    state = None
+                assert (raw is None) == (state is None), (step, combo)
+                if raw is not None:
+                    assert ordered_state(raw) == state, (step, combo)
+                    applied += 1
+        assert applied, step
