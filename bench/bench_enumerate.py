@@ -15,10 +15,15 @@
    the ratio, and the two folders compared byte for byte. Then the same through the library
    (no folder, the results kept as meshes), with the CPU time of the run's process.
 
+With ``--baseline CHECKOUT`` parts 1 and 2 also measure the 1,000- and 10,000-face certificates
+and the attempts of part 2 in that checkout (its own .venv) and in this one, each in a fresh
+process, interleaved ``--repeat`` times (at least 3), and print the ratios: on a shared machine
+the ratio of the two, measured side by side, is the figure to read.
+
 The machine may be shared: the load average is printed before and after; read the ratios.
 
 Run: ``.venv/bin/python bench/bench_enumerate.py [--quick] [--limit SECONDS] [--skip 1,2,3,4]
-[--baseline /path/to/main-clone --repeat 2]``.
+[--baseline /path/to/main-clone --repeat 3]``.
 """
 
 from __future__ import annotations
@@ -164,6 +169,84 @@ def bench_attempts() -> None:
     t_old = (time.perf_counter() - t0) / k
     print(f"   the old way (copy, WL hash, VF2 per attempt): {1 / t_old:,.0f} attempts/s; "
           f"now {t_old / (t_total / n):.1f} x faster")
+
+
+# Parts 1 and 2 of a checkout, in a fresh process of its own python (only the engine's public
+# API, so that another checkout runs it too): the median wall and the least CPU ms of the
+# certificate of a 32 x 32 and a 100 x 100 grid, and the attempts of part 2 (best and median
+# passes of 5, wall, and the best pass in CPU time, as attempts per second)
+_SIDE_RUN = """
+import statistics, sys, time
+from topofind.engine.canonical import certificate
+from topofind.engine.enumeration import attempt, batch_choices, enumerate_sequence
+from topofind.engine.examples import grid, topology_0
+from topofind.engine.library import builtin_library
+from topofind.grammar.sequence import parse_sequence
+library = builtin_library()
+out = []
+for m, reps in ((grid(32, 32), 30), (grid(100, 100), 5)):
+    certificate(m)
+    w, c = [], []
+    for _ in range(reps):
+        t0, c0 = time.perf_counter(), time.process_time()
+        certificate(m)
+        w.append(time.perf_counter() - t0)
+        c.append(time.process_time() - c0)
+    out += [statistics.median(w) * 1e3, min(c) * 1e3]
+meshes = []
+for seq in ("G-G", "K-G", "J-G"):
+    meshes += enumerate_sequence(topology_0(), seq, library, max_results=15).meshes
+meshes += [grid(5, 5), grid(6, 8), grid(10, 10)]
+parents = [m for m in meshes if 12 <= m.number_of_faces() <= 60][:12]
+batch = parse_sequence("G").steps[0]
+work = [(m, c) for m in parents for c in batch_choices(batch, library, m, prune=False)[0]]
+passes = []
+for _ in range(5):
+    seen = set()
+    t0, c0 = time.perf_counter(), time.process_time()
+    for m, combo in work:
+        attempt(m, combo, seen, "")
+    passes.append((time.perf_counter() - t0, time.process_time() - c0))
+n = len(work)
+out += [n / min(t for t, _ in passes), n / statistics.median(t for t, _ in passes), n / min(c for _, c in passes), n]
+print(" ".join(map(str, out)))
+"""
+
+
+def side_by_side(baseline: str, repeat: int) -> dict[str, list[list[float]]]:
+    """Run `_SIDE_RUN` in the baseline checkout and in this one, alternately, ``repeat`` times."""
+    import subprocess
+
+    pythons = {"baseline": Path(baseline) / ".venv" / "bin" / "python", "this": Path(sys.executable)}
+    runs: dict[str, list[list[float]]] = {name: [] for name in pythons}
+    for _ in range(max(3, repeat)):
+        for name, python in pythons.items():
+            done = subprocess.run([str(python), "-c", _SIDE_RUN], capture_output=True, text=True,
+                                  cwd=Path(python).parent.parent.parent)
+            if done.returncode:
+                raise RuntimeError(f"{name} checkout: {done.stderr.strip().splitlines()[-1:]}")
+            runs[name].append([float(x) for x in done.stdout.split()])
+    return runs
+
+
+def print_side_by_side(runs: dict[str, list[list[float]]], baseline: str) -> None:
+    """Certificates (median wall ms, least CPU ms) and attempts/s of both checkouts, with ratios."""
+    def best(name, i, low=True):
+        values = [r[i] for r in runs[name]]
+        return min(values) if low else max(values)
+
+    print(f"   side by side with the baseline {baseline}, each in a fresh process, interleaved, the best "
+          f"of {len(runs['this'])} runs:")
+    for label, i in (("1,000-face certificate (map code)", 0), ("10,000-face certificate (map code)", 2)):
+        bw, tw, bc, tc = best("baseline", i), best("this", i), best("baseline", i + 1), best("this", i + 1)
+        print(f"   {label}: {tw:.1f} ms wall ({tc:.1f} ms CPU) against {bw:.1f} ms ({bc:.1f} ms CPU): "
+              f"{bw / tw:.2f} x faster in wall time, {bc / tc:.2f} x in CPU time")
+    n = int(runs["this"][0][7])
+    b = [best("baseline", i, low=False) for i in (4, 5, 6)]
+    t = [best("this", i, low=False) for i in (4, 5, 6)]
+    print(f"   {n} attempts (part 2): {t[0]:,.0f} attempts/s best, {t[1]:,.0f} median, {t[2]:,.0f} per CPU second, "
+          f"against {b[0]:,.0f}, {b[1]:,.0f} and {b[2]:,.0f}: {t[0] / b[0]:.2f} x, {t[1] / b[1]:.2f} x, "
+          f"{t[2] / b[2]:.2f} x")
 
 
 def bench_ggg(workers: int) -> None:
@@ -343,9 +426,9 @@ def main(argv=None) -> int:
     p.add_argument("--limit", type=float, default=600.0, help="time limit of the long run (s)")
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--skip", default="", help="comma-separated parts to skip (1,2,3,4,5)")
-    p.add_argument("--baseline", metavar="CHECKOUT", help="part 5 also runs CHECKOUT/.venv/bin/topofind (e.g. a clone "
-                   "of main), interleaved, and compares the folders")
-    p.add_argument("--repeat", type=int, default=1, help="part 5: the best of N runs (default 1)")
+    p.add_argument("--baseline", metavar="CHECKOUT", help="parts 1-2 and 5 also run CHECKOUT's .venv (e.g. a clone of "
+                   "main), interleaved: certificates and attempts side by side, and part 5 compares the folders")
+    p.add_argument("--repeat", type=int, default=1, help="parts 1-2 (at least 3) and 5: the best of N runs (default 1)")
     args = p.parse_args(argv)
     skip = set(args.skip.split(",")) - {""}
     print(f"bench_enumerate: {load()}; canonical backends: nauty up to 600 nodes, the map code above (bliss where it does not apply)")
@@ -353,6 +436,9 @@ def main(argv=None) -> int:
         bench_certificates(args.quick)
     if "2" not in skip:
         bench_attempts()
+    if args.baseline and not {"1", "2"} <= skip:
+        print("\n1-2. the same figures in the baseline checkout and in this one")
+        print_side_by_side(side_by_side(args.baseline, args.repeat), args.baseline)
     if "3" not in skip:
         bench_ggg(args.workers)
     if "4" not in skip and not args.quick:

@@ -44,6 +44,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from scipy.sparse import csr_matrix
@@ -218,14 +219,26 @@ def _graph(d: Darts) -> csr_matrix:
     sorts neighbours.
     """
     n = len(d.next)
+    helpers, indptr, data = _walk_frame(n)
     indices = np.empty(3 * n, dtype=np.int32)
     indices[0:2 * n:2] = d.next
-    indices[1:2 * n:2] = n + np.arange(n)
+    indices[1:2 * n:2] = helpers
     indices[2 * n:] = d.twin
-    indptr = np.concatenate([np.arange(0, 2 * n, 2), 2 * n + np.arange(n + 1)]).astype(np.int32)
-    graph = csr_matrix((np.ones(3 * n), indices, indptr), shape=(2 * n, 2 * n))
+    graph = csr_matrix((data, indices, indptr), shape=(2 * n, 2 * n))
     graph.has_sorted_indices = True
     return graph
+
+
+@lru_cache(maxsize=8)
+def _walk_frame(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """What a walk graph of n darts has whatever the map: the helper nodes, the row starts, the
+    weights (read only; the two orientations of a mesh, and meshes of one size, share them)."""
+    frame = (n + np.arange(n, dtype=np.int32),
+             np.concatenate([np.arange(0, 2 * n, 2), 2 * n + np.arange(n + 1)]).astype(np.int32),
+             np.ones(3 * n))
+    for a in frame:
+        a.flags.writeable = False
+    return frame
 
 
 def _code(d: Darts, graph: csr_matrix, start: int) -> tuple[bytes, np.ndarray] | None:
@@ -353,13 +366,13 @@ def _least_codes(sides, starts: np.ndarray, n: int):
         code, order = got
         if best is None or code < best[0]:
             best = (code, o, order)
+            position = np.empty(n, dtype=np.int64)  # dart -> its place in the best start's order
+            position[order] = np.arange(n)
         elif code == best[0]:
-            _, o0, order0 = best
-            image = np.empty(2 * n, dtype=np.int64)
-            image[o0 * n + order0] = o * n + order
-            image[(1 - o0) * n + order0] = (1 - o) * n + order
-            for t in list(root):
-                u = int(image[t])
+            o0 = best[1]
+            for t in list(root):  # t's image: the dart at t's place in this start's order
+                ot, y = divmod(t, n)
+                u = (o if ot == o0 else 1 - o) * n + int(order[position[y]])
                 if u in root:
                     rt, ru = find(t), find(u)
                     if rt != ru:

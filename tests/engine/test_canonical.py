@@ -191,11 +191,15 @@ def test_the_dense_graph_is_the_general_graph_renumbered(mesh):
             {f: [sorted(mesh.vertex).index(v) for v in c] for f, c in mesh.face.items()},
             poles={f: sorted(mesh.vertex).index(p) for f, p in mesh.face_pole.items()})
     dense, general = coloured_graph(mesh, keys_as_nodes=True), coloured_graph(mesh)
-    assert dense.vertices == general.vertices == list(range(mesh.number_of_vertices()))
-    assert [(k, sorted(c)) for k, c in dense.classes if k[0] == "v"] == [(k, sorted(c)) for k, c in general.classes if k[0] == "v"]
+    assert dense.vertices == list(range(mesh.number_of_vertices())) == sorted(general.vertices)
+
+    def vertex_classes(graph):  # vertex nodes named by their keys
+        return [(k, sorted(graph.vertices[x] for x in c)) for k, c in graph.classes if k[0] == "v"]
+
+    assert vertex_classes(dense) == vertex_classes(general)
     assert [(k, len(c)) for k, c in dense.classes] == [(k, len(c)) for k, c in general.classes]
-    # a face node -> its face key; a marker -> its face key too, told apart by a flag
-    def named(graph):
+
+    def named(graph):  # a vertex node -> its key, a face node -> its face, a marker -> its face too
         nv, nf = len(graph.vertices), len(graph.faces)
         markers = {}
         for j, f in enumerate(graph.faces):
@@ -203,7 +207,7 @@ def test_the_dense_graph_is_the_general_graph_renumbered(mesh):
                 if x >= nv + nf:
                     markers[x] = f
         name = {nv + j: ("f", f) for j, f in enumerate(graph.faces)} | {x: ("m", f) for x, f in markers.items()}
-        label = lambda x: ("v", x) if x < nv else name[x]  # noqa: E731
+        label = lambda x: ("v", graph.vertices[x]) if x < nv else name[x]  # noqa: E731
         return {frozenset((label(a), label(b))) for a, b in graph.edges}
     assert named(dense) == named(general)
     assert _digest("nauty", dense, _nauty(dense, False)[0]) == _digest("nauty", general, _nauty(general, False)[0])
