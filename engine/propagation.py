@@ -235,7 +235,7 @@ def _split_quad_raw(mesh: QuadMesh, f: int, s: int, e: int, cells) -> list[int]:
     Enumeration's attempts run on copies, without a journal, and this step is a quarter of their
     time: the primitives' checks cannot fail here (the face and its neighbour are valid quads), and
     the writes are the primitives' own (`QuadMesh.add_vertex`, `insert_on_side`,
-    `_delete_face_raw`, `_add_face_raw` of two quads), in the same order, so the rows' key orders
+    `_delete_face_raw`; then `_add_face_raw` of two quads), in the same order, so the rows' key orders
     are the same (tests/engine/test_propagation.py compares the two).
     """
     he = mesh.halfedge
@@ -282,28 +282,10 @@ def _split_quad_raw(mesh: QuadMesh, f: int, s: int, e: int, cells) -> list[int]:
     if f in mesh.face_pole:  # pragma: no cover - propagate splits only quads
         raise AssertionError(f"face {f} is a pseudo-quad")
     mesh.hanging.pop(f, None)
-    # _add_face_raw of the two quads, unrolled as there
+    mesh._n_edges = edges
     key = mesh._next_face
     for a, b, c, d in cells:
-        oa, ob, oc, od = he[a], he[b], he[c], he[d]
-        face[key] = [a, b, c, d]
-        if a not in ob:
-            ob[a] = None
-            edges += 1
-        oa[b] = key
-        if b not in oc:
-            oc[b] = None
-            edges += 1
-        ob[c] = key
-        if c not in od:
-            od[c] = None
-            edges += 1
-        oc[d] = key
-        if d not in oa:
-            oa[d] = None
-            edges += 1
-        od[a] = key
+        mesh._add_face_raw(key, [a, b, c, d], None, [he[a], he[b], he[c], he[d]])
         key += 1
     mesh._next_face = key
-    mesh._n_edges = edges
     return touched
