@@ -169,11 +169,11 @@ def _dense_graph(mesh: QuadMesh) -> ColouredGraph:
     # a boundary vertex has an outgoing boundary side (see topology.singularity_census)
     boundary = set(compress(he, map(contains, map(dict.values, he.values()), repeat(None))))
     if poles:
-        vb = [u for u in boundary if u not in poles]
-        vi = [u for u in he if u not in boundary and u not in poles]
+        vb = list(boundary.difference(poles))
+        vi = list(he.keys() - boundary - poles.keys())
     else:
         vb = list(boundary)
-        vi = list(filterfalse(boundary.__contains__, he))
+        vi = list(he.keys() - boundary)
     if face_pole:
         plain = list(filterfalse(face_pole.__contains__, face))
         cycles = list(map(face.__getitem__, plain))
@@ -226,14 +226,11 @@ def _header(graph: ColouredGraph) -> bytes:
 
 
 def _nauty(graph: ColouredGraph, want_group: bool):
-    pynauty, nautywrap = _pynauty()
+    _, nautywrap = _pynauty()
     # pynauty.Graph's constructor re-checks every vertex in Python; the graph is valid by
-    # construction, so fill in what the C wrapper reads and skip that (it iterates each colour
-    # class: the lists serve as the sets its constructor would make)
-    g = object.__new__(pynauty.Graph)
-    g.number_of_vertices, g.directed = graph.n, False
-    g._adjacency_dict = graph.adjacency
-    g._vertex_coloring = [c for _, c in graph.classes] if len(graph.classes) > 1 else []
+    # construction, so hand the C wrapper the four attributes it reads, as plain ones (it iterates
+    # each colour class: the lists serve as the sets its constructor would make)
+    g = _NautyInput(graph.n, [c for _, c in graph.classes] if len(graph.classes) > 1 else [], graph.adjacency)
     if want_group:
         generators, order_mantissa, order_exponent, _, _ = nautywrap.graph_autgrp(g)
         order = round(order_mantissa * 10**order_exponent)
@@ -242,6 +239,16 @@ def _nauty(graph: ColouredGraph, want_group: bool):
     cert = nautywrap.graph_cert(g)
     labels = nautywrap.graph_canonlab(g) if want_group else []  # labels[i]: the node at canonical position i
     return cert, generators, order, labels
+
+
+class _NautyInput:
+    """What ``pynauty.nautywrap`` reads of a graph (by attribute name), and nothing else."""
+
+    __slots__ = ("number_of_vertices", "directed", "adjacency_dict", "vertex_coloring")
+
+    def __init__(self, n: int, colouring: list, adjacency: dict) -> None:
+        self.number_of_vertices, self.directed = n, False
+        self.adjacency_dict, self.vertex_coloring = adjacency, colouring
 
 
 @lru_cache(maxsize=None)
