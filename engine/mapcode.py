@@ -13,7 +13,9 @@ before ``twin``: the code lists, dart by dart in that order, its colour and the 
 maps one onto the other. The mesh's code is the smallest over the starts of one class of darts
 (the smallest class of a few rounds of colour refinement, a class that any isomorphism maps to
 its counterpart), in both orientations. The starts that reach the smallest code are the
-automorphisms: as many as the group's order, with the orientation they keep or reverse.
+automorphisms: as many as the group's order, with the orientation they keep or reverse. A
+certificate alone (``group=False``) codes fewer starts: two equal codes give a symmetry, and the
+starts a symmetry maps onto a start already coded share its code (a grid: 3 of its 8 corners).
 
 Each breadth-first numbering runs in C (``scipy.sparse.csgraph.breadth_first_order``, which
 visits a node's neighbours in their stored order: the tests check it against a Python walk),
