@@ -193,10 +193,12 @@ def refine(d: Darts, rounds: int = 8) -> np.ndarray:
     smallest, steady = len(c), 0
     for _ in range(rounds):
         k = classes
-        if k ** 3 < 2 ** 62:
-            key = (c * k + c[d.next]) * k + c[d.twin]
-            _, c2 = _ranks(key)
-        else:  # pragma: no cover - beyond 2 million classes
+        if k ** 3 <= 8 * len(c) + 64:  # one table of the triples
+            _, c2 = _ranks((c * k + c[d.next]) * k + c[d.twin])
+        elif k ** 2 < 2 ** 62:  # two tables, (class, next's) then (that, twin's): the same ranks, no sort
+            _, pair = _ranks(c * k + c[d.next])
+            _, c2 = _ranks(pair * k + c[d.twin])
+        else:  # pragma: no cover - beyond 2 billion classes
             _, c2 = np.unique(np.stack([c, c[d.next], c[d.twin]], axis=1), axis=0, return_inverse=True)
         c2 = c2.ravel()
         new = int(c2.max()) + 1

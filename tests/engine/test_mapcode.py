@@ -162,3 +162,30 @@ def test_symmetric_starts_are_not_coded(monkeypatch):
         coded.clear()
         assert map_code(mesh, group=False).digest == every.digest
         assert len(coded) <= 4  # one orbit: the first start, and one per generator found
+
+
+def reference_refine(d, rounds=8):
+    """`refine` by its definition: each round ranks the (class, next's class, twin's class) triples."""
+    c = np.unique(d.colour, return_inverse=True)[1].ravel()
+    classes, smallest, steady = int(c.max()) + 1, len(c), 0
+    for _ in range(rounds):
+        c2 = np.unique(np.stack([c, c[d.next], c[d.twin]], axis=1), axis=0, return_inverse=True)[1].ravel()
+        new, c = int(c2.max()) + 1, c2
+        if new == classes:
+            break
+        classes, least = new, int(np.bincount(c).min())
+        steady, smallest = (steady + 1 if least == smallest else 0), least
+        if steady == 2:
+            break
+    return c
+
+
+@pytest.mark.parametrize("mesh", [topology_0(), grid(32, 32), annulus(30, 6), grid(7, 40)], ids=["t0", "grid32", "annulus", "grid7x40"])
+def test_refinement_ranks_the_triples_of_classes(mesh):
+    from topofind.engine.mapcode import refine
+
+    d = darts(mesh)
+    assert refine(d).tolist() == reference_refine(d).tolist()
+    m = relabelled(mesh, 5, reflect=True)
+    e = darts(m)
+    assert refine(e).tolist() == reference_refine(e).tolist()
