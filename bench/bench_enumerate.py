@@ -247,6 +247,12 @@ def print_side_by_side(runs: dict[str, list[list[float]]], baseline: str) -> Non
     print(f"   {n} attempts (part 2): {t[0]:,.0f} attempts/s best, {t[1]:,.0f} median, {t[2]:,.0f} per CPU second, "
           f"against {b[0]:,.0f}, {b[1]:,.0f} and {b[2]:,.0f}: {t[0] / b[0]:.2f} x, {t[1] / b[1]:.2f} x, "
           f"{t[2] / b[2]:.2f} x")
+    # a run of each, one after the other, shares the machine's state of the moment: the median of
+    # their ratios is steadier than the ratio of the best runs when the load comes and goes
+    paired = [(statistics.median(bb[i] / tt[i] for bb, tt in zip(runs["baseline"], runs["this"])), what)
+              for i, what in ((1, "1,000-face certificate, CPU"), (3, "10,000-face, CPU"))]
+    paired.append((statistics.median(tt[6] / bb[6] for bb, tt in zip(runs["baseline"], runs["this"])), "attempts per CPU second"))
+    print("   the median of the paired runs' ratios: " + ", ".join(f"{what} {r:.2f} x" for r, what in paired))
 
 
 def bench_ggg(workers: int) -> None:
