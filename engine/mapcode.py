@@ -233,10 +233,11 @@ def _graph(d: Darts) -> csr_matrix:
     return graph
 
 
-@lru_cache(maxsize=8)
+@lru_cache(maxsize=2)
 def _walk_frame(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """What a walk graph of n darts has whatever the map: the helper nodes, the row starts, the
-    weights (read only; the two orientations of a mesh, and meshes of one size, share them)."""
+    weights (read only; the two orientations of a mesh, and meshes of one size, share them; two
+    sizes kept, a few MB at most)."""
     frame = (n + np.arange(n, dtype=np.int32),
              np.concatenate([np.arange(0, 2 * n, 2), 2 * n + np.arange(n + 1)]).astype(np.int32),
              np.ones(3 * n))
