@@ -13,7 +13,7 @@
     extend = 0.5                      # NSGA-II: the share of children that are a front member plus one step
     screen = 16                       # NSGA-II: each child the best of this many candidates by a model of
                                       # the coarse mesh (0: off; topofind.search.screening)
-    probe = 2                         # NSGA-II, screened: of each child's candidates, this many best have
+    probe = 0                         # NSGA-II, screened: of each child's candidates, this many best have
                                       # their geometry stage run (cached for their evaluation) before the
                                       # child is chosen (0 or 1: none)
                                       # (the three default to 0 with the other samplers, and must be 0 with them)
@@ -55,11 +55,12 @@ CONSTRAINTS = {"max_faces": int, "two_colourable": bool}
 COUNT_OBJECTIVES = ("faces", "poles", "singularities")
 MAX_STEPS = 20
 MAX_SCREEN = 1000
-#: NSGA-II's defaults: half the children local moves, each child the best of 16 candidates, the
-#: best 2 of them probed (the measured choice: README, "Searching the design space")
+#: NSGA-II's defaults: half the children local moves, each child the best of 16 candidates, no
+#: probes (the measured choices: README, "Searching the design space"; probes gained nothing on
+#: average over three seeds)
 NSGA2_EXTEND = 0.5
 NSGA2_SCREEN = 16
-NSGA2_PROBE = 2
+NSGA2_PROBE = 0
 
 
 @dataclass(frozen=True)
