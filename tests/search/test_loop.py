@@ -41,8 +41,8 @@ def stored_records(folder) -> int:
     return sum("record" in t.user_attrs for t in complete) + len(ostudy.user_attrs.get("extra_records", []))
 
 
-@pytest.mark.parametrize("config", [replace(CONFIG, extend=0.0, screen=0), CONFIG, replace(CONFIG, probe=2)],
-                         ids=["nsga2", "screened (the default)", "screened and probed"])
+@pytest.mark.parametrize("config", [replace(CONFIG, extend=0.0, screen=0), replace(CONFIG, probe=0), CONFIG],
+                         ids=["nsga2", "screened", "screened and probed (the default)"])
 def test_a_resumed_search_gives_the_front_of_an_uninterrupted_one(tmp_path, config):
     whole = search(plan_for(tmp_path, budget=15, config=config), tmp_path / "whole", SerialExecutor())
     assert len(whole.trials) == 15 and whole.front
@@ -69,11 +69,11 @@ def test_a_resumed_search_gives_the_front_of_an_uninterrupted_one(tmp_path, conf
     assert [t["sequence"] for t in resumed.trials] == [t["sequence"] for t in whole.trials]
     if config.screen is None:  # NSGA-II's default: screened
         assert whole.screening["children"] > 0 and whole.screening["decoded"] >= 16 * whole.screening["children"]
-    assert (whole.screening["probed"] > 0) == bool(config.probe)
+    assert (whole.screening["probed"] > 0) == (config == CONFIG)  # probed by default, when screened
 
 
 def test_a_search_stopped_while_it_probes_a_child_s_candidates_resumes_to_the_same_front(tmp_path):
-    config = replace(CONFIG, probe=2)
+    config = CONFIG  # the default: probed
     whole = search(plan_for(tmp_path, budget=15, config=config), tmp_path / "whole", SerialExecutor())
     assert whole.screening["probed"] > 0
 
@@ -189,8 +189,8 @@ def test_with_extend_the_children_are_earlier_designs_plus_one_gene(tmp_path):
 
     plan = plan_for(tmp_path, budget=12, config=replace(CONFIG, extend=1.0))
     assert "-extend1-" in plan.study_name and "-extend" not in plan_for(tmp_path, config=replace(CONFIG, extend=0.0)).study_name
-    assert "-extend0.5-screen16-seed" in plan_for(tmp_path).study_name  # NSGA-II's defaults
-    assert "-screen16-probe2-" in plan_for(tmp_path, config=replace(CONFIG, probe=2)).study_name
+    assert "-extend0.5-screen16-probe2-seed" in plan_for(tmp_path).study_name  # NSGA-II's defaults
+    assert "-screen16-seed" in plan_for(tmp_path, config=replace(CONFIG, probe=0)).study_name
     outcome = search(plan, tmp_path / "s", SerialExecutor())
     genomes = [[gene(g) for g in t["genome"]] if t["genome"] else None for t in outcome.trials]
     later = range(2 * CONFIG.population, len(genomes))  # bred: after the seeds and the first generation
@@ -205,4 +205,4 @@ def test_the_other_samplers_take_neither_local_moves_nor_screening(tmp_path):
     plan = prepare(write_study(tmp_path), CONFIG, sampler="tpe", seed=3, budget=4, quick=True)
     assert (plan.config.extend, plan.config.screen) == (0.0, 0)
     nsga2 = plan_for(tmp_path)
-    assert (nsga2.config.extend, nsga2.config.screen, nsga2.config.probe) == (0.5, 16, 0)
+    assert (nsga2.config.extend, nsga2.config.screen, nsga2.config.probe) == (0.5, 16, 2)

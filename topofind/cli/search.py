@@ -40,7 +40,8 @@ def register(sub) -> None:
                    "on their coarse meshes by a model of the designs evaluated (default: the [search] table's, or 16 with "
                    "NSGA-II; 0: off)")
     p.add_argument("--probe", type=integer, metavar="R", help="NSGA-II, screened: of each child's candidates, the R best "
-                   "have their geometry run before the child is chosen (default: the [search] table's, or 0: off)")
+                   "have their geometry run before the child is chosen (default: the [search] table's, or 2 with NSGA-II; "
+                   "0: off)")
     p.add_argument("--no-seed-designs", action="store_true", help="do not evaluate the study's own designs first")
     p.add_argument("--quick", action="store_true", help="the study at its coarse density")
     p.add_argument("--storage", metavar="URL", help="Optuna RDB storage (default: the journal file DIR/search.journal; "

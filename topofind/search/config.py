@@ -13,7 +13,7 @@
     extend = 0.5                      # NSGA-II: the share of children that are a front member plus one step
     screen = 16                       # NSGA-II: each child the best of this many candidates by a model of
                                       # the coarse mesh (0: off; topofind.search.screening)
-    probe = 0                         # NSGA-II, screened: of each child's candidates, this many best have
+    probe = 2                         # NSGA-II, screened: of each child's candidates, this many best have
                                       # their geometry stage run (cached for their evaluation) before the
                                       # child is chosen (0 or 1: none)
                                       # (the three default to 0 with the other samplers, and must be 0 with them)
@@ -55,12 +55,12 @@ CONSTRAINTS = {"max_faces": int, "two_colourable": bool}
 COUNT_OBJECTIVES = ("faces", "poles", "singularities")
 MAX_STEPS = 20
 MAX_SCREEN = 1000
-#: NSGA-II's defaults: half the children local moves, each child the best of 16 candidates, no
-#: probes (the measured choices: README, "Searching the design space"; probes gained nothing on
-#: average over three seeds)
+#: NSGA-II's defaults: half the children local moves, each child the best of 16 candidates, the
+#: 2 best of those probed (the measured choices: README, "Searching the design space"; the probes
+#: keep folded designs out of the evaluations, which the whole library's alphabet makes many of)
 NSGA2_EXTEND = 0.5
 NSGA2_SCREEN = 16
-NSGA2_PROBE = 0
+NSGA2_PROBE = 2
 
 
 @dataclass(frozen=True)
