@@ -25,6 +25,12 @@ def plan_for(tmp_path, budget=9, config=CONFIG):
     return prepare(study, config, sampler="nsga2", seed=3, budget=budget, quick=True)
 
 
+def explored(sub, folder):
+    """The search's own evaluation of a sub-study (explore's records as the flat rows it reads)."""
+    records = explore(sub, folder, SerialExecutor(), quick=True, report=False).records
+    return [_flat(r, sub.conditions) for r in records]
+
+
 def front_of(outcome):
     return [(t["name"], t["sequence"], t["values"]) for t in outcome.front_trials]
 
@@ -55,8 +61,7 @@ def test_a_resumed_search_gives_the_front_of_an_uninterrupted_one(tmp_path, conf
             calls.append(len(sub.designs))
         if len(calls) == 3:
             raise KeyboardInterrupt
-        records = explore(sub, tmp_path / "cut", SerialExecutor(), quick=True, report=False).records
-        return [_flat(r, sub.conditions) for r in records]
+        return explored(sub, tmp_path / "cut")
 
     with pytest.raises(KeyboardInterrupt):
         search(plan_for(tmp_path, budget=15, config=config), tmp_path / "cut", SerialExecutor(),
@@ -80,8 +85,7 @@ def test_a_search_stopped_while_it_probes_a_child_s_candidates_resumes_to_the_sa
     def stop_at_the_first_probe(sub):
         if any(d.name.startswith("probe-") for d in sub.designs):  # inside the sampler's ask
             raise KeyboardInterrupt
-        records = explore(sub, tmp_path / "cut", SerialExecutor(), quick=True, report=False).records
-        return [_flat(r, sub.conditions) for r in records]
+        return explored(sub, tmp_path / "cut")
 
     with pytest.raises(KeyboardInterrupt):
         search(plan_for(tmp_path, budget=15, config=config), tmp_path / "cut", SerialExecutor(),

@@ -256,9 +256,8 @@ def search(plan: Plan, output, executor, *, progress=None, run_study=None) -> Se
                                      shortlist=config.probe or 0, batch=batch[0])]
         return screens[0]
 
-    def probe(shortlist):
-        cands = [_candidate(plan, f"probe-{d.certificate[:16]}", d.sequence, d.mesh, "probe") for _, d in shortlist]
-        return evaluator.probe(cands)
+    def probe(shortlist):  # the probes' geometry needs a name and the sequence only
+        return evaluator.probe([{"name": f"probe-{d.certificate[:16]}", "sequence": d.sequence} for _, d in shortlist])
 
     def report(batch):
         trials.extend(batch)

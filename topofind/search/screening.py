@@ -40,7 +40,7 @@ from .genome import decode
 from .pareto import hypervolume, non_dominated, normaliser
 from .samplers import genome_from_params
 
-__all__ = ["coarse_features", "GaussianProcess", "ScreenStrategy", "FeatureCache", "MIN_TRAINING"]
+__all__ = ["coarse_features", "GaussianProcess", "ObjectiveModel", "ScreenStrategy", "FeatureCache", "MIN_TRAINING"]
 
 #: evaluated designs the model needs before it ranks candidates
 MIN_TRAINING = 8
@@ -133,6 +133,28 @@ class GaussianProcess:
         mean = k @ self._alpha
         var = np.maximum(1.0 + self.noise - np.einsum("ij,ji->i", k, cho_solve(self._chol, k.T)), 1e-12)
         return self.my + self.sy * mean, self.sy * np.sqrt(var)
+
+
+class ObjectiveModel:
+    """A `GaussianProcess` of one objective, on a log scale when every value is positive (masses
+    and skewness are, and spread over decades).
+
+    >>> X = np.linspace(0, 1, 10)[:, None]
+    >>> low, mean = ObjectiveModel(X, 1.0 + X[:, 0]).points(X[:2])
+    >>> bool(np.all(low < mean)), bool(abs(mean[0] - 1.0) < 0.1)
+    (True, True)
+    """
+
+    def __init__(self, X, y):
+        y = np.asarray(y, float)
+        self.log = bool(np.all(y > 0))
+        self.gp = GaussianProcess().fit(X, np.log(y) if self.log else y)
+
+    def points(self, X) -> tuple[np.ndarray, np.ndarray]:
+        """The optimistic value (the mean less `OPTIMISM` standard deviations) and the mean at ``X``."""
+        mu, sd = self.gp.predict(X)
+        low = mu - OPTIMISM * sd
+        return (np.exp(low), np.exp(mu)) if self.log else (low, mu)
 
 
 def _training(study, features_of, geometry=()):
@@ -286,11 +308,7 @@ class ScreenStrategy:
                 v = np.array(exact, float)
                 lows[:, j] = means[:, j] = -v if o in HIGHER_IS_BETTER else v
                 continue
-            log = bool(np.all(Y[:, j] > 0))
-            gp = GaussianProcess().fit(X, np.log(Y[:, j]) if log else Y[:, j])
-            mu, sd = gp.predict(Xp)
-            lo = mu - OPTIMISM * sd
-            means[:, j], lows[:, j] = (np.exp(mu), np.exp(lo)) if log else (mu, lo)
+            lows[:, j], means[:, j] = ObjectiveModel(X, Y[:, j]).points(Xp)
         return lows, means
 
     def _complete(self, params: dict, search_space) -> dict:
@@ -322,24 +340,15 @@ class ScreenStrategy:
         model = {"seen": seen, "gps": None}
         if len(X) < MIN_TRAINING:
             return model
-        logs = np.all(Y > 0, axis=0)  # masses and skewness are positive and spread over decades
-        T = np.where(logs, np.log(np.where(Y > 0, Y, 1.0)), Y)
-        model["gps"] = [GaussianProcess().fit(X, T[:, j]) for j in range(Y.shape[1])]
-        model["logs"] = logs
+        model["gps"] = [ObjectiveModel(X, Y[:, j]) for j in range(Y.shape[1])]
         model["scale"], model["ref"] = normaliser(baseline if baseline else Y)
         model["front"] = Y[non_dominated(Y)]
         return model
 
     def _optimistic(self, pool) -> tuple[np.ndarray, np.ndarray]:
         """The coarse model's optimistic and mean points of the candidates of ``pool``."""
-        m = self._model
         X = np.array([self.features_of({"certificate": d.certificate, "mesh": d.mesh}) for _, d in pool])
-        means, lows = [], []
-        for j, gp in enumerate(m["gps"]):
-            mu, sd = gp.predict(X)
-            lo = mu - OPTIMISM * sd
-            means.append(np.exp(mu) if m["logs"][j] else mu)
-            lows.append(np.exp(lo) if m["logs"][j] else lo)
+        lows, means = zip(*(model.points(X) for model in self._model["gps"]))
         return np.array(lows).T, np.array(means).T
 
     def _scores(self, points) -> tuple[np.ndarray, np.ndarray]:
