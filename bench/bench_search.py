@@ -67,10 +67,11 @@ def baseline_run(study, objectives, folder, executor):
 
 
 def goal(objectives, budget, workers, seed, folder, max_steps=6, population=20, alphabet=None, extend=None, screen=None,
-         probe=None):
+         probe=None, neighbours=None):
     study = british_museum_study()
     config = SearchConfig(objectives=tuple(objectives), max_steps=max_steps, population=population,
-                          alphabet=tuple(alphabet) if alphabet else None, extend=extend, screen=screen, probe=probe)
+                          alphabet=tuple(alphabet) if alphabet else None, extend=extend, screen=screen, probe=probe,
+                          neighbours=neighbours)
     load0 = os.getloadavg()[0]
     with open_executor("process", workers) as (executor, where):
         t_base, base = baseline_run(study, objectives, folder, executor)
@@ -103,7 +104,8 @@ def goal(objectives, budget, workers, seed, folder, max_steps=6, population=20, 
         sc = outcome.screening
         print(f"  screening: {sc['children']} children chosen among {sc['decoded']} candidates decoded, "
               f"{sc['known']} of them passed over (known topology or too many faces), in {sc['seconds']:.1f} s; "
-              f"{sc['probed']} probed (geometry run), {sc['probes_invalid']} of them invalid (folded or failed)")
+              f"{sc['probed']} probed (geometry run), {sc['probes_invalid']} of them invalid (folded or failed); "
+              f"{sc['neighbours']} one-step extensions of the front decoded")
     ideal = np.min(np.asarray(base, float), axis=0)
     ok = np.asarray([t["values"] for t in outcome.trials if t["values"] is not None and t["status"] == "ok"], float)
     print(f"  one design at the 16's best of every objective at once ({', '.join(f'{v:.4g}' for v in ideal)}) "
@@ -288,6 +290,8 @@ def main(argv=None) -> int:
                    help="the share of NSGA-II's children that are a front member plus one step (default: the search's, 0.5)")
     p.add_argument("--screen", type=int, default=None,
                    help="each NSGA-II child the best of K candidates by the surrogate (default: the search's, 16; 0: off)")
+    p.add_argument("--neighbours", type=int, default=None,
+                   help="probed: this many one-step extensions of the front probed a generation")
     p.add_argument("--probe", type=int, default=None,
                    help="of each child's screened candidates, the R best get their geometry run (default: the search's)")
     p.add_argument("--compare", action="store_true")
@@ -307,7 +311,8 @@ def main(argv=None) -> int:
                     args.alphabet.split(",") if args.alphabet else None, args.max_steps)
         else:
             goal(args.objectives.split(","), args.budget, args.workers, args.seed, folder, args.max_steps, args.population,
-                 args.alphabet.split(",") if args.alphabet else None, args.extend, args.screen, args.probe)
+                 args.alphabet.split(",") if args.alphabet else None, args.extend, args.screen, args.probe,
+                 args.neighbours)
     finally:
         if not args.output:
             shutil.rmtree(folder, ignore_errors=True)

@@ -55,6 +55,10 @@ def test_a_small_search_writes_its_outputs_and_resumes(tmp_path, capsys):
     (["--probe", "3", "--screen", "0"], SEARCH, r"probe = 3 probes the screened candidates .*not screened \(screen = 0\)"),
     (["--probe", "3", "--sampler", "tpe"], SEARCH, r"probe = 3 probes the screened candidates .*not screened \(tpe\)"),
     ([], SEARCH + "probe = 2000\n", r"study.toml:.*\[search\] probe must be between 0 and 1000"),
+    (["--neighbours", "-1"], SEARCH, "--neighbours -1: expected between 0 and 1000 probes per generation"),
+    (["--neighbours", "5", "--probe", "0"], SEARCH, r"neighbours = 5 are probed beside .*this search does not probe"),
+    (["--neighbours", "5", "--sampler", "random"], SEARCH, r"neighbours = 5 are probed beside .*this search does not probe"),
+    ([], SEARCH + "neighbours = 2000\n", r"study.toml:.*\[search\] neighbours must be between 0 and 1000"),
 ])
 def test_bad_input_is_refused_with_nothing_written(extra, table, message, tmp_path, capsys):
     study = with_search_table(tmp_path, table)

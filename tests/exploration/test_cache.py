@@ -46,6 +46,22 @@ def test_an_entry_round_trips_arrays_and_json_exactly(tmp_path):
     assert cache.get("ab" * 32, "sizing") is None and cache.damaged == 1  # one entry, counted once
 
 
+def test_lists_of_plain_numbers_and_of_numpy_scalars_encode_and_hash_alike():
+    # plain lists skip the walk; numpy scalars, tuples and arrays inside lists still take it
+    from topofind.exploration.cache import encode
+    from topofind.exploration.run import _jsonable
+
+    plain = {"rows": [[0.5, 1.0, 2], [3, 4, 5]], "names": ["a", None, True]}
+    numpy = {"rows": [[np.float64(0.5), 1.0, np.int64(2)], (3, 4, 5)], "names": ["a", None, True]}
+    assert content_hash(plain) == content_hash(numpy)
+    assert encode(numpy, {}) == encode(plain, {}) == {"rows": [[0.5, 1.0, 2], [3, 4, 5]], "names": ["a", None, True]}
+    arrays = {}
+    assert encode([np.zeros(2), 1.0], arrays) == [{"__array__": "a0"}, 1.0] and list(arrays) == ["a0"]
+    # JSON files get no NaN or infinity: a list holding one is walked, and they become None
+    assert _jsonable([1.0, float("nan"), float("inf")]) == [1.0, None, None]
+    assert _jsonable([[1.0, 2.0], [np.float64("nan")]]) == [[1.0, 2.0], [None]]
+
+
 def test_objects_that_are_not_data_are_not_cached(tmp_path):
     with pytest.raises(TypeError):
         StageCache(tmp_path).put("cd" * 32, "x", {"f": Planted("x")})

@@ -17,16 +17,18 @@ def test_defaults_without_a_table():
     assert (cfg.for_sampler("random").extend, cfg.for_sampler("random").screen) == (0.0, 0)
     assert (cfg.probe, cfg.for_sampler("random").probe) == (None, 0)
     assert replace(cfg, screen=0).for_sampler("nsga2").probe == 0  # nothing screened, nothing probed
+    assert cfg.for_sampler("nsga2").neighbours == 20 and cfg.for_sampler("tpe").neighbours == 0
+    assert replace(cfg, probe=0).for_sampler("nsga2").neighbours == 0  # nothing probed, no neighbours
 
 
 def test_every_key():
     cfg = parse_search_table(STUDY + '[search]\nalphabet = ["G", "J"]\nmax_steps = 3\nobjectives = ["C", "M3"]\n'
-                             'population = 8\nextend = 0.25\nscreen = 4\nprobe = 3\nseed_with_study = false\n'
+                             'population = 8\nextend = 0.25\nscreen = 4\nprobe = 3\nneighbours = 7\nseed_with_study = false\n'
                              '[search.constraints]\nmax_faces = 40\n', "s.toml")
     assert (cfg.alphabet, cfg.max_steps, cfg.objectives, cfg.population, cfg.extend, cfg.screen, cfg.seed_with_study,
             cfg.max_faces) == (("G", "J"), 3, ("C", "M3"), 8, 0.25, 4, False, 40)
     assert parse_search_table(STUDY + '[search]\nextend = 1\n', "s.toml").extend == 1.0
-    assert cfg.probe == 3
+    assert (cfg.probe, cfg.neighbours) == (3, 7)
 
 
 @pytest.mark.parametrize("table, message", [

@@ -43,6 +43,16 @@ def test_the_same_genome_on_a_relabelled_mesh_gives_an_isomorphic_design(genome,
     assert a.certificate == b.certificate
 
 
+@settings(max_examples=25, deadline=None)
+@given(genes, st.integers(0, 4))
+def test_decoding_on_from_a_prefix_s_decoding_gives_the_decoding_from_the_start(genome, k):
+    start, k = topology_0(), min(k, len(genome))
+    prefix = decode(start, genome[:k], LIBRARY)
+    whole, resumed = decode(start, genome, LIBRARY), decode(start, genome, LIBRARY, prefix=prefix)
+    assert (resumed.sequence, resumed.steps, resumed.certificate) == (whole.sequence, whole.steps, whole.certificate)
+    assert decode(start, genome[:k], LIBRARY).certificate == prefix.certificate  # the prefix's mesh was copied
+
+
 def test_decoding_is_deterministic_and_the_sequence_replays_the_design():
     start = topology_0()
     genome = [("G", 0.1, "orbit"), ("J", 0.7), (OFF, 0.2), ("K", 0.5, "orbit")]

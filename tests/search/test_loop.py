@@ -47,8 +47,9 @@ def stored_records(folder) -> int:
     return sum("record" in t.user_attrs for t in complete) + len(ostudy.user_attrs.get("extra_records", []))
 
 
-@pytest.mark.parametrize("config", [replace(CONFIG, extend=0.0, screen=0), replace(CONFIG, probe=0), CONFIG],
-                         ids=["nsga2", "screened", "screened and probed (the default)"])
+@pytest.mark.parametrize("config", [replace(CONFIG, extend=0.0, screen=0), replace(CONFIG, probe=0), CONFIG,
+                                    replace(CONFIG, max_steps=3)],
+                         ids=["nsga2", "screened", "screened and probed (the default)", "with the front's neighbours"])
 def test_a_resumed_search_gives_the_front_of_an_uninterrupted_one(tmp_path, config):
     whole = search(plan_for(tmp_path, budget=15, config=config), tmp_path / "whole", SerialExecutor())
     assert len(whole.trials) == 15 and whole.front
@@ -74,7 +75,9 @@ def test_a_resumed_search_gives_the_front_of_an_uninterrupted_one(tmp_path, conf
     assert [t["sequence"] for t in resumed.trials] == [t["sequence"] for t in whole.trials]
     if config.screen is None:  # NSGA-II's default: screened
         assert whole.screening["children"] > 0 and whole.screening["decoded"] >= 16 * whole.screening["children"]
-    assert (whole.screening["probed"] > 0) == (config == CONFIG)  # probed by default, when screened
+    assert (whole.screening["probed"] > 0) == (config.screen is None and config.probe is None)  # probed by default
+    if config.max_steps == 3:  # room for a step after the front's: its neighbours are probed too
+        assert whole.screening["neighbours"] > 0
 
 
 def test_a_search_stopped_while_it_probes_a_child_s_candidates_resumes_to_the_same_front(tmp_path):
@@ -193,7 +196,7 @@ def test_with_extend_the_children_are_earlier_designs_plus_one_gene(tmp_path):
 
     plan = plan_for(tmp_path, budget=12, config=replace(CONFIG, extend=1.0))
     assert "-extend1-" in plan.study_name and "-extend" not in plan_for(tmp_path, config=replace(CONFIG, extend=0.0)).study_name
-    assert "-extend0.5-screen16-probe2-seed" in plan_for(tmp_path).study_name  # NSGA-II's defaults
+    assert "-extend0.5-screen16-probe2-neighbours20-seed" in plan_for(tmp_path).study_name  # NSGA-II's defaults
     assert "-screen16-seed" in plan_for(tmp_path, config=replace(CONFIG, probe=0)).study_name
     outcome = search(plan, tmp_path / "s", SerialExecutor())
     genomes = [[gene(g) for g in t["genome"]] if t["genome"] else None for t in outcome.trials]

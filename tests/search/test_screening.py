@@ -19,6 +19,7 @@ from topofind.search.screening import (  # noqa: E402
     GaussianProcess,
     ScreenStrategy,
     coarse_features,
+    one_step_extensions,
 )
 
 LIBRARY = builtin_library()
@@ -36,7 +37,8 @@ def certificate_of(params):
 
 
 def plan(max_faces=None):
-    return SimpleNamespace(start=START, library=LIBRARY, config=SimpleNamespace(max_steps=2, max_faces=max_faces))
+    return SimpleNamespace(start=START, library=LIBRARY, config=SimpleNamespace(max_steps=2, max_faces=max_faces),
+                           study=SimpleNamespace(rules_dirs=()), rules_digest="", alphabet=["G", "J"])
 
 
 def fake_study(records):
@@ -188,3 +190,66 @@ def test_when_every_probe_folds_the_child_is_the_best_candidate_not_probed():
     rows = {certificate_of(J_SITE): (0.5, 2), certificate_of(G_ORBIT): (1.0, 2)}
     s, study = probed_strategy([J_SITE, G_ORBIT, OFF], [(J_SITE, 0.5), (G_ORBIT, 1.0), (OFF, 9.0)], rows)
     assert s(study, SPACE, []) == OFF
+
+
+# ------------------------------------------------ neighbours: the front's one-step extensions, all of them
+
+def neighbour_strategy(neighbours=2):
+    """A probing strategy over G and J, two steps, whose one feature is the number of faces (fewer
+    is better, as the training designs say)."""
+    records = [{"certificate": f"c{i}", "status": "ok", "values": [10.0 + 5 * i, 10.0 + 5 * i], "origin": "study"}
+               for i in range(12)]
+    known = {f"c{i}": np.array([10.0 + 5 * i]) for i in range(12)}
+    s = ScreenStrategy(None, 0, plan(), SiteMemo(), lambda rec: known[rec["certificate"]], neighbours=neighbours,
+                       expand=lambda members: [extensions(m) for m in members])
+    s.plan.alphabet = ["G", "J"]
+    s._model = s._fit(fake_study(records))
+    return s
+
+
+def extensions(params):
+    """`one_step_extensions` over G and J, with the face count as the one feature."""
+    return [(p, c, np.array([np.exp(x[0])])) for p, c, x in one_step_extensions(START, (), "", ["G", "J"], 2, None, params)]
+
+
+def member(params):
+    return SimpleNamespace(params=params, values=[1.0, 1.0], constraints={})
+
+
+def test_a_design_s_neighbourhood_is_every_rule_at_every_orbit_of_its_mesh():
+    hood = one_step_extensions(START, (), "", ["G", "J"], 2, None, G_ORBIT)
+    mesh = decode(START, genome_from_params(G_ORBIT, 2), LIBRARY).mesh
+    memo = SiteMemo()
+    expected = sum(2 if len(o) > 1 else 1 for r in ("G", "J") for o in memo(mesh, LIBRARY[r]))
+    assert len(hood) == expected and all(p["rule_0"] == "G" and p["rule_1"] in ("G", "J") for p, _, _ in hood)
+    # each is the design its genome decodes to from the start, with that design's features
+    assert all(cert == certificate_of(p) for p, cert, _ in hood)
+    assert all(np.array_equal(x, coarse_features(decode(START, genome_from_params(p, 2), LIBRARY).mesh))
+               for p, _, x in hood[:5])
+    # every orbit's topology is in it
+    brute = {certificate_of({**G_ORBIT, "rule_1": r, "site_1": (i + 0.5) / len(memo(mesh, LIBRARY[r])),
+                             "scope_1": "orbit"})
+             for r in ("G", "J") for i in range(len(memo(mesh, LIBRARY[r])))}
+    assert brute <= {cert for _, cert, _ in hood}
+    # a genome with no off gene after its last step has no one-step extension; max_faces holds
+    full = {**G_ORBIT, "rule_1": "J", "site_1": 0.0, "scope_1": "site"}
+    assert one_step_extensions(START, (), "", ["G", "J"], 2, None, full) == []
+    small = one_step_extensions(START, (), "", ["G", "J"], 2, 30, G_ORBIT)
+    assert 0 < len(small) < len(hood)
+    assert all(decode(START, genome_from_params(p, 2), LIBRARY).mesh.number_of_faces() <= 30 for p, _, _ in small)
+
+
+def test_the_neighbours_probed_are_the_model_s_best_and_none_is_known():
+    s = neighbour_strategy(neighbours=2)
+    faces = {c: x[0] for _, c, x in extensions(G_ORBIT)}
+    fewest = min(faces, key=faces.get)
+    picked = s._neighbour_shortlist(SPACE, [member(G_ORBIT)], set())
+    assert len(picked) == 2 and picked[0][1].certificate == fewest
+    assert picked[0][1].certificate != picked[1][1].certificate
+    assert s.stats["neighbours"] == len(extensions(G_ORBIT))
+    # decoded once a search: the next generation asks for no new neighbourhood
+    s.expand = None
+    assert len(s._neighbour_shortlist(SPACE, [member(G_ORBIT)], set())) == 2
+    # a topology already evaluated is never a neighbour to probe
+    again = neighbour_strategy(neighbours=2)._neighbour_shortlist(SPACE, [member(G_ORBIT)], {fewest})
+    assert fewest not in {d.certificate for _, d in again}

@@ -42,6 +42,9 @@ def register(sub) -> None:
     p.add_argument("--probe", type=integer, metavar="R", help="NSGA-II, screened: of each child's candidates, the R best "
                    "have their geometry run before the child is chosen (default: the [search] table's, or 2 with NSGA-II; "
                    "0: off)")
+    p.add_argument("--neighbours", type=integer, metavar="N", help="NSGA-II, probed: the N most promising one-step "
+                   "extensions of the parents' front, by the model, probed too each generation (default: the [search] "
+                   "table's, or 20 with NSGA-II; 0: off)")
     p.add_argument("--no-seed-designs", action="store_true", help="do not evaluate the study's own designs first")
     p.add_argument("--quick", action="store_true", help="the study at its coarse density")
     p.add_argument("--storage", metavar="URL", help="Optuna RDB storage (default: the journal file DIR/search.journal; "
@@ -101,6 +104,7 @@ def run(args) -> int:
     alphabet = _names(args.alphabet, "--alphabet")
     config = config.with_options(objectives=objectives, alphabet=alphabet, max_steps=args.max_steps,
                                  population=args.population, extend=args.extend, screen=args.screen, probe=args.probe,
+                                 neighbours=args.neighbours,
                                  seed_with_study=False if args.no_seed_designs else None)
     if config.max_steps < 1 or config.population < 2:
         raise InputError("--max-steps must be at least 1 and --population at least 2")
@@ -110,6 +114,8 @@ def run(args) -> int:
         raise InputError(f"--screen {config.screen}: expected between 0 and {MAX_SCREEN} candidates per child")
     if config.probe is not None and not 0 <= config.probe <= MAX_SCREEN:
         raise InputError(f"--probe {config.probe}: expected between 0 and {MAX_SCREEN} candidates per child")
+    if config.neighbours is not None and not 0 <= config.neighbours <= MAX_SCREEN:
+        raise InputError(f"--neighbours {config.neighbours}: expected between 0 and {MAX_SCREEN} probes per generation")
     if objectives is not None or alphabet is not None:
         config = config.with_options(path="--objectives" if alphabet is None else "--alphabet" if objectives is None
                                      else "--objectives/--alphabet")

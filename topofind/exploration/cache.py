@@ -54,7 +54,20 @@ CACHE_VERSION = 2
 _MAGIC = b"topofind-cache"
 
 
+#: the types JSON takes as they are: a list of only these needs no walk (exact types: numpy's
+#: scalars, a float64 among them, are converted)
+_JSON_SCALARS = frozenset((bool, int, float, str, type(None)))
+
+
+def is_plain_json_list(value) -> bool:
+    """Whether ``value`` is a list of JSON scalars (coordinates, indices): one pass at C speed,
+    instead of a call per element."""
+    return type(value) is list and all(type(v) in _JSON_SCALARS for v in value)
+
+
 def _plain(value):
+    if is_plain_json_list(value):
+        return value
     if isinstance(value, np.ndarray):
         return {"__array__": str(value.dtype), "shape": list(value.shape),
                 "sha256": hashlib.sha256(np.ascontiguousarray(value).tobytes()).hexdigest()}
@@ -98,6 +111,8 @@ def encode(value, arrays: dict) -> object:
     >>> encode({"X": np.zeros(2), "n": [1, (2, 3)]}, arrays), list(arrays)
     ({'X': {'__array__': 'a0'}, 'n': [1, [2, 3]]}, ['a0'])
     """
+    if is_plain_json_list(value):
+        return value
     if isinstance(value, np.ndarray):
         if value.dtype == object:
             raise TypeError("object arrays are not cached")

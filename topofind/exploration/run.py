@@ -37,7 +37,7 @@ import numpy as np
 from topofind.errors import InputError, TopofindError
 from topofind.formats.atomic import UMASK, write_text_atomic
 
-from .cache import StageCache, content_hash, file_digest
+from .cache import StageCache, content_hash, file_digest, is_plain_json_list
 from .pipeline import GeometryTask, SizingTask, Structure, geometry_stage, rule_library, sizing_stage
 from .records import DesignRecord, GeometryResult, SizingResult, Status
 from .source import resolve_source
@@ -200,6 +200,8 @@ def _write_json(path: Path, data) -> None:
 
 
 def _jsonable(value):
+    if is_plain_json_list(value) and all(v - v == 0 for v in value if type(v) is float):  # finite: as it is
+        return value
     if isinstance(value, dict):
         return {k: _jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
@@ -289,7 +291,14 @@ class _Run:
         self.tasks, self.progress = tasks, progress
         self.conditions = study.condition_names
         self.structure = Structure(study.thickness, study.deflection_limit, study.utilisation, study.D_max)
-        self.gkeys = {name: content_hash({"stage": "geometry", **context, **t.key_fields()}) for name, t in tasks.items()}
+        # the designs share one start (100 kB of curved edges for the British Museum): its digest
+        # in their keys, computed once, instead of walking it for every design
+        starts: dict[int, str] = {}
+        self.gkeys = {}
+        for name, t in tasks.items():
+            if id(t.start) not in starts:
+                starts[id(t.start)] = content_hash(t.start)
+            self.gkeys[name] = content_hash({"stage": "geometry", **context, **t.key_fields(), "start": starts[id(t.start)]})
         self.by_name = {d.name: d for d in study.designs}
         self.geometry: dict[str, GeometryResult] = {}
         self.errors: dict[str, str] = dict(refused)

@@ -16,6 +16,8 @@
     probe = 2                         # NSGA-II, screened: of each child's candidates, this many best have
                                       # their geometry stage run (cached for their evaluation) before the
                                       # child is chosen (0 or 1: none)
+    neighbours = 20                   # NSGA-II, probed: this many one-step extensions of the parents'
+                                      # front probed too, the coarse model's best of all of them (0: none)
                                       # (the three default to 0 with the other samplers, and must be 0 with them)
     seed_with_study = true            # evaluate the study's own designs first (they count)
     [search.constraints]
@@ -34,7 +36,7 @@ Examples
 >>> parse_search_table('[search]\\nmax_step = 4\\n', "s.toml")
 Traceback (most recent call last):
 ...
-topofind.errors.InputError: s.toml:2: [search] has an unknown key 'max_step' (known: alphabet, max_steps, objectives, population, extend, screen, probe, seed_with_study, constraints)
+topofind.errors.InputError: s.toml:2: [search] has an unknown key 'max_step' (known: alphabet, max_steps, objectives, population, extend, screen, probe, neighbours, seed_with_study, constraints)
 """
 
 from __future__ import annotations
@@ -48,7 +50,7 @@ from topofind.formats.readers import loads_toml
 __all__ = ["SearchConfig", "parse_search_table", "strip_search_table", "COUNT_OBJECTIVES"]
 
 SCHEMA = {"alphabet": list, "max_steps": int, "objectives": list, "population": int, "extend": (float, int),
-          "screen": int, "probe": int,
+          "screen": int, "probe": int, "neighbours": int,
           "seed_with_study": bool, "constraints": dict}
 CONSTRAINTS = {"max_faces": int, "two_colourable": bool}
 #: objectives counted on the coarse mesh (cheap: known before any stage runs)
@@ -61,6 +63,7 @@ MAX_SCREEN = 1000
 NSGA2_EXTEND = 0.5
 NSGA2_SCREEN = 16
 NSGA2_PROBE = 2
+NSGA2_NEIGHBOURS = 20
 
 
 @dataclass(frozen=True)
@@ -74,15 +77,17 @@ class SearchConfig:
     extend: float | None = None  # NSGA-II's children made by ExtendStrategy (a front member plus one step)
     screen: int | None = None  # candidates per NSGA-II child, ranked by a surrogate (ScreenStrategy); 0: off
     probe: int | None = None  # of a child's screened candidates, this many best get their geometry run (0, 1: none)
+    neighbours: int | None = None  # probed, screened: this many one-step extensions of the front a generation
     seed_with_study: bool = True
     max_faces: int | None = None
     two_colourable: bool | None = None
     path: str = "<study>"
 
     def for_sampler(self, sampler: str) -> "SearchConfig":
-        """The settings with the sampler's defaults for ``extend``, ``screen`` and ``probe`` where
-        none was given: NSGA-II's `NSGA2_EXTEND`, `NSGA2_SCREEN` and `NSGA2_PROBE` (no probe when
-        nothing is screened), 0 for the others (they shape NSGA-II's children only).
+        """The settings with the sampler's defaults for ``extend``, ``screen``, ``probe`` and
+        ``neighbours`` where none was given: NSGA-II's `NSGA2_EXTEND`, `NSGA2_SCREEN`,
+        `NSGA2_PROBE` and `NSGA2_NEIGHBOURS` (no probe when nothing is screened, no neighbours
+        when nothing is probed), 0 for the others (they shape NSGA-II's children only).
 
         >>> SearchConfig().for_sampler("nsga2").screen, SearchConfig(screen=0).for_sampler("nsga2").screen
         (16, 0)
@@ -90,9 +95,12 @@ class SearchConfig:
         0.0
         """
         nsga2 = sampler == "nsga2"
-        return replace(self, extend=float(self.extend) if self.extend is not None else NSGA2_EXTEND if nsga2 else 0.0,
-                       screen=self.screen if self.screen is not None else NSGA2_SCREEN if nsga2 else 0,
-                       probe=self.probe if self.probe is not None else NSGA2_PROBE if nsga2 and self.screen != 0 else 0)
+        out = replace(self, extend=float(self.extend) if self.extend is not None else NSGA2_EXTEND if nsga2 else 0.0,
+                      screen=self.screen if self.screen is not None else NSGA2_SCREEN if nsga2 else 0,
+                      probe=self.probe if self.probe is not None else NSGA2_PROBE if nsga2 and self.screen != 0 else 0)
+        probing = out.screen > 0 and out.probe > 1
+        return replace(out, neighbours=self.neighbours if self.neighbours is not None else
+                       NSGA2_NEIGHBOURS if nsga2 and probing else 0)
 
     def with_options(self, **options) -> "SearchConfig":
         """A copy with the command line's options (None: keep the file's)."""
@@ -171,6 +179,9 @@ def parse_search_table(text: str, source: str = "<study>") -> SearchConfig:
     if "probe" in values and not 0 <= values["probe"] <= MAX_SCREEN:
         raise err("search", "probe", f"[search] probe must be between 0 and {MAX_SCREEN} candidates per child, "
                   f"got {values['probe']}")
+    if "neighbours" in values and not 0 <= values["neighbours"] <= MAX_SCREEN:
+        raise err("search", "neighbours", f"[search] neighbours must be between 0 and {MAX_SCREEN} probes per "
+                  f"generation, got {values['neighbours']}")
     for key, value in values.pop("constraints", {}).items():
         table = "search.constraints"
         if key not in CONSTRAINTS:

@@ -166,12 +166,24 @@ def _rungs(mesh, edge) -> tuple:
         return ()
 
 
-def decode(start, genome, library, memo=None) -> Decoded:
-    """Apply ``genome`` (a list of ``(rule or "-", u[, scope])``) to a copy of ``start``."""
+def decode(start, genome, library, memo=None, prefix: Decoded | None = None) -> Decoded:
+    """Apply ``genome`` (a list of ``(rule or "-", u[, scope])``) to a copy of ``start``.
+
+    ``prefix``, the decoding of the genome's first ``len(prefix.steps)`` genes, saves applying
+    them again: the genes after it are applied to a copy of its mesh (the same result).
+
+    >>> from topofind.engine.examples import topology_0
+    >>> from topofind.engine.library import builtin_library
+    >>> lib, genome = builtin_library(), [("G", 0.0, "orbit"), ("J", 0.5)]
+    >>> first = decode(topology_0(), genome[:1], lib)
+    >>> decode(topology_0(), genome, lib, prefix=first).certificate == decode(topology_0(), genome, lib).certificate
+    True
+    """
     memo = memo or SiteMemo()
-    mesh = start.copy()
-    steps, applied = [], []
-    for rule_name, u, scope in map(gene, genome):
+    mesh = (prefix.mesh if prefix is not None else start).copy()
+    steps = list(prefix.steps) if prefix is not None else []
+    applied = [prefix.sequence] if prefix is not None and prefix.sequence else []
+    for rule_name, u, scope in map(gene, genome[len(steps):]):
         if rule_name == OFF:
             steps.append({"rule": OFF, "u": u, "scope": scope, "site": None, "status": "off"})
             continue

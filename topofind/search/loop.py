@@ -30,7 +30,7 @@ from .samplers import (
     require_optuna,
     seed_generation,
 )
-from .screening import FeatureCache, ScreenStrategy
+from .screening import FeatureCache, ScreenStrategy, one_step_extensions
 
 __all__ = ["Plan", "prepare", "search", "SearchOutcome", "front_of", "study_objectives"]
 
@@ -68,6 +68,7 @@ class Plan:
         extend = f"-extend{self.config.extend:g}" if self.config.extend else ""
         extend += f"-screen{self.config.screen}" if self.config.screen else ""
         extend += f"-probe{self.config.probe}" if self.config.screen and (self.config.probe or 0) > 1 else ""
+        extend += f"-neighbours{self.config.neighbours}" if "probe" in extend and self.config.neighbours else ""
         return f"{self.study.name}-{'-'.join(self.config.objectives)}-{self.sampler}{extend}-seed{self.seed}-{space}" + \
             ("-quick" if self.quick else "")
 
@@ -105,6 +106,9 @@ def prepare(study, config, *, sampler="nsga2", seed=0, budget=200, quick=True, s
     if (config.probe or 0) > 1 and not config.screen:
         raise InputError(f"{config.path}: [search] probe = {config.probe} probes the screened candidates of NSGA-II's "
                          f"children; the search is not screened ({'screen = 0' if sampler == 'nsga2' else sampler})")
+    if config.neighbours and not ((config.probe or 0) > 1 and config.screen):
+        raise InputError(f"{config.path}: [search] neighbours = {config.neighbours} are probed beside NSGA-II's "
+                         "screened children; this search does not probe (that needs NSGA-II, screen > 0 and probe > 1)")
     if storage is not None:
         open_storage(storage)
     start, _ = start_topology(study)
@@ -247,14 +251,21 @@ def search(plan: Plan, output, executor, *, progress=None, run_study=None) -> Se
     trials = _restore(plan, evaluator, ostudy, memo)
     resumed = len(trials)
     screens: list = []  # the batch's strategy (make_sampler makes one per batch)
-    screening = dict.fromkeys(("decoded", "known", "children", "probed", "probes_invalid", "seconds"), 0)
+    screening = dict.fromkeys(("decoded", "known", "children", "probed", "probes_invalid", "neighbours", "seconds"), 0)
     features = FeatureCache(plan) if config.screen else None
     batch = [0]  # the size of the batch being asked
+    hoods: dict = {}  # the front members' one-step neighbourhoods, decoded once (ScreenStrategy)
 
     def screen(draw, seed):
         screens[:] = [ScreenStrategy(draw, config.screen, plan, memo, features, seed, probe=probe,
-                                     shortlist=config.probe or 0, batch=batch[0])]
+                                     shortlist=config.probe or 0, batch=batch[0], neighbours=config.neighbours or 0,
+                                     hoods=hoods, expand=expand)]
         return screens[0]
+
+    def expand(members):  # the front members' neighbourhoods, one task each, on the worker pool
+        fixed = (plan.start, tuple(plan.study.rules_dirs), plan.rules_digest, plan.alphabet, config.max_steps,
+                 config.max_faces)
+        return [f.result() for f in [executor.submit(one_step_extensions, *fixed, m) for m in members]]
 
     def probe(shortlist):  # the probes' geometry needs a name and the sequence only
         return evaluator.probe([{"name": f"probe-{d.certificate[:16]}", "sequence": d.sequence} for _, d in shortlist])

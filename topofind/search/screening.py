@@ -36,11 +36,13 @@ import time
 import numpy as np
 
 from .evaluate import geometry_violation
-from .genome import decode
+from .genome import OFF, Decoded, decode, lizard_string
 from .pareto import hypervolume, non_dominated, normaliser
-from .samplers import genome_from_params
+from .samplers import ExtendStrategy, genome_from_params
+from .sites import SiteMemo
 
-__all__ = ["coarse_features", "GaussianProcess", "ObjectiveModel", "ScreenStrategy", "FeatureCache", "MIN_TRAINING"]
+__all__ = ["coarse_features", "one_step_extensions", "GaussianProcess", "ObjectiveModel", "ScreenStrategy", "FeatureCache",
+           "MIN_TRAINING"]
 
 #: evaluated designs the model needs before it ranks candidates
 MIN_TRAINING = 8
@@ -84,6 +86,46 @@ def coarse_features(mesh) -> np.ndarray:
     where = [row[v] for v in singularities(mesh)]
     radius = np.linalg.norm(P[where] - P.mean(0), axis=1) if where else np.zeros(1)
     return np.array([*counts, *layout, radius.mean(), radius.min()], float)
+
+
+_MEMO = SiteMemo()  # a worker's site orbits, kept between its tasks
+
+
+def one_step_extensions(start, rules_dirs, rules_digest, alphabet, max_steps, max_faces, params) -> list:
+    """Every one-step extension of the design of genome ``params``: the off gene after its last
+    step set to each rule of ``alphabet`` at each of the rule's site orbits on the design's mesh,
+    the whole orbit (and its first site alone, when the orbit has more than one), none over
+    ``max_faces``. As ``(params, certificate, coarse features)``; none when every gene is used.
+
+    A pure function of its arguments (the rules by their folders and digest), so that a worker
+    process runs it: decoding costs milliseconds a design, and a large front member has a
+    thousand neighbours.
+
+    >>> from topofind.engine.examples import topology_0
+    >>> from topofind.search.samplers import params_from_genome
+    >>> hood = one_step_extensions(topology_0(), (), "", ["J"], 2, None, params_from_genome([("-", 0.0), ("-", 0.0)]))
+    >>> sorted({p["rule_0"] for p, _, _ in hood}), len(hood) > 1
+    (['J'], True)
+    """
+    from topofind.exploration.pipeline import rule_library
+
+    library = rule_library(tuple(rules_dirs), rules_digest)
+    genome = genome_from_params(params, max_steps)
+    at = max((i for i, g in enumerate(genome) if g[0] != OFF), default=-1) + 1
+    if at >= max_steps:
+        return []
+    d = decode(start, genome, library, _MEMO)
+    prefix = Decoded(d.sequence, d.steps[:at], d.mesh, d.certificate)
+    hood = []
+    for rule in alphabet:
+        orbits = _MEMO.lizard(d.mesh) if lizard_string(rule) is not None else _MEMO(d.mesh, library[rule])
+        for i, orbit in enumerate(orbits):
+            for scope in ("orbit", "site") if len(orbit) > 1 else ("orbit",):
+                child = {**params, f"rule_{at}": rule, f"site_{at}": (i + 0.5) / len(orbits), f"scope_{at}": scope}
+                n = decode(start, genome_from_params(child, max_steps), library, _MEMO, prefix=prefix)
+                if max_faces is None or n.mesh.number_of_faces() <= max_faces:
+                    hood.append((child, n.certificate, coarse_features(n.mesh)))
+    return hood
 
 
 class GaussianProcess:
@@ -195,14 +237,19 @@ class ScreenStrategy:
     """
 
     def __init__(self, draw, k: int, plan, memo, features_of, seed: int = 0, probe=None, shortlist: int = 0,
-                 batch: int = 0):
+                 batch: int = 0, neighbours: int = 0, hoods: dict | None = None, expand=None):
         self.draw, self.k, self.plan, self.memo, self.features_of = draw, int(k), plan, memo, features_of
         self.rng = np.random.default_rng(seed)
         self.probe, self.shortlist, self.batch = probe, int(shortlist), int(batch)
+        self.neighbours = int(neighbours)
+        self.hoods = hoods if hoods is not None else {}  # a front member's parameters -> its neighbourhood
+        if expand is not None:
+            self.expand = expand
         self.picked: list[tuple[str, np.ndarray]] = []  # this generation's children: certificate, mean point
         self.decoded: dict = {}  # the candidates' decodings, by their parameters
         self.queue: list[dict] = []  # the generation's children chosen at once (probing)
-        self.stats = {"decoded": 0, "known": 0, "children": 0, "probed": 0, "probes_invalid": 0, "seconds": 0.0}
+        self.stats = {"decoded": 0, "known": 0, "children": 0, "probed": 0, "probes_invalid": 0, "neighbours": 0,
+                      "seconds": 0.0}
         self._model = None
 
     def __call__(self, study, search_space, parent_population) -> dict:
@@ -276,6 +323,7 @@ class ScreenStrategy:
             self.picked.append((pool[order[0]][1].certificate, means[order[0]]))  # the next slot's pick aims elsewhere
             short += [pool[i] for i in order[: self.shortlist]]
             spare.append(pool[order[self.shortlist]][0] if len(order) > self.shortlist else fallback)
+        short += self._neighbour_shortlist(search_space, parent_population, seen)
         rows = self.probe(short)
         valid = [(c, row) for c, row in zip(short, rows) if geometry_violation(row) is None]
         self.stats["probed"] += len(short)
@@ -290,6 +338,49 @@ class ScreenStrategy:
                 self.picked.append((valid[k][0][1].certificate, means[k]))
                 children.append(valid[k][0][0])
         return children + spare[: self.batch - len(children)]
+
+    def _neighbour_shortlist(self, search_space, parent_population, seen) -> list:
+        """The ``neighbours`` most promising one-step extensions of the parents' front, by the
+        coarse model, picked one after the other as the slots' children are (each aims where the
+        ones before do not), as ``(params, decoding)``; none already in ``seen`` (which grows).
+        The front members' neighbourhoods (`one_step_extensions`) are decoded once per search
+        (``hoods``), those of new members together, by ``expand``."""
+        if self.neighbours <= 0:
+            return []
+        members = [{name: t.params[name] for name in search_space} for t in ExtendStrategy._front(parent_population)]
+        keys = [tuple(sorted(m.items())) for m in members]
+        new = [(k, m) for k, m in dict(zip(keys, members)).items() if k not in self.hoods]
+        for (k, _), hood in zip(new, self.expand([m for _, m in new]) if new else []):
+            self.hoods[k] = hood
+            self.stats["neighbours"] += len(hood)
+        hood, known = [], set(seen)
+        for k in keys:
+            for params, cert, x in self.hoods[k]:
+                if cert not in known:  # a topology once
+                    known.add(cert)
+                    hood.append((params, cert, x))
+        if not hood:
+            return []
+        X = np.array([x for _, _, x in hood])
+        lows, means = (np.array(v).T for v in zip(*(model.points(X) for model in self._model["gps"])))
+        score, _ = self._scores((lows, means))
+        left = list(np.argsort(-score, kind="stable")[: 10 * self.neighbours])  # the greedy picks look no further
+        out = []
+        while left and len(out) < self.neighbours:
+            score, _ = self._scores((lows[left], means[left]))
+            i = left.pop(int(np.argmax(score)))
+            params, cert, _ = hood[i]
+            seen.add(cert)
+            self.picked.append((cert, means[i]))
+            out.append((params, self.decode(params)))
+        return out
+
+    def expand(self, members: list[dict]) -> list[list]:
+        """`one_step_extensions` of each of ``members`` (parameters), in this process (the search
+        gives its worker pool instead)."""
+        plan = self.plan
+        return [one_step_extensions(plan.start, plan.study.rules_dirs, plan.rules_digest, plan.alphabet,
+                                    plan.config.max_steps, plan.config.max_faces, m) for m in members]
 
     def _refined(self, study, probed) -> tuple[np.ndarray, np.ndarray]:
         """Optimistic and mean points of probed candidates ``((params, decoding), row)``: an
