@@ -29,7 +29,7 @@ from topofind.errors import InputError
 
 from .genome import OFF, SCOPES, gene
 
-__all__ = ["SAMPLERS", "ExtendStrategy", "genome_space", "genome_from_params", "params_from_genome", "make_sampler", "open_storage",
+__all__ = ["SAMPLERS", "ExtendStrategy", "feasible_front", "genome_space", "genome_from_params", "params_from_genome", "make_sampler", "open_storage",
            "journal_storage", "require_optuna", "seed_generation"]
 
 SAMPLERS = ("nsga2", "tpe", "random")
@@ -135,7 +135,8 @@ class ExtendStrategy:
     def __call__(self, study, search_space, parent_population) -> dict:
         if self.rng.random() >= self.share or not self.alphabet:
             return self.default(study, search_space, parent_population)
-        parent = self._front(parent_population)[int(self.rng.integers(len(self._front(parent_population))))]
+        front = feasible_front(parent_population)
+        parent = front[int(self.rng.integers(len(front)))]
         params = {name: parent.params[name] for name in search_space}
         steps = sum(1 for name in search_space if name.startswith("rule_"))
         rules = [params[f"rule_{i}"] for i in range(steps)]
@@ -146,16 +147,17 @@ class ExtendStrategy:
         params[f"scope_{i}"] = SCOPES[int(self.rng.integers(len(SCOPES)))]
         return params
 
-    @staticmethod
-    def _front(population) -> list:
-        """The population's feasible members that no feasible member dominates (all when none is
-        feasible)."""
-        from .pareto import non_dominated
 
-        ok = [t for t in population if t.values is not None and all(v <= 0.0 for v in t.constraints.values())]
-        if not ok:
-            return list(population)
-        return [ok[i] for i in non_dominated([t.values for t in ok])]
+
+def feasible_front(population) -> list:
+    """The trials of ``population`` that are feasible and that no feasible one dominates (all of
+    them when none is feasible)."""
+    from .pareto import non_dominated
+
+    ok = [t for t in population if t.values is not None and all(v <= 0.0 for v in t.constraints.values())]
+    if not ok:
+        return list(population)
+    return [ok[i] for i in non_dominated([t.values for t in ok])]
 
 
 def seed_generation(kind: str) -> dict:

@@ -38,7 +38,7 @@ import numpy as np
 from .evaluate import geometry_violation
 from .genome import OFF, Decoded, decode, lizard_string
 from .pareto import hypervolume, non_dominated, normaliser
-from .samplers import ExtendStrategy, genome_from_params
+from .samplers import feasible_front, genome_from_params
 from .sites import SiteMemo
 
 __all__ = ["coarse_features", "one_step_extensions", "GaussianProcess", "ObjectiveModel", "ScreenStrategy", "FeatureCache",
@@ -347,7 +347,7 @@ class ScreenStrategy:
         (``hoods``), those of new members together, by ``expand``."""
         if self.neighbours <= 0:
             return []
-        members = [{name: t.params[name] for name in search_space} for t in ExtendStrategy._front(parent_population)]
+        members = [{name: t.params[name] for name in search_space} for t in feasible_front(parent_population)]
         keys = [tuple(sorted(m.items())) for m in members]
         new = [(k, m) for k, m in dict(zip(keys, members)).items() if k not in self.hoods]
         for (k, _), hood in zip(new, self.expand([m for _, m in new]) if new else []):
@@ -361,8 +361,7 @@ class ScreenStrategy:
                     hood.append((params, cert, x))
         if not hood:
             return []
-        X = np.array([x for _, _, x in hood])
-        lows, means = (np.array(v).T for v in zip(*(model.points(X) for model in self._model["gps"])))
+        lows, means = self._coarse_points(np.array([x for _, _, x in hood]))
         score, _ = self._scores((lows, means))
         left = list(np.argsort(-score, kind="stable")[: 10 * self.neighbours])  # the greedy picks look no further
         out = []
@@ -438,7 +437,11 @@ class ScreenStrategy:
 
     def _optimistic(self, pool) -> tuple[np.ndarray, np.ndarray]:
         """The coarse model's optimistic and mean points of the candidates of ``pool``."""
-        X = np.array([self.features_of({"certificate": d.certificate, "mesh": d.mesh}) for _, d in pool])
+        return self._coarse_points(np.array([self.features_of({"certificate": d.certificate, "mesh": d.mesh})
+                                             for _, d in pool]))
+
+    def _coarse_points(self, X) -> tuple[np.ndarray, np.ndarray]:
+        """The coarse model's optimistic and mean points at the features ``X``."""
         lows, means = zip(*(model.points(X) for model in self._model["gps"]))
         return np.array(lows).T, np.array(means).T
 
