@@ -35,16 +35,12 @@ def dominates(a, b) -> bool:
 def non_dominated(points) -> list[int]:
     """Indices of the points that no other point dominates (of equal points, the first)."""
     P = np.asarray(points, float).reshape(len(points), -1) if len(points) else np.zeros((0, 0))
-    keep = []
-    for i in range(len(P)):
-        le = np.all(P <= P[i], axis=1)
-        lt = np.any(P < P[i], axis=1)
-        if np.any(le & lt):
-            continue
-        if any(np.array_equal(P[j], P[i]) for j in keep):
-            continue
-        keep.append(i)
-    return keep
+    # all pairs at once: le[i, j] says P[j] <= P[i] everywhere, lt[i, j] P[j] < P[i] somewhere
+    le = np.all(P[None, :, :] <= P[:, None, :], axis=2)
+    lt = np.any(P[None, :, :] < P[:, None, :], axis=2)
+    dominated = np.any(le & lt, axis=1)
+    repeated = np.any(np.tril(le & ~lt, -1), axis=1)  # equal to an earlier point (equal points share their fate)
+    return np.flatnonzero(~dominated & ~repeated).tolist()
 
 
 def _hv(P: np.ndarray, ref: np.ndarray) -> float:
@@ -54,12 +50,12 @@ def _hv(P: np.ndarray, ref: np.ndarray) -> float:
         return float(ref[0] - P[:, 0].min())
     if P.shape[1] == 2:
         P = P[np.lexsort((P[:, 1], P[:, 0]))]
-        total, best = 0.0, ref[1]
-        for x, y in P:
-            if y < best:
-                total += (ref[0] - x) * (best - y)
-                best = y
-        return float(total)
+        # the sweep in x: a point adds the strip below the lowest y before it; summed in the
+        # sweep's order (Python's sum), so that the value is the loop's to the last bit
+        best = np.concatenate([[ref[1]], np.minimum.accumulate(P[:-1, 1])]) if len(P) > 1 else ref[1:2]
+        best = np.minimum(best, ref[1])
+        lower = P[:, 1] < best
+        return float(sum(((ref[0] - P[lower, 0]) * (best[lower] - P[lower, 1])).tolist(), 0.0))
     # slice along the last objective: between consecutive levels, the points at or below a level
     # dominate a (d-1)-dimensional region of constant measure
     order = np.argsort(P[:, -1])
