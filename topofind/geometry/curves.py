@@ -285,7 +285,7 @@ def as_circle(piece: Piece, tol: float = 1e-9) -> Piece:
     >>> h = math.sqrt(0.5)
     >>> quarter = Nurbs(2, [0, 0, 0, 1, 1, 1], [[2, 0], [2, 2], [0, 2]], [1, h, 1])
     >>> arc = as_circle(quarter)
-    >>> arc.kind, arc.c.round(12).tolist(), round(arc.r, 12), arc.ccw
+    >>> arc.kind, (arc.c.round(12) + 0.0).tolist(), round(arc.r, 12), arc.ccw  # + 0.0: no -0.0
     ('arc', [0.0, 0.0], 2.0, True)
     >>> as_circle(Nurbs(2, [0, 0, 0, 1, 1, 1], [[2, 0], [2, 2], [0, 2]])).kind     # not rational: a parabola
     'nurbs'
