@@ -13,12 +13,12 @@ def test_defaults_without_a_table():
     cfg = parse_search_table(STUDY, "s.toml")
     assert (cfg.alphabet, cfg.max_steps, cfg.objectives, cfg.population, cfg.max_faces) == (None, 6, ("S", "M2"), 20, None)
     assert (cfg.extend, cfg.screen) == (None, None)  # the sampler's defaults
-    assert (cfg.for_sampler("nsga2").extend, cfg.for_sampler("nsga2").screen, cfg.for_sampler("nsga2").probe) == (0.5, 32, 4)
+    assert (cfg.for_sampler("nsga2").extend, cfg.for_sampler("nsga2").screen, cfg.for_sampler("nsga2").probe) == (0.5, 16, 2)
     assert (cfg.for_sampler("random").extend, cfg.for_sampler("random").screen) == (0.0, 0)
     assert (cfg.probe, cfg.for_sampler("random").probe) == (None, 0)
     assert replace(cfg, screen=0).for_sampler("nsga2").probe == 0  # nothing screened, nothing probed
-    assert cfg.for_sampler("nsga2").neighbours == 20 and cfg.for_sampler("tpe").neighbours == 0
-    assert replace(cfg, probe=0).for_sampler("nsga2").neighbours == 0  # nothing probed, no neighbours
+    assert cfg.for_sampler("nsga2").neighbours == 0 and cfg.for_sampler("tpe").neighbours == 0  # off by default
+    assert replace(cfg, neighbours=20).for_sampler("nsga2").neighbours == 20
 
 
 def test_every_key():

@@ -48,7 +48,7 @@ def stored_records(folder) -> int:
 
 
 @pytest.mark.parametrize("config", [replace(CONFIG, extend=0.0, screen=0), replace(CONFIG, probe=0), CONFIG,
-                                    replace(CONFIG, max_steps=3)],
+                                    replace(CONFIG, max_steps=3, neighbours=20)],
                          ids=["nsga2", "screened", "screened and probed (the default)", "with the front's neighbours"])
 def test_a_resumed_search_gives_the_front_of_an_uninterrupted_one(tmp_path, config):
     whole = search(plan_for(tmp_path, budget=15, config=config), tmp_path / "whole", SerialExecutor())
@@ -74,7 +74,7 @@ def test_a_resumed_search_gives_the_front_of_an_uninterrupted_one(tmp_path, conf
     assert front_of(resumed) == front_of(whole)
     assert [t["sequence"] for t in resumed.trials] == [t["sequence"] for t in whole.trials]
     if config.screen is None:  # NSGA-II's default: screened
-        assert whole.screening["children"] > 0 and whole.screening["decoded"] >= 32 * whole.screening["children"]
+        assert whole.screening["children"] > 0 and whole.screening["decoded"] >= 16 * whole.screening["children"]
     assert (whole.screening["probed"] > 0) == (config.screen is None and config.probe is None)  # probed by default
     if config.max_steps == 3:  # room for a step after the front's: its neighbours are probed too
         assert whole.screening["neighbours"] > 0
@@ -196,8 +196,9 @@ def test_with_extend_the_children_are_earlier_designs_plus_one_gene(tmp_path):
 
     plan = plan_for(tmp_path, budget=12, config=replace(CONFIG, extend=1.0))
     assert "-extend1-" in plan.study_name and "-extend" not in plan_for(tmp_path, config=replace(CONFIG, extend=0.0)).study_name
-    assert "-extend0.5-screen32-probe4-neighbours20-seed" in plan_for(tmp_path).study_name  # NSGA-II's defaults
-    assert "-screen32-seed" in plan_for(tmp_path, config=replace(CONFIG, probe=0)).study_name
+    assert "-extend0.5-screen16-probe2-seed" in plan_for(tmp_path).study_name  # NSGA-II's defaults
+    assert "-probe2-neighbours20-seed" in plan_for(tmp_path, config=replace(CONFIG, neighbours=20)).study_name
+    assert "-screen16-seed" in plan_for(tmp_path, config=replace(CONFIG, probe=0)).study_name
     outcome = search(plan, tmp_path / "s", SerialExecutor())
     genomes = [[gene(g) for g in t["genome"]] if t["genome"] else None for t in outcome.trials]
     later = range(2 * CONFIG.population, len(genomes))  # bred: after the seeds and the first generation
@@ -212,4 +213,4 @@ def test_the_other_samplers_take_neither_local_moves_nor_screening(tmp_path):
     plan = prepare(write_study(tmp_path), CONFIG, sampler="tpe", seed=3, budget=4, quick=True)
     assert (plan.config.extend, plan.config.screen) == (0.0, 0)
     nsga2 = plan_for(tmp_path)
-    assert (nsga2.config.extend, nsga2.config.screen, nsga2.config.probe) == (0.5, 32, 4)
+    assert (nsga2.config.extend, nsga2.config.screen, nsga2.config.probe) == (0.5, 16, 2)

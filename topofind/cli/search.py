@@ -37,14 +37,14 @@ def register(sub) -> None:
     p.add_argument("--extend", type=number, metavar="P", help="NSGA-II: the share of children that are a front "
                    "member plus one step (default: the [search] table's, or 0.5 with NSGA-II)")
     p.add_argument("--screen", type=integer, metavar="K", help="NSGA-II: each child the best of K candidates, judged "
-                   "on their coarse meshes by a model of the designs evaluated (default: the [search] table's, or 32 with "
+                   "on their coarse meshes by a model of the designs evaluated (default: the [search] table's, or 16 with "
                    "NSGA-II; 0: off)")
     p.add_argument("--probe", type=integer, metavar="R", help="NSGA-II, screened: of each child's candidates, the R best "
-                   "have their geometry run before the child is chosen (default: the [search] table's, or 4 with NSGA-II; "
+                   "have their geometry run before the child is chosen (default: the [search] table's, or 2 with NSGA-II; "
                    "0: off)")
     p.add_argument("--neighbours", type=integer, metavar="N", help="NSGA-II, probed: the N most promising one-step "
                    "extensions of the parents' front, by the model, probed too each generation (default: the [search] "
-                   "table's, or 20 with NSGA-II; 0: off)")
+                   "table's, or 0: off)")
     p.add_argument("--no-seed-designs", action="store_true", help="do not evaluate the study's own designs first")
     p.add_argument("--quick", action="store_true", help="the study at its coarse density")
     p.add_argument("--storage", metavar="URL", help="Optuna RDB storage (default: the journal file DIR/search.journal; "

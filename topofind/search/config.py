@@ -11,12 +11,12 @@
                                       # [metrics] topology asks for them), faces, poles, singularities
     population = 20                   # designs per generation (NSGA-II), per batch otherwise
     extend = 0.5                      # NSGA-II: the share of children that are a front member plus one step
-    screen = 32                       # NSGA-II: each child the best of this many candidates by a model of
+    screen = 16                       # NSGA-II: each child the best of this many candidates by a model of
                                       # the coarse mesh (0: off; topofind.search.screening)
-    probe = 4                         # NSGA-II, screened: of each child's candidates, this many best have
+    probe = 2                         # NSGA-II, screened: of each child's candidates, this many best have
                                       # their geometry stage run (cached for their evaluation) before the
                                       # child is chosen (0 or 1: none)
-    neighbours = 20                   # NSGA-II, probed: this many one-step extensions of the parents'
+    neighbours = 0                    # NSGA-II, probed: this many one-step extensions of the parents'
                                       # front probed too, the coarse model's best of all of them (0: none)
                                       # (the three default to 0 with the other samplers, and must be 0 with them)
     seed_with_study = true            # evaluate the study's own designs first (they count)
@@ -57,14 +57,16 @@ CONSTRAINTS = {"max_faces": int, "two_colourable": bool}
 COUNT_OBJECTIVES = ("faces", "poles", "singularities")
 MAX_STEPS = 20
 MAX_SCREEN = 1000
-#: NSGA-II's defaults: half the children local moves, each child the best of 32 candidates, the
-#: 4 best of those probed, and the 20 best one-step extensions of the front probed with them each
-#: generation (the measured choices: README, "Searching the design space"; the probes keep folded
-#: designs out of the evaluations, which the whole library's alphabet makes many of)
+#: NSGA-II's defaults: half the children local moves, each child the best of 16 candidates, the
+#: 2 best of those probed (the measured choices: README, "Searching the design space"; the probes
+#: keep folded designs out of the evaluations, which the whole library's alphabet makes many of).
+#: The front's neighbours are off by default: with the paper's rules A-K, `screen = 32, probe = 4,
+#: neighbours = 20` is better (hypervolume 1.256 on average against 1.19), with the whole library
+#: (the command's alphabet) no better (1.186 against 1.189) and three times slower
 NSGA2_EXTEND = 0.5
-NSGA2_SCREEN = 32
-NSGA2_PROBE = 4
-NSGA2_NEIGHBOURS = 20
+NSGA2_SCREEN = 16
+NSGA2_PROBE = 2
+NSGA2_NEIGHBOURS = 0
 
 
 @dataclass(frozen=True)
@@ -91,7 +93,7 @@ class SearchConfig:
         when nothing is probed), 0 for the others (they shape NSGA-II's children only).
 
         >>> SearchConfig().for_sampler("nsga2").screen, SearchConfig(screen=0).for_sampler("nsga2").screen
-        (32, 0)
+        (16, 0)
         >>> SearchConfig().for_sampler("tpe").extend
         0.0
         """
