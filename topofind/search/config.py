@@ -101,9 +101,14 @@ class SearchConfig:
         out = replace(self, extend=float(self.extend) if self.extend is not None else NSGA2_EXTEND if nsga2 else 0.0,
                       screen=self.screen if self.screen is not None else NSGA2_SCREEN if nsga2 else 0,
                       probe=self.probe if self.probe is not None else NSGA2_PROBE if nsga2 and self.screen != 0 else 0)
-        probing = out.screen > 0 and out.probe > 1
         return replace(out, neighbours=self.neighbours if self.neighbours is not None else
-                       NSGA2_NEIGHBOURS if nsga2 and probing else 0)
+                       NSGA2_NEIGHBOURS if nsga2 and out.probing else 0)
+
+    @property
+    def probing(self) -> bool:
+        """Whether NSGA-II's screened candidates are probed (their geometry run): a screen and
+        more than one probe; the front's neighbours are probed only then."""
+        return bool(self.screen) and (self.probe or 0) > 1
 
     def with_options(self, **options) -> "SearchConfig":
         """A copy with the command line's options (None: keep the file's)."""

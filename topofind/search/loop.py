@@ -67,8 +67,8 @@ class Plan:
         space = hashlib.blake2b(f"{','.join(self.alphabet)}|{self.config.max_steps}".encode(), digest_size=3).hexdigest()
         extend = f"-extend{self.config.extend:g}" if self.config.extend else ""
         extend += f"-screen{self.config.screen}" if self.config.screen else ""
-        extend += f"-probe{self.config.probe}" if self.config.screen and (self.config.probe or 0) > 1 else ""
-        extend += f"-neighbours{self.config.neighbours}" if "probe" in extend and self.config.neighbours else ""
+        extend += f"-probe{self.config.probe}" if self.config.probing else ""
+        extend += f"-neighbours{self.config.neighbours}" if self.config.probing and self.config.neighbours else ""
         return f"{self.study.name}-{'-'.join(self.config.objectives)}-{self.sampler}{extend}-seed{self.seed}-{space}" + \
             ("-quick" if self.quick else "")
 
@@ -106,7 +106,7 @@ def prepare(study, config, *, sampler="nsga2", seed=0, budget=200, quick=True, s
     if (config.probe or 0) > 1 and not config.screen:
         raise InputError(f"{config.path}: [search] probe = {config.probe} probes the screened candidates of NSGA-II's "
                          f"children; the search is not screened ({'screen = 0' if sampler == 'nsga2' else sampler})")
-    if config.neighbours and not ((config.probe or 0) > 1 and config.screen):
+    if config.neighbours and not config.probing:
         raise InputError(f"{config.path}: [search] neighbours = {config.neighbours} are probed beside NSGA-II's "
                          "screened children; this search does not probe (that needs NSGA-II, screen > 0 and probe > 1)")
     if storage is not None:

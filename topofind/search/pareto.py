@@ -52,8 +52,7 @@ def _hv(P: np.ndarray, ref: np.ndarray) -> float:
         P = P[np.lexsort((P[:, 1], P[:, 0]))]
         # the sweep in x: a point adds the strip below the lowest y before it; summed in the
         # sweep's order (Python's sum), so that the value is the loop's to the last bit
-        best = np.concatenate([[ref[1]], np.minimum.accumulate(P[:-1, 1])]) if len(P) > 1 else ref[1:2]
-        best = np.minimum(best, ref[1])
+        best = np.minimum.accumulate(np.concatenate([ref[1:2], P[:-1, 1]]))
         lower = P[:, 1] < best
         return float(sum(((ref[0] - P[lower, 0]) * (best[lower] - P[lower, 1])).tolist(), 0.0))
     # slice along the last objective: between consecutive levels, the points at or below a level
