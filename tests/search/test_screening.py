@@ -220,8 +220,16 @@ def test_a_design_s_neighbourhood_is_every_rule_at_every_orbit_of_its_mesh():
     hood = one_step_extensions(START, (), "", ["G", "J"], 2, None, G_ORBIT)
     mesh = decode(START, genome_from_params(G_ORBIT, 2), LIBRARY).mesh
     memo = SiteMemo()
-    expected = sum(2 if len(o) > 1 else 1 for r in ("G", "J") for o in memo(mesh, LIBRARY[r]))
-    assert len(hood) == expected and all(p["rule_0"] == "G" and p["rule_1"] in ("G", "J") for p, _, _ in hood)
+    every = [{**G_ORBIT, "rule_1": r, "site_1": (i + 0.5) / len(memo(mesh, LIBRARY[r])), "scope_1": scope}
+             for r in ("G", "J") for i, o in enumerate(memo(mesh, LIBRARY[r]))
+             for scope in (("orbit", "site") if len(o) > 1 else ("orbit",))]
+    # each topology once, made by the first extension that makes it
+    firsts = {}
+    for p in every:
+        firsts.setdefault(certificate_of(p), p)
+    assert len(firsts) < len(every)  # a symmetric orbit's first site often makes the orbit's topology
+    assert [(c, p) for p, c, _ in hood] == list(firsts.items())
+    assert all(p["rule_0"] == "G" and p["rule_1"] in ("G", "J") for p, _, _ in hood)
     # each is the design its genome decodes to from the start, with that design's features
     assert all(cert == certificate_of(p) for p, cert, _ in hood)
     assert all(np.array_equal(x, coarse_features(decode(START, genome_from_params(p, 2), LIBRARY).mesh))

@@ -156,12 +156,12 @@ def _apply_orbit(mesh, rule, groups) -> str:
 
 
 def _rungs(mesh, edge) -> tuple:
-    """The rungs of the strip through ``edge`` (none if the strips cannot be read)."""
+    """The rungs of the strip through ``edge`` (none if the strip cannot be read)."""
     from topofind.engine.mesh import MeshError
-    from topofind.engine.strips import collect_strips
+    from topofind.engine.strips import strip_of_edge
 
     try:
-        return next((s.rungs for s in collect_strips(mesh) if frozenset(edge) in s.edges), ())
+        return strip_of_edge(mesh, *edge).rungs  # that strip's walk only, not every strip's
     except MeshError:
         return ()
 

@@ -95,7 +95,8 @@ def one_step_extensions(start, rules_dirs, rules_digest, alphabet, max_steps, ma
     """Every one-step extension of the design of genome ``params``: the off gene after its last
     step set to each rule of ``alphabet`` at each of the rule's site orbits on the design's mesh,
     the whole orbit (and its first site alone, when the orbit has more than one), none over
-    ``max_faces``. As ``(params, certificate, coarse features)``; none when every gene is used.
+    ``max_faces``. As ``(params, certificate, coarse features)``, a topology once (the first
+    extension that makes it); none when every gene is used.
 
     A pure function of its arguments (the rules by their folders and digest), so that a worker
     process runs it: decoding costs milliseconds a design, and a large front member has a
@@ -116,15 +117,17 @@ def one_step_extensions(start, rules_dirs, rules_digest, alphabet, max_steps, ma
         return []
     d = decode(start, genome, library, _MEMO)
     prefix = Decoded(d.sequence, d.steps[:at], d.mesh, d.certificate)
-    hood = []
+    hood, seen = [], set()  # about half the extensions repeat a topology (a symmetric orbit's sites)
     for rule in alphabet:
         orbits = _MEMO.lizard(d.mesh) if lizard_string(rule) is not None else _MEMO(d.mesh, library[rule])
         for i, orbit in enumerate(orbits):
             for scope in ("orbit", "site") if len(orbit) > 1 else ("orbit",):
                 child = {**params, f"rule_{at}": rule, f"site_{at}": (i + 0.5) / len(orbits), f"scope_{at}": scope}
                 n = decode(start, genome_from_params(child, max_steps), library, _MEMO, prefix=prefix)
-                if max_faces is None or n.mesh.number_of_faces() <= max_faces:
-                    hood.append((child, n.certificate, coarse_features(n.mesh)))
+                if n.certificate in seen or (max_faces is not None and n.mesh.number_of_faces() > max_faces):
+                    continue
+                seen.add(n.certificate)
+                hood.append((child, n.certificate, coarse_features(n.mesh)))
     return hood
 
 
