@@ -4,7 +4,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from topofind.search.pareto import dominates, hypervolume, non_dominated, normaliser
+from topofind.search.pareto import dominates, hypervolume, hypervolume_gains, non_dominated, normaliser
 
 
 def brute_non_dominated(points):
@@ -51,3 +51,21 @@ def test_the_normaliser_uses_the_baselines_ranges_and_1_1_times_its_worst():
     scale, ref = normaliser([(1.0, 100.0), (3.0, 300.0)])
     assert scale([(3.0, 300.0)]).tolist() == [[1.5, 1.5]]
     assert ref.tolist() == [1.1 * 3 / 2, 1.1 * 300 / 200]
+
+
+def _sets(d):
+    one = st.lists(st.tuples(*[st.integers(0, 6).map(float)] * d), min_size=0, max_size=6)
+    return st.tuples(one, one)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(2, 3).flatmap(_sets))
+def test_a_candidate_s_gain_is_the_hypervolume_it_adds_to_the_front(sets):
+    front, candidates = sets
+    ref = [6.5] * 3 if (front + candidates) and len((front + candidates)[0]) == 3 else [6.5] * 2
+    gains = hypervolume_gains(candidates, front, ref)
+    assert len(gains) == len(candidates)
+    for p, g in zip(candidates, gains):
+        added = brute_hypervolume(front + [p], ref) - brute_hypervolume(front, ref)
+        assert abs(g - added) < 1e-9
+        assert (g == 0.0) == (added < 1e-12)  # a dominated candidate adds exactly nothing

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["dominates", "non_dominated", "hypervolume", "normaliser"]
+__all__ = ["dominates", "non_dominated", "hypervolume", "hypervolume_gains", "normaliser"]
 
 
 def dominates(a, b) -> bool:
@@ -77,6 +77,31 @@ def hypervolume(points, reference) -> float:
     if len(P) == 0:
         return 0.0
     return _hv(P[non_dominated(P)], ref)
+
+
+def hypervolume_gains(candidates, front, reference) -> np.ndarray:
+    """The hypervolume each of ``candidates`` would add to ``front``, one at a time.
+
+    A candidate ``p`` adds its box ``[p, reference]`` less the part of it that the front already
+    dominates, and that part is the hypervolume of the front's points raised to ``p``
+    (``max(f, p)``). That set mostly collapses to a few non-dominated points, so this costs far
+    less than the hypervolume of the front with ``p`` added, less the front's own (the same
+    value up to rounding). A screened generation asks for thousands of these in three objectives.
+
+    >>> hypervolume_gains([(1.0, 1.0), (3.0, 3.0), (0.5, 5.0)], [(2.0, 2.0)], (4.0, 4.0)).tolist()
+    [5.0, 0.0, 0.0]
+    """
+    ref = np.asarray(reference, float)
+    P = np.asarray(candidates, float).reshape(-1, len(ref))
+    F = np.asarray(front, float).reshape(-1, len(ref))
+    F = F[np.all(F < ref, axis=1)]
+    gains = np.zeros(len(P))
+    # a candidate that a front point dominates (or equals) adds exactly nothing
+    covered = np.any(np.all(F[None, :, :] <= P[:, None, :], axis=2), axis=1) if len(F) else np.zeros(len(P), bool)
+    for i in np.flatnonzero(np.all(P < ref, axis=1) & ~covered):
+        box = float(np.prod(ref - P[i]))
+        gains[i] = box - hypervolume(np.maximum(F, P[i]), ref) if len(F) else box
+    return np.maximum(gains, 0.0)
 
 
 def normaliser(baseline, margin: float = 1.1):

@@ -37,7 +37,7 @@ import numpy as np
 
 from .evaluate import geometry_violation
 from .genome import OFF, Decoded, decode, lizard_string
-from .pareto import hypervolume, non_dominated, normaliser
+from .pareto import hypervolume_gains, non_dominated, normaliser
 from .samplers import feasible_front, genome_from_params
 from .sites import SiteMemo
 
@@ -458,9 +458,8 @@ class ScreenStrategy:
         front = np.vstack([m["front"], *[p[None] for _, p in self.picked if p is not None]])
         scale, ref = m["scale"], m["ref"]
         F = scale(front)
-        base = hypervolume(F, ref)
         L = scale(lows)
-        gain = np.array([hypervolume(np.vstack([F, p[None]]), ref) - base for p in L])
+        gain = hypervolume_gains(L, F, ref)
         shortfall = np.min(np.max(L[:, None, :] - F[None, :, :], axis=2), axis=1)
         return np.where(gain > 0, gain, -np.maximum(shortfall, 0.0) - 1e-12), means
 
