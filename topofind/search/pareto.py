@@ -97,10 +97,9 @@ def hypervolume_gains(candidates, front, reference) -> np.ndarray:
     F = F[np.all(F < ref, axis=1)]
     gains = np.zeros(len(P))
     # a candidate that a front point dominates (or equals) adds exactly nothing
-    covered = np.any(np.all(F[None, :, :] <= P[:, None, :], axis=2), axis=1) if len(F) else np.zeros(len(P), bool)
+    covered = np.any(np.all(F[None, :, :] <= P[:, None, :], axis=2), axis=1)
     for i in np.flatnonzero(np.all(P < ref, axis=1) & ~covered):
-        box = float(np.prod(ref - P[i]))
-        gains[i] = box - hypervolume(np.maximum(F, P[i]), ref) if len(F) else box
+        gains[i] = float(np.prod(ref - P[i])) - hypervolume(np.maximum(F, P[i]), ref)
     return np.maximum(gains, 0.0)
 
 
