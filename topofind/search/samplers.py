@@ -148,7 +148,6 @@ class ExtendStrategy:
         return params
 
 
-
 def feasible_front(population) -> list:
     """The trials of ``population`` that are feasible and that no feasible one dominates (all of
     them when none is feasible)."""
