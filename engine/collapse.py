@@ -21,6 +21,8 @@ vanish, and the caller's transaction restores the mesh.
 
 from __future__ import annotations
 
+from networkx.utils import UnionFind
+
 from topofind.errors import RewriteError
 
 from .mesh import MeshError, QuadMesh
@@ -36,24 +38,11 @@ class CollapseError(RewriteError):
 
 def rung_components(strip: Strip) -> list[list[int]]:
     """Connected groups of rung vertices (degenerate pole rungs skipped), each sorted."""
-    parent: dict[int, int] = {}
-
-    def find(x):
-        while parent.setdefault(x, x) != x:
-            parent[x] = parent[parent[x]]
-            x = parent[x]
-        return x
-
+    groups = UnionFind()
     for a, b in strip.rungs:
-        if a == b:
-            continue
-        ra, rb = find(a), find(b)
-        if ra != rb:
-            parent[max(ra, rb)] = min(ra, rb)
-    groups: dict[int, list[int]] = {}
-    for x in parent:
-        groups.setdefault(find(x), []).append(x)
-    return sorted(sorted(g) for g in groups.values())
+        if a != b:
+            groups.union(a, b)
+    return sorted(sorted(g) for g in groups.to_sets())
 
 
 def _loop_through(mesh: QuadMesh, start: int) -> list[int]:

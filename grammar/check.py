@@ -48,6 +48,8 @@ import re
 from dataclasses import dataclass
 from fractions import Fraction
 
+from networkx.utils import UnionFind
+
 from .ast import (
     ACTIONS,
     EDGE_TYPES,
@@ -666,14 +668,7 @@ class _DiscCheck:
                 self.fail(self.edge_span[(stray, succ[stray])], f"{what} do not form a disc: their boundary has more than one loop (a hole?); declare it with `adds boundary;`")
             self.fail(changes.span, f"{what} have {n_loops} boundary loop(s), but the declared change gives {want_loops}")
         # connected through shared edges
-        parent = list(range(len(faces)))
-
-        def find(i):
-            while parent[i] != i:
-                parent[i] = parent[parent[i]]
-                i = parent[i]
-            return i
-
+        pieces = UnionFind(range(len(faces)))
         by_edge: dict[frozenset, int] = {}
         around: dict[str, list[int]] = {}
         for i, face in enumerate(faces):
@@ -682,33 +677,27 @@ class _DiscCheck:
             for e in _edges(face.cycle):
                 key = frozenset(e)
                 if key in by_edge:
-                    parent[find(i)] = find(by_edge[key])
+                    pieces.union(i, by_edge[key])
                 else:
                     by_edge[key] = i
-        roots = {find(i) for i in range(len(faces))}
-        if len(roots) > 1:
-            self.fail(faces[-1].span, f"{what} fall into {len(roots)} separate pieces; they must form one disc")
+        n_pieces = len(list(pieces.to_sets()))
+        if n_pieces > 1:
+            self.fail(faces[-1].span, f"{what} fall into {n_pieces} separate pieces; they must form one disc")
         # no pinched vertex: the faces around each vertex are connected through edges at that vertex
         for n, idx in around.items():
             if len(idx) < 2:
                 continue
-            local = {i: i for i in idx}
-
-            def lfind(i):
-                while local[i] != i:
-                    i = local[i]
-                return i
-
+            fan = UnionFind(idx)
             seen: dict[frozenset, int] = {}
             for i in idx:
                 for e in _edges(faces[i].cycle):
                     if n in e:
                         key = frozenset(e)
                         if key in seen:
-                            local[lfind(i)] = lfind(seen[key])
+                            fan.union(i, seen[key])
                         else:
                             seen[key] = i
-            if len({lfind(i) for i in idx}) > 1:
+            if len(list(fan.to_sets())) > 1:
                 self.fail(faces[idx[-1]].span, f"{what} do not form a disc: they only touch at vertex '{n}'")
         vertices = set(around)
         chi = len(vertices) - len(by_edge) + len(faces)

@@ -33,7 +33,7 @@ J_SITE = params_from_genome([("J", 0.0, "site"), ("-", 0.0, "site")])
 def certificate_of(params):
     """The certificate the search's records carry (`loop._candidate`'s)."""
     d = decode(START, genome_from_params(params, 2), LIBRARY)
-    return _candidate(None, "x", d.sequence, d.mesh, "search")["certificate"]
+    return _candidate("x", d, "search")["certificate"]
 
 
 def plan(max_faces=None):

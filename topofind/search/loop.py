@@ -14,11 +14,12 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from topofind.engine.canonical import certificate
 from topofind.errors import InputError
 
 from .config import COUNT_OBJECTIVES
 from .evaluate import Evaluator
-from .genome import SiteMemo, decode, genome_of_sequence, lizard_string
+from .genome import Decoded, SiteMemo, decode, genome_of_sequence, lizard_string
 from .pareto import hypervolume, non_dominated, normaliser
 from .samplers import (
     genome_from_params,
@@ -186,15 +187,11 @@ def _baseline(trials) -> list:
     return seeds or [t["values"] for t in trials if t["values"] is not None]
 
 
-def _candidate(plan, name, sequence, mesh, origin, genome=None, steps=None) -> dict:
-    from topofind.engine.canonical import certificate
-
-    from .genome import Decoded
-
-    # the exact certificate (equal exactly when the topologies are): a cache hit is the same design
-    d = Decoded(sequence, steps or [], mesh, certificate(mesh))
-    return {"name": name, "origin": origin, "sequence": sequence, "genome": genome, "steps": d.steps,
-            "certificate": d.certificate, "counts": d.counts, "mesh": mesh}
+def _candidate(name, d, origin, genome=None) -> dict:
+    """An evaluator's candidate from a decoded design ``d`` (its exact certificate, equal exactly
+    when the topologies are: a cache hit is the same design)."""
+    return {"name": name, "origin": origin, "sequence": d.sequence, "genome": genome, "steps": d.steps,
+            "certificate": d.certificate, "counts": d.counts, "mesh": d.mesh}
 
 
 def _restore(plan, evaluator, ostudy, memo) -> list[dict]:
@@ -330,7 +327,7 @@ def _seed(plan, evaluator, ostudy, space, memo, report, order: int) -> None:
         genome = genome_of_sequence(plan.start, sequence, plan.library, plan.config.max_steps, memo)
         if genome is not None and any(g[0] not in plan.alphabet and g[0] != "-" for g in genome):
             genome = None
-        cands.append(_candidate(plan, f"study-{name}", sequence, mesh, "study", genome))
+        cands.append(_candidate(f"study-{name}", Decoded(sequence, [], mesh, certificate(mesh)), "study", genome))
     records = evaluator.evaluate(cands)
     extra = []
     for i, rec in enumerate(records):
@@ -355,7 +352,7 @@ def _batch(plan, evaluator, ostudy, asked, memo, report, order: int, screen=None
         d = screen.decode(trial.params) if screen is not None else decode(plan.start, genome, plan.library, memo)
         if features is not None:
             features.add(d.certificate, d.mesh)
-        cands.append(dict(_candidate(plan, f"t{trial.number:04d}", d.sequence, d.mesh, "search", genome, d.steps)))
+        cands.append(_candidate(f"t{trial.number:04d}", d, "search", genome))
     records = evaluator.evaluate(cands)
     for i, (trial, rec) in enumerate(zip(asked, records)):
         rec["order"] = order + i
