@@ -145,7 +145,7 @@ def run_pymoo(plan, folder, executor, population):
 
     from topofind.search.evaluate import Evaluator
     from topofind.search.genome import OFF, SiteMemo, decode, genome_of_sequence
-    from topofind.search.loop import _candidate
+    from topofind.search.loop import _candidate, _design_candidate
 
     k, alphabet = plan.config.max_steps, [OFF, *plan.alphabet]
     problem = Problem(n_var=3 * k, n_obj=len(plan.config.objectives), n_ieq_constr=1, xl=0.0, xu=1.0 - 1e-9)
@@ -153,7 +153,7 @@ def run_pymoo(plan, folder, executor, population):
     evaluator = Evaluator(plan.study, plan.config.objectives, folder, executor, quick=True, start=plan.start)
     seeds, genomes = [], []
     for name, sequence, mesh in plan.seeds:
-        seeds.append(_candidate(plan, f"study-{name}", sequence, mesh, "study"))
+        seeds.append(_design_candidate(f"study-{name}", sequence, mesh, "study"))
         genomes.append(genome_of_sequence(plan.start, sequence, plan.library, k, memo))
     trials = evaluator.evaluate(seeds)
     told = [(np.asarray(_encode(g, alphabet)), rec) for g, rec in zip(genomes, trials)
@@ -181,7 +181,7 @@ def run_pymoo(plan, folder, executor, population):
         for i in fresh:
             genome = _decode_x(X[i], alphabet, k)
             d = decode(plan.start, genome, plan.library, memo)
-            cands.append(_candidate(plan, f"p{n:04d}", d.sequence, d.mesh, "search", genome, d.steps))
+            cands.append(_candidate(f"p{n:04d}", d, "search", genome))
             n += 1
         recs = evaluator.evaluate(cands)
         trials += recs

@@ -103,7 +103,7 @@ def main(argv=None) -> int:
         for i, d in enumerate(decoded):
             if d.certificate not in seen:
                 seen.add(d.certificate)
-                cands.append(_candidate(plan, f"r{i:03d}", d.sequence, d.mesh, "search", genomes[i], d.steps))
+                cands.append(_candidate(f"r{i:03d}", d, "search", genomes[i]))
         with open_executor("process", args.workers) as (executor, where):
             ev = Evaluator(plan.study, objectives, folder, executor, quick=True, start=plan.start)
             t0 = time.perf_counter()

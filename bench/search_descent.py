@@ -40,7 +40,7 @@ from topofind.executors import open_executor
 from topofind.exploration.study import british_museum_study
 from topofind.search.config import SearchConfig
 from topofind.search.evaluate import Evaluator
-from topofind.search.loop import _candidate, prepare
+from topofind.search.loop import _design_candidate, prepare
 from topofind.search.pareto import hypervolume, non_dominated, normaliser
 from topofind.search.sites import SiteMemo
 
@@ -136,7 +136,7 @@ def descend(args) -> int:
     with open_executor("process", args.workers) as (executor, where):
         ev = Evaluator(study, objectives, folder, executor, quick=True, start=plan.start)
         if not journal.records:
-            seeds = ev.evaluate([_candidate(plan, f"study-{n}", s, m, "study") for n, s, m in plan.seeds])
+            seeds = ev.evaluate([_design_candidate(f"study-{n}", s, m, "study") for n, s, m in plan.seeds])
             journal.keep([{**r, "parent": None} for r in seeds])
         base = [r["values"] for r in journal.records if r["name"].startswith("study-") and r["values"] is not None]
         scale, ref = normaliser(base)

@@ -35,7 +35,7 @@ from topofind.exploration.study import british_museum_study
 from topofind.search.config import SearchConfig
 from topofind.search.evaluate import Evaluator
 from topofind.search.genome import _apply_orbit, _label
-from topofind.search.loop import _candidate, prepare
+from topofind.search.loop import _design_candidate, prepare
 from topofind.search.pareto import hypervolume, non_dominated, normaliser
 from topofind.search.sites import SiteMemo, orbit_sites
 
@@ -63,7 +63,7 @@ def neighbours(plan, name, sequence, mesh, scopes, memo):
                 except RuleRefused:
                     continue
                 seq = f"{sequence}-{text}" if sequence else text
-                out.append(_candidate(plan, f"n{name}-{rule_name}{i}{scope[0]}", seq, m, "search"))
+                out.append(_design_candidate(f"n{name}-{rule_name}{i}{scope[0]}", seq, m, "search"))
     return out
 
 
@@ -88,7 +88,7 @@ def main(argv=None) -> int:
     try:
         with open_executor("process", args.workers) as (executor, where):
             ev = Evaluator(study, objectives, folder, executor, quick=True, start=plan.start)
-            seeds = ev.evaluate([_candidate(plan, f"study-{n}", s, m, "study") for n, s, m in plan.seeds])
+            seeds = ev.evaluate([_design_candidate(f"study-{n}", s, m, "study") for n, s, m in plan.seeds])
             base = [r["values"] for r in seeds if r["values"] is not None]
             cands, seen = [], {r["certificate"] for r in seeds}
             for name, sequence, mesh in plan.seeds:

@@ -194,6 +194,11 @@ def _candidate(name, d, origin, genome=None) -> dict:
             "certificate": d.certificate, "counts": d.counts, "mesh": d.mesh}
 
 
+def _design_candidate(name, sequence, mesh, origin, genome=None) -> dict:
+    """An evaluator's candidate from a sequence and the mesh it makes (its certificate computed here)."""
+    return _candidate(name, Decoded(sequence, [], mesh, certificate(mesh)), origin, genome)
+
+
 def _restore(plan, evaluator, ostudy, memo) -> list[dict]:
     """The trials already in the storage (a resumed run), in evaluation order; the certificate
     cache learns them again."""
@@ -327,7 +332,7 @@ def _seed(plan, evaluator, ostudy, space, memo, report, order: int) -> None:
         genome = genome_of_sequence(plan.start, sequence, plan.library, plan.config.max_steps, memo)
         if genome is not None and any(g[0] not in plan.alphabet and g[0] != "-" for g in genome):
             genome = None
-        cands.append(_candidate(f"study-{name}", Decoded(sequence, [], mesh, certificate(mesh)), "study", genome))
+        cands.append(_design_candidate(f"study-{name}", sequence, mesh, "study", genome))
     records = evaluator.evaluate(cands)
     extra = []
     for i, rec in enumerate(records):
