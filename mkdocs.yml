@@ -11,6 +11,7 @@ nav:
   - Sequences: sequences.md
   - Viewing meshes and choosing sites: viewer.md
   - Design studies: studies.md
+  - Searching the design space: search.md
   - File formats: formats.md
   - Domains and surfaces: domain-format.md
   - Architecture: architecture.md
@@ -30,6 +31,7 @@ nav:
       - topofind.metrics: api/metrics.md
       - topofind.som: api/som.md
       - topofind.exploration: api/exploration.md
+      - topofind.search: api/search.md
       - topofind.viewer: api/viewer.md
 plugins:
   - search

@@ -15,6 +15,7 @@ design two steps away, or one step from another design, may do better.
 
     python bench/search_neighbours.py                         # (S, M2), from 12, 14, 15
     python bench/search_neighbours.py --from 14 --scope site,orbit
+    python bench/search_neighbours.py --from '' --sequence "[G@(0,1)+G@(3,7)+G@(19,18)+G@(16,12)]-H@(1,2)-H@(7,15)-H@(18,17)-H@(12,4)-J@(5,8)"
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
+from topofind.engine.runner import Runner
 from topofind.errors import RuleRefused
 from topofind.executors import open_executor
 from topofind.exploration.study import british_museum_study
@@ -71,6 +73,9 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--objectives", default="S,M2")
     p.add_argument("--from", dest="designs", default="12,14,15", help="the Table 1 designs to step from")
+    p.add_argument("--sequence", action="append", default=[],
+                   help="step from this sequence's design as well (on the start topology; repeatable; with "
+                        "--from '' only from these)")
     p.add_argument("--alphabet", default=PAPER_RULES)
     p.add_argument("--scope", default="orbit", help="orbit, site or both (site,orbit)")
     p.add_argument("--workers", type=int, default=2)
@@ -91,13 +96,22 @@ def main(argv=None) -> int:
             seeds = ev.evaluate([_design_candidate(f"study-{n}", s, m, "study") for n, s, m in plan.seeds])
             base = [r["values"] for r in seeds if r["values"] is not None]
             cands, seen = [], {r["certificate"] for r in seeds}
-            for name, sequence, mesh in plan.seeds:
-                if name in args.designs.split(","):
-                    for c in neighbours(plan, name, sequence, mesh, scopes, memo):
-                        if c["certificate"] not in seen:
-                            seen.add(c["certificate"])
-                            cands.append(c)
-            print(f"{len(cands)} distinct designs one {'/'.join(scopes)} step from designs {args.designs} "
+            froms = [(n, s, m) for n, s, m in plan.seeds if n in args.designs.split(",")]
+            for k, sequence in enumerate(args.sequence):
+                mesh = plan.start.copy()
+                Runner(plan.library).run(mesh, sequence)
+                given = _design_candidate(f"s{k}", sequence, mesh, "search")
+                if given["certificate"] not in seen:  # the design itself is evaluated with its neighbours
+                    seen.add(given["certificate"])
+                    cands.append(given)
+                froms.append((f"s{k}", sequence, mesh))
+            for name, sequence, mesh in froms:
+                for c in neighbours(plan, name, sequence, mesh, scopes, memo):
+                    if c["certificate"] not in seen:
+                        seen.add(c["certificate"])
+                        cands.append(c)
+            print(f"{len(cands)} distinct designs one {'/'.join(scopes)} step from designs "
+                  f"{', '.join(n for n, _, _ in froms)} "
                   f"(alphabet {args.alphabet}), not isomorphic to any of the 16", flush=True)
             recs = []
             for k in range(0, len(cands), args.batch):

@@ -58,7 +58,7 @@ COUNT_OBJECTIVES = ("faces", "poles", "singularities")
 MAX_STEPS = 20
 MAX_SCREEN = 1000
 #: NSGA-II's defaults: half the children local moves, each child the best of 16 candidates, the
-#: 2 best of those probed (the measured choices: README, "Searching the design space"; the probes
+#: 2 best of those probed (the measured choices: docs/search.md, "Measurements"; the probes
 #: keep folded designs out of the evaluations, which the whole library's alphabet makes many of).
 #: The front's neighbours are off by default: with the paper's rules A-K, `screen = 32, probe = 4,
 #: neighbours = 20` is better (hypervolume 1.256 on average against 1.19), with the whole library
@@ -71,7 +71,7 @@ NSGA2_NEIGHBOURS = 0
 
 @dataclass(frozen=True)
 class SearchConfig:
-    """The search's settings (defaults: the British Museum search of the README)."""
+    """The search's settings (defaults: the British Museum search of docs/search.md)."""
 
     alphabet: tuple | None = None  # None: every rule of the study's library
     max_steps: int = 6

@@ -1,7 +1,7 @@
 """The optimiser: Optuna's samplers and storage, driven by ask and tell.
 
 Optuna won the comparison with pymoo on this problem (``bench/bench_search.py --compare``; the
-figures are in the README): its NSGA-II and TPE samplers take the genome's categorical rule genes
+figures are in docs/search.md): its NSGA-II and TPE samplers take the genome's categorical rule genes
 as categories (pymoo's NSGA-II needs them encoded as numbers), it handles constraint violations in
 both samplers, and its storages make a run resumable (a journal file in DIR) and shareable
 between machines (an RDB URL, PostgreSQL) with no code of ours. pymoo keeps the whole algorithm
@@ -118,6 +118,8 @@ class ExtendStrategy:
     step appended), or a random gene when none is off. The new gene's rule, site number and
     scope are drawn uniformly. Otherwise ``default`` (NSGA-II's own strategy) makes the child.
 
+    Examples
+    --------
     >>> import numpy as np
     >>> from optuna.trial import create_trial
     >>> space = genome_space(["G", "J"], 3)
