@@ -214,3 +214,16 @@ def test_the_other_samplers_take_neither_local_moves_nor_screening(tmp_path):
     assert (plan.config.extend, plan.config.screen) == (0.0, 0)
     nsga2 = plan_for(tmp_path)
     assert (nsga2.config.extend, nsga2.config.screen, nsga2.config.probe) == (0.5, 16, 2)
+
+
+def test_a_searched_candidate_carries_the_certificate_its_decoding_computed(monkeypatch):
+    import topofind.search.loop as loop
+    from topofind.engine.examples import topology_0
+    from topofind.engine.library import builtin_library
+    from topofind.search.genome import decode
+
+    d = decode(topology_0(), [("G", 0.0, "orbit"), ("J", 0.5, "site")], builtin_library())
+    monkeypatch.setattr(loop, "certificate", lambda mesh: pytest.fail("the certificate was computed again"))
+    c = loop._candidate("t0000", d, "search")
+    assert (c["certificate"], c["sequence"], c["mesh"]) == (d.certificate, d.sequence, d.mesh)
+    assert c["counts"] == d.counts and c["steps"] == d.steps
