@@ -89,7 +89,9 @@ class FrameModel:
         Rows ``[node, Fx, Fy, Fz, Mx, My, Mz]`` [N, N·m] (rows for the same node add up), or directly
         the ``(n, 6)`` array.
 
-    Attributes ``supports`` and ``loads`` always hold the ``(n, 6)`` arrays after construction.
+    Notes
+    -----
+    After construction ``supports`` and ``loads`` always hold the ``(n, 6)`` arrays.
 
     Examples
     --------
