@@ -30,9 +30,9 @@ from pathlib import Path
 
 import numpy as np
 
-from topofind.engine.runner import Runner
-from topofind.errors import RuleRefused
+from topofind.errors import RuleRefused, TopofindError
 from topofind.executors import open_executor
+from topofind.exploration.pipeline import edit_coarse
 from topofind.exploration.study import british_museum_study
 from topofind.search.config import SearchConfig
 from topofind.search.evaluate import Evaluator
@@ -87,6 +87,13 @@ def main(argv=None) -> int:
     study = british_museum_study()
     config = SearchConfig(objectives=objectives, alphabet=tuple(args.alphabet.split(",")))
     plan = prepare(study, config, budget=1, quick=True)
+    given = []  # the --sequence designs, replayed before anything runs: one that does not apply stops here
+    for k, sequence in enumerate(args.sequence):
+        try:
+            given.append((f"s{k}", sequence, edit_coarse(plan.start.copy(), sequence, plan.library)))
+        except TopofindError as exc:
+            print(f"--sequence {sequence!r}: {exc}", file=sys.stderr)
+            return 2
     folder = Path(args.output or tempfile.mkdtemp(prefix="bench-neighbours-"))
     load0, t0 = os.getloadavg()[0], time.perf_counter()
     memo = SiteMemo()
@@ -97,14 +104,12 @@ def main(argv=None) -> int:
             base = [r["values"] for r in seeds if r["values"] is not None]
             cands, seen = [], {r["certificate"] for r in seeds}
             froms = [(n, s, m) for n, s, m in plan.seeds if n in args.designs.split(",")]
-            for k, sequence in enumerate(args.sequence):
-                mesh = plan.start.copy()
-                Runner(plan.library).run(mesh, sequence)
-                given = _design_candidate(f"s{k}", sequence, mesh, "search")
-                if given["certificate"] not in seen:  # the design itself is evaluated with its neighbours
-                    seen.add(given["certificate"])
-                    cands.append(given)
-                froms.append((f"s{k}", sequence, mesh))
+            for name, sequence, mesh in given:
+                own = _design_candidate(name, sequence, mesh, "search")
+                if own["certificate"] not in seen:  # the design itself is evaluated with its neighbours
+                    seen.add(own["certificate"])
+                    cands.append(own)
+                froms.append((name, sequence, mesh))
             for name, sequence, mesh in froms:
                 for c in neighbours(plan, name, sequence, mesh, scopes, memo):
                     if c["certificate"] not in seen:
